@@ -25,3 +25,23 @@ struct VertexKnobs {
 };
 
 }  // namespace tetrast::pipeline
+
+namespace tetrast::pipeline {
+
+// Texture shader stages (NV_texture_shader 1–3, pipeline-semantics.md §6).
+// Arithmetic of the shader coordinate math (dot products, divisions, offsets): the spec says
+// only "floating point" [F]; gf3 binary32, exact binary64.
+enum class TsArith { Binary32, Binary64 };
+// RGB of an ALPHA-format texel in the texture unit RGBA result that reaches the combiners:
+// (1,1,1,A) per NV_texture_shader Table 3.E, or (0,0,0,A) as the combiners read an ALPHA
+// texture without shaders — the two specs disagree (pipeline-semantics.md §5.1).
+enum class TsAlphaRgb { One, Zero };
+
+struct TextureShaderKnobs {
+    int stages = 4;                         // ts.stages: texture shader stages (GeForce3: 4)
+    int version = 2;                        // ts.version: NV_texture_shader level 1, 2 or 3
+    TsArith arith = TsArith::Binary32;      // ts.arith
+    TsAlphaRgb alphaRgb = TsAlphaRgb::One;  // ts.alpha_rgb
+};
+
+}  // namespace tetrast::pipeline

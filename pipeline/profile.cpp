@@ -19,12 +19,14 @@ Profile Profile::gf3() {
     p.tex.floatLinear = false;  // no float textures on NV2x; NEAREST-only like nv3x
     p.blend.floatBlend = raster::FloatBlend::None;
     p.fb = FramebufferKnobs{};
+    p.ts = TextureShaderKnobs{};  // 4 stages, NV_texture_shader2, binary32
     return p;
 }
 
 Profile Profile::nv3x() {
     Profile p = gf3();
     p.name = "nv3x";
+    p.ts.version = 3;  // NV_texture_shader3 (NV25 and later)
     p.raster.subpixelBits = 8;
     p.tex.floatLinear = false;                      // NV_float_buffer: float textures NEAREST
     p.blend.floatBlend = raster::FloatBlend::None;  // NV_float_buffer: no blending
@@ -59,6 +61,8 @@ Profile Profile::exact() {
     p.blend.floatBlend = raster::FloatBlend::All;
     p.fb.color = raster::ColorFormat::RGBA64F;
     p.fb.depth = raster::DepthFormat::Float64;
+    p.ts.version = 3;
+    p.ts.arith = TsArith::Binary64;
     return p;
 }
 
@@ -229,6 +233,20 @@ std::vector<Knob> buildKnobs() {
         "fb.depth", "depth buffer format",
         {{"fixed24", DepthFormat::Fixed24}, {"float64", DepthFormat::Float64}},
         [](Profile& p) -> DepthFormat& { return p.fb.depth; }));
+    k.push_back(intKnob("ts.stages", "texture shader stages (texture units running a shader op)",
+                        1, 8, [](Profile& p) -> int& { return p.ts.stages; }));
+    k.push_back(intKnob("ts.version",
+                        "NV_texture_shader level: 1, 2 (3D ops) or 3 (HILO/affine/pass-through ops)",
+                        1, 3, [](Profile& p) -> int& { return p.ts.version; }));
+    k.push_back(enumKnob<TsArith>(
+        "ts.arith", "texture shader coordinate math (dot products, q divisions, offsets)",
+        {{"binary32", TsArith::Binary32}, {"binary64", TsArith::Binary64}},
+        [](Profile& p) -> TsArith& { return p.ts.arith; }));
+    k.push_back(enumKnob<TsAlphaRgb>(
+        "ts.alpha_rgb",
+        "RGB of an ALPHA texel in the TEXTUREi register: one (Table 3.E) or zero (combiners)",
+        {{"one", TsAlphaRgb::One}, {"zero", TsAlphaRgb::Zero}},
+        [](Profile& p) -> TsAlphaRgb& { return p.ts.alphaRgb; }));
     return k;
 }
 

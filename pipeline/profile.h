@@ -53,6 +53,7 @@ struct Profile {
     raster::ColorKnobs color;  // color.*
     raster::BlendKnobs blend;  // blend.*
     FramebufferKnobs fb;       // fb.*
+    TextureShaderKnobs ts;     // ts.*
 
     static Profile gf3();
     static Profile nv3x();

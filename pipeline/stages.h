@@ -134,7 +134,25 @@ class TextureAccess {
     // incomplete-texture rule).
     void sample(int u, const raster::QuadCoords<Real>& c, raster::QuadColor<Real>& out,
                 uint32_t mask) const noexcept {
+        sampleUnit(units[static_cast<size_t>(u)], c, out, mask);
+    }
+    // The same, expanding the texel for `consumer` whatever the unit's sampler says (texture
+    // shaders read ALPHA as (1,1,1,A) and HILO as (hi,lo,0,0), NV_texture_shader Table 3.E).
+    void sample(int u, const raster::QuadCoords<Real>& c, raster::QuadColor<Real>& out,
+                uint32_t mask, raster::TexConsumer consumer) const noexcept {
         const Unit& unit = units[static_cast<size_t>(u)];
+        if (!unit.texture || unit.params.consumer == consumer) {
+            sampleUnit(unit, c, out, mask);
+            return;
+        }
+        Unit copy = unit;
+        copy.params.consumer = consumer;
+        sampleUnit(copy, c, out, mask);
+    }
+
+  private:
+    void sampleUnit(const Unit& unit, const raster::QuadCoords<Real>& c,
+                    raster::QuadColor<Real>& out, uint32_t mask) const noexcept {
         if (!unit.texture) {
             for (int k = 0; k < 4; ++k) {
                 out.r[k] = out.g[k] = out.b[k] = Real(0);

@@ -1,0 +1,675 @@
+// NV_texture_shader 1–3 stages (see texture_shader.h for the semantics and arithmetic).
+#include "pipeline/texture_shader.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace tetrast::pipeline {
+namespace {
+
+using raster::TexTarget;
+
+// What an op needs; one row per TsOp, in enum order.
+enum class Tgt : uint8_t { None, T1D, T2D, T3D, Rect, Cube };
+enum class Prev : uint8_t {
+    None,     // reads no previous texture input
+    AnyDot,   // RGBA (unsigned/signed) or HILO (unsigned/signed) — the dot-product rules
+    UnsRgba,  // unsigned RGBA
+    UnsHilo,  // unsigned HILO
+    SgnHilo,  // signed HILO
+    Dsdt,     // DS/DT offset group (never available: no DSDT formats)
+    DsdtMag,  // DS/DT/MAG offset group (never available)
+};
+struct OpInfo {
+    TsOp op;
+    const char* name;
+    int version;
+    Tgt target;               // texture the stage fetches from (its own unit)
+    Prev prev;                // previous-texture-input requirement
+    int dotsBefore;           // stages i−1 (and i−2) that must be DOT_PRODUCT_NV
+    bool coords;              // reads its own (s, t, r, q)
+    const char* unsupported;  // non-null: not emulated, why
+};
+
+constexpr const char* kNoCube = "cube-map textures are not emulated (raster/texture.h)";
+constexpr const char* kNoDsdt = "the DSDT texture formats it offsets by are not emulated";
+
+constexpr OpInfo kOps[kTsOpCount] = {
+    {TsOp::None, "NONE", 1, Tgt::None, Prev::None, 0, false, nullptr},
+    {TsOp::Texture1D, "TEXTURE_1D", 1, Tgt::T1D, Prev::None, 0, true, nullptr},
+    {TsOp::Texture2D, "TEXTURE_2D", 1, Tgt::T2D, Prev::None, 0, true, nullptr},
+    {TsOp::TextureRectangle, "TEXTURE_RECTANGLE_NV", 1, Tgt::Rect, Prev::None, 0, true, nullptr},
+    {TsOp::TextureCubeMap, "TEXTURE_CUBE_MAP_ARB", 1, Tgt::Cube, Prev::None, 0, true, kNoCube},
+    {TsOp::PassThrough, "PASS_THROUGH_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
+    {TsOp::CullFragment, "CULL_FRAGMENT_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
+    {TsOp::OffsetTexture2D, "OFFSET_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::Dsdt, 0, true, kNoDsdt},
+    {TsOp::OffsetTexture2DScale, "OFFSET_TEXTURE_2D_SCALE_NV", 1, Tgt::T2D, Prev::DsdtMag, 0, true,
+     kNoDsdt},
+    {TsOp::OffsetTextureRectangle, "OFFSET_TEXTURE_RECTANGLE_NV", 1, Tgt::Rect, Prev::Dsdt, 0, true,
+     kNoDsdt},
+    {TsOp::OffsetTextureRectangleScale, "OFFSET_TEXTURE_RECTANGLE_SCALE_NV", 1, Tgt::Rect,
+     Prev::DsdtMag, 0, true, kNoDsdt},
+    {TsOp::DependentArTexture2D, "DEPENDENT_AR_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::UnsRgba, 0, false,
+     nullptr},
+    {TsOp::DependentGbTexture2D, "DEPENDENT_GB_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::UnsRgba, 0, false,
+     nullptr},
+    {TsOp::DotProduct, "DOT_PRODUCT_NV", 1, Tgt::None, Prev::AnyDot, 0, true, nullptr},
+    {TsOp::DotProductTexture2D, "DOT_PRODUCT_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::AnyDot, 1, true,
+     nullptr},
+    {TsOp::DotProductTextureRectangle, "DOT_PRODUCT_TEXTURE_RECTANGLE_NV", 1, Tgt::Rect,
+     Prev::AnyDot, 1, true, nullptr},
+    {TsOp::DotProductTextureCubeMap, "DOT_PRODUCT_TEXTURE_CUBE_MAP_NV", 1, Tgt::Cube, Prev::AnyDot,
+     2, true, kNoCube},
+    {TsOp::DotProductReflectCubeMap, "DOT_PRODUCT_REFLECT_CUBE_MAP_NV", 1, Tgt::Cube, Prev::AnyDot,
+     2, true, kNoCube},
+    {TsOp::DotProductConstEyeReflectCubeMap, "DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP_NV", 1,
+     Tgt::Cube, Prev::AnyDot, 2, true, kNoCube},
+    {TsOp::DotProductDiffuseCubeMap, "DOT_PRODUCT_DIFFUSE_CUBE_MAP_NV", 1, Tgt::Cube, Prev::AnyDot,
+     1, true, kNoCube},
+    {TsOp::DotProductDepthReplace, "DOT_PRODUCT_DEPTH_REPLACE_NV", 1, Tgt::None, Prev::AnyDot, 1,
+     true, nullptr},
+    {TsOp::Texture3D, "TEXTURE_3D", 2, Tgt::T3D, Prev::None, 0, true, nullptr},
+    {TsOp::DotProductTexture3D, "DOT_PRODUCT_TEXTURE_3D_NV", 2, Tgt::T3D, Prev::AnyDot, 2, true,
+     nullptr},
+    {TsOp::OffsetProjectiveTexture2D, "OFFSET_PROJECTIVE_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::Dsdt, 0,
+     true, kNoDsdt},
+    {TsOp::OffsetProjectiveTexture2DScale, "OFFSET_PROJECTIVE_TEXTURE_2D_SCALE_NV", 3, Tgt::T2D,
+     Prev::DsdtMag, 0, true, kNoDsdt},
+    {TsOp::OffsetProjectiveTextureRectangle, "OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_NV", 3, Tgt::Rect,
+     Prev::Dsdt, 0, true, kNoDsdt},
+    {TsOp::OffsetProjectiveTextureRectangleScale, "OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_SCALE_NV", 3,
+     Tgt::Rect, Prev::DsdtMag, 0, true, kNoDsdt},
+    {TsOp::OffsetHiloTexture2D, "OFFSET_HILO_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::SgnHilo, 0, true,
+     nullptr},
+    {TsOp::OffsetHiloTextureRectangle, "OFFSET_HILO_TEXTURE_RECTANGLE_NV", 3, Tgt::Rect,
+     Prev::SgnHilo, 0, true, nullptr},
+    {TsOp::OffsetHiloProjectiveTexture2D, "OFFSET_HILO_PROJECTIVE_TEXTURE_2D_NV", 3, Tgt::T2D,
+     Prev::SgnHilo, 0, true, nullptr},
+    {TsOp::OffsetHiloProjectiveTextureRectangle, "OFFSET_HILO_PROJECTIVE_TEXTURE_RECTANGLE_NV", 3,
+     Tgt::Rect, Prev::SgnHilo, 0, true, nullptr},
+    {TsOp::DependentHiloTexture2D, "DEPENDENT_HILO_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::UnsHilo, 0,
+     false, nullptr},
+    {TsOp::DependentRgbTexture3D, "DEPENDENT_RGB_TEXTURE_3D_NV", 3, Tgt::T3D, Prev::UnsRgba, 0,
+     false, nullptr},
+    {TsOp::DependentRgbTextureCubeMap, "DEPENDENT_RGB_TEXTURE_CUBE_MAP_NV", 3, Tgt::Cube,
+     Prev::AnyDot, 0, false, kNoCube},
+    {TsOp::DotProductPassThrough, "DOT_PRODUCT_PASS_THROUGH_NV", 3, Tgt::None, Prev::AnyDot, 0,
+     true, nullptr},
+    {TsOp::DotProductTexture1D, "DOT_PRODUCT_TEXTURE_1D_NV", 3, Tgt::T1D, Prev::AnyDot, 0, true,
+     nullptr},
+    {TsOp::DotProductAffineDepthReplace, "DOT_PRODUCT_AFFINE_DEPTH_REPLACE_NV", 3, Tgt::None,
+     Prev::AnyDot, 0, true, nullptr},
+};
+
+const OpInfo& info(TsOp op) { return kOps[static_cast<int>(op)]; }
+
+bool isDepthReplace(TsOp op) {
+    return op == TsOp::DotProductDepthReplace || op == TsOp::DotProductAffineDepthReplace;
+}
+bool computesDot(TsOp op) { return info(op).prev == Prev::AnyDot; }
+
+bool targetMatches(Tgt t, TexTarget target) {
+    switch (t) {
+        case Tgt::T1D:
+            return target == TexTarget::Tex1D;
+        case Tgt::T2D:
+            return target == TexTarget::Tex2D;
+        case Tgt::T3D:
+            return target == TexTarget::Tex3D;
+        case Tgt::Rect:
+            return target == TexTarget::Rectangle;
+        default:
+            return false;
+    }
+}
+
+// Result type of a texel fetch, Invalid for formats without a shader result type.
+TsResultType fetchType(raster::TexFormat f) {
+    using raster::TexFormat;
+    switch (f) {
+        case TexFormat::RGBA8:
+        case TexFormat::LA8:
+        case TexFormat::L8:
+        case TexFormat::A8:
+        case TexFormat::I8:
+            return TsResultType::UnsignedRgba;
+        case TexFormat::SIGNED_RGBA8:
+            return TsResultType::SignedRgba;
+        case TexFormat::HILO16:
+            return TsResultType::UnsignedHilo;
+        case TexFormat::SIGNED_HILO16:
+            return TsResultType::SignedHilo;
+        case TexFormat::RGBA16F:
+        case TexFormat::RGBA32F:
+            return TsResultType::Invalid;
+    }
+    return TsResultType::Invalid;
+}
+
+bool prevAccepts(Prev p, TsResultType t) {
+    switch (p) {
+        case Prev::None:
+            return true;
+        case Prev::AnyDot:
+            return t == TsResultType::UnsignedRgba || t == TsResultType::SignedRgba ||
+                   t == TsResultType::UnsignedHilo || t == TsResultType::SignedHilo;
+        case Prev::UnsRgba:
+            return t == TsResultType::UnsignedRgba;
+        case Prev::UnsHilo:
+            return t == TsResultType::UnsignedHilo;
+        case Prev::SgnHilo:
+            return t == TsResultType::SignedHilo;
+        case Prev::Dsdt:
+        case Prev::DsdtMag:
+            return false;
+    }
+    return false;
+}
+
+std::string stageName(int i, TsOp op) {
+    return fmt::format("texture shader stage {} ({})", i, toString(op));
+}
+
+template <class T>
+inline T clamp01(T v) noexcept {
+    // NaN → 0 (a NaN coordinate passes through as 0, like a NaN texture coordinate).
+    if (!(v > T(0))) return T(0);
+    return v > T(1) ? T(1) : v;
+}
+
+}  // namespace
+
+const char* toString(TsOp op) { return info(op).name; }
+
+std::optional<TsOp> tsOpFromName(std::string_view name) {
+    if (name.substr(0, 3) == "GL_") name.remove_prefix(3);
+    for (const OpInfo& o : kOps) {
+        std::string_view n = o.name;
+        if (name == n) return o.op;
+        // Without the vendor suffix (_NV, _ARB).
+        for (std::string_view suf : {std::string_view("_NV"), std::string_view("_ARB")})
+            if (n.size() > suf.size() && n.substr(n.size() - suf.size()) == suf &&
+                name == n.substr(0, n.size() - suf.size()))
+                return o.op;
+        // TEXTURE_1D etc. also spelled with _NV? No such names; nothing else to try.
+    }
+    return std::nullopt;
+}
+
+int tsOpVersion(TsOp op) { return info(op).version; }
+
+const char* toString(TsDotMapping m) {
+    switch (m) {
+        case TsDotMapping::UnsignedIdentity:
+            return "UNSIGNED_IDENTITY_NV";
+        case TsDotMapping::ExpandNormal:
+            return "EXPAND_NORMAL_NV";
+        case TsDotMapping::ForceBlueToOne:
+            return "FORCE_BLUE_TO_ONE_NV";
+    }
+    return "?";
+}
+
+const char* toString(TsResultType t) {
+    switch (t) {
+        case TsResultType::Invalid:
+            return "invalid";
+        case TsResultType::UnsignedRgba:
+            return "unsigned_rgba";
+        case TsResultType::SignedRgba:
+            return "signed_rgba";
+        case TsResultType::UnsignedHilo:
+            return "unsigned_hilo";
+        case TsResultType::SignedHilo:
+            return "signed_hilo";
+        case TsResultType::Float:
+            return "float";
+    }
+    return "?";
+}
+
+// ---- compile ----------------------------------------------------------------------------------
+
+TextureShaderProgram TextureShaderProgram::compile(const TextureShaderSetup& setup,
+                                                   const Profile& profile) {
+    TextureShaderProgram p;
+    p.setup_ = setup;
+    p.knobs_ = profile.ts;
+    const int n = profile.ts.stages;
+    if (n < 1 || n > kMaxTextureUnits)
+        throw InputError(fmt::format("ts.stages = {}: expected 1..{}", n, kMaxTextureUnits));
+    if (profile.ts.version < 1 || profile.ts.version > 3)
+        throw InputError(fmt::format("ts.version = {}: expected 1..3", profile.ts.version));
+    p.stages_ = n;
+    for (int i = 0; i < kMaxTextureUnits; ++i) {
+        const TextureShaderStage& st = setup.stages[size_t(i)];
+        const OpInfo& oi = info(st.op);
+        if (i >= n) {
+            if (st.op != TsOp::None)
+                throw InputError(
+                    fmt::format("{}: this profile has {} texture shader stages (ts.stages)",
+                                stageName(i, st.op), n));
+            continue;
+        }
+        if (oi.version > profile.ts.version)
+            TETRAST_UNSUPPORTED(fmt::format(
+                "{}: {} is an NV_texture_shader{} operation; this profile has ts.version={}",
+                stageName(i, st.op), oi.name, oi.version, profile.ts.version));
+        if (oi.unsupported)
+            TETRAST_UNSUPPORTED(fmt::format("{}: {} is not emulated: {}", stageName(i, st.op),
+                                            oi.name, oi.unsupported));
+        if (st.mapping == TsDotMapping::ForceBlueToOne && computesDot(st.op) &&
+            profile.ts.version < 3)
+            TETRAST_UNSUPPORTED(fmt::format(
+                "{}: FORCE_BLUE_TO_ONE_NV is NV_texture_shader3; this profile has ts.version={}",
+                stageName(i, st.op), profile.ts.version));
+        // Placement errors (GL INVALID_OPERATION at TexEnv).
+        if (oi.prev != Prev::None) {
+            if (i == 0)
+                throw InputError(
+                    fmt::format("{}: INVALID_OPERATION: unit 0 has no previous texture input",
+                                stageName(i, st.op)));
+            if (st.previous < 0 || st.previous >= i)
+                throw InputError(fmt::format(
+                    "{}: INVALID_OPERATION: PREVIOUS_TEXTURE_INPUT_NV = TEXTURE{} must be a unit "
+                    "below {}",
+                    stageName(i, st.op), st.previous, i));
+        }
+        if (i < oi.dotsBefore + 1 && oi.dotsBefore > 0)
+            throw InputError(fmt::format(
+                "{}: INVALID_OPERATION: needs {} DOT_PRODUCT_NV stage(s) and a previous input "
+                "before it, so it cannot be on unit {}",
+                stageName(i, st.op), oi.dotsBefore, i));
+        if (i == n - 1 && (st.op == TsOp::DotProduct || st.op == TsOp::DotProductDiffuseCubeMap))
+            throw InputError(fmt::format(
+                "{}: INVALID_OPERATION: the last texture shader stage (unit {}) cannot be {}",
+                stageName(i, st.op), i, oi.name));
+        if (oi.coords) {
+            const auto bit = varyingBit(texVarying(i));
+            p.inputs_.groups = uint16_t(p.inputs_.groups | bit);
+        }
+        if (isDepthReplace(st.op)) p.writesDepth_ = true;
+    }
+    return p;
+}
+
+// ---- resolve ------------------------------------------------------------------------------------
+
+template <class Real>
+TsResolution TextureShaderProgram::resolve(const TextureAccess<Real>& tex) const noexcept {
+    TsResolution r;
+    for (int i = 0; i < stages_; ++i) {
+        const TextureShaderStage& st = setup_.stages[size_t(i)];
+        const OpInfo& oi = info(st.op);
+        bool ok = true;
+        TsResultType type = TsResultType::Invalid;
+        // Own texture.
+        TsResultType texType = TsResultType::Invalid;
+        if (oi.target != Tgt::None) {
+            const auto& unit = tex.units[size_t(i)];
+            ok = unit.texture && targetMatches(oi.target, unit.texture->target());
+            if (ok) texType = fetchType(unit.texture->format());
+            ok = ok && texType != TsResultType::Invalid;
+        }
+        // Previous texture input: consistent, not DOT_PRODUCT_NV, of an accepted type.
+        if (ok && oi.prev != Prev::None) {
+            const int pi = st.previous;
+            ok = r.consistent[size_t(pi)] && setup_.stages[size_t(pi)].op != TsOp::DotProduct &&
+                 prevAccepts(oi.prev, r.type[size_t(pi)]);
+        }
+        // Required DOT_PRODUCT_NV stages right before.
+        for (int d = 1; ok && d <= oi.dotsBefore; ++d)
+            ok = setup_.stages[size_t(i - d)].op == TsOp::DotProduct && r.consistent[size_t(i - d)];
+        // Only one consistent depth replace (the first).
+        if (ok && isDepthReplace(st.op)) {
+            if (r.depthStage >= 0) {
+                ok = false;
+            } else {
+                r.depthStage = i;
+            }
+        }
+        if (ok) {
+            switch (st.op) {
+                case TsOp::None:
+                case TsOp::CullFragment:
+                case TsOp::DotProductDepthReplace:
+                case TsOp::DotProductAffineDepthReplace:
+                    type = TsResultType::Invalid;
+                    break;
+                case TsOp::PassThrough:
+                case TsOp::DotProductPassThrough:
+                    type = TsResultType::UnsignedRgba;
+                    break;
+                case TsOp::DotProduct:
+                    type = TsResultType::Float;
+                    break;
+                default:
+                    type = texType;
+                    break;
+            }
+        }
+        r.consistent[size_t(i)] = ok ? 1 : 0;
+        r.type[size_t(i)] = type;
+    }
+    return r;
+}
+
+// ---- run ----------------------------------------------------------------------------------------
+
+template <class Real>
+void TextureShaderProgram::run(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+                               TextureShaderQuadResult<Real>& out) const noexcept {
+    if (knobs_.arith == TsArith::Binary64) {
+        runT<Real, double>(quad, tex, out);
+    } else {
+        runT<Real, float>(quad, tex, out);
+    }
+}
+
+template <class Real, class M>
+void TextureShaderProgram::runT(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+                                TextureShaderQuadResult<Real>& out) const noexcept {
+    out = TextureShaderQuadResult<Real>{};
+    const TsResolution res = resolve(tex);
+    // Shader results in the math type: [stage][component][lane]; dots per stage.
+    M val[kMaxTextureUnits][4][4] = {};
+    M dot[kMaxTextureUnits][4] = {};
+    const uint32_t allLanes = 0xF;
+
+    auto coord = [&](int unit, int c, int k) -> M {
+        return static_cast<M>(quad.v[3 + unit][c][k]);
+    };
+    auto fetch = [&](int unit, const M s[4], const M t[4], const M r[4],
+                     raster::QuadColor<Real>& c) {
+        raster::QuadCoords<Real> qc;
+        for (int k = 0; k < 4; ++k) {
+            qc.s[k] = static_cast<Real>(s[k]);
+            qc.t[k] = static_cast<Real>(t[k]);
+            qc.r[k] = static_cast<Real>(r[k]);
+        }
+        tex.sample(unit, qc, c, allLanes, raster::TexConsumer::TextureShader);
+    };
+    // Dot product of the stage's (s, t, r) with the remapped previous result.
+    auto dotWith = [&](int i, int k) -> M {
+        const TextureShaderStage& st = setup_.stages[size_t(i)];
+        const int p = st.previous;
+        const M s = coord(i, 0, k), t = coord(i, 1, k), r = coord(i, 2, k);
+        const M a = val[p][0][k], b = val[p][1][k], c = val[p][2][k];
+        M z = c;
+        M x = a, y = b;
+        switch (res.type[size_t(p)]) {
+            case TsResultType::UnsignedHilo:
+                z = M(1);
+                break;
+            case TsResultType::SignedHilo: {
+                M w = (M(1) - a * a) - b * b;
+                if (!(w > M(0))) w = M(0);
+                z = std::sqrt(w);
+                break;
+            }
+            case TsResultType::UnsignedRgba:
+                if (st.mapping == TsDotMapping::ExpandNormal) {
+                    x = M(2) * a - M(1);
+                    y = M(2) * b - M(1);
+                    z = M(2) * c - M(1);
+                } else if (st.mapping == TsDotMapping::ForceBlueToOne) {
+                    z = M(1);
+                }
+                break;
+            default:  // signed RGBA: as is
+                break;
+        }
+        const M st0 = s * x;
+        const M st1 = t * y;
+        const M st2 = r * z;
+        return (st0 + st1) + st2;
+    };
+
+    for (int i = 0; i < stages_; ++i) {
+        const TextureShaderStage& st = setup_.stages[size_t(i)];
+        if (!res.consistent[size_t(i)]) continue;  // NONE: (0,0,0,0), invalid
+        raster::QuadColor<Real> texel{};
+        bool fetched = false;
+        M s[4], t[4], r[4];
+        switch (st.op) {
+            case TsOp::None:
+                break;
+            case TsOp::Texture1D:
+            case TsOp::Texture2D:
+            case TsOp::TextureRectangle:
+            case TsOp::Texture3D:
+                for (int k = 0; k < 4; ++k) {
+                    const M q = coord(i, 3, k);
+                    s[k] = coord(i, 0, k) / q;
+                    t[k] = coord(i, 1, k) / q;
+                    r[k] = coord(i, 2, k) / q;
+                }
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
+            case TsOp::PassThrough:
+                for (int k = 0; k < 4; ++k)
+                    for (int c = 0; c < 4; ++c) val[i][c][k] = clamp01(coord(i, c, k));
+                break;
+            case TsOp::CullFragment:
+                for (int k = 0; k < 4; ++k)
+                    for (int c = 0; c < 4; ++c) {
+                        const M x = coord(i, c, k);
+                        const bool pass = st.cull[size_t(c)] == TsCull::Less ? x < M(0) : x >= M(0);
+                        if (!pass) out.kill |= 1u << k;
+                    }
+                break;
+            case TsOp::OffsetHiloTexture2D:
+            case TsOp::OffsetHiloTextureRectangle:
+            case TsOp::OffsetHiloProjectiveTexture2D:
+            case TsOp::OffsetHiloProjectiveTextureRectangle: {
+                const bool proj = st.op == TsOp::OffsetHiloProjectiveTexture2D ||
+                                  st.op == TsOp::OffsetHiloProjectiveTextureRectangle;
+                const auto& m = st.offsetMatrix;
+                const M a1 = M(m[0]), a2 = M(m[1]), a3 = M(m[2]), a4 = M(m[3]);
+                const int p = st.previous;
+                for (int k = 0; k < 4; ++k) {
+                    M s0 = coord(i, 0, k), t0 = coord(i, 1, k);
+                    if (proj) {
+                        const M q = coord(i, 3, k);
+                        s0 = s0 / q;
+                        t0 = t0 / q;
+                    }
+                    const M ds = val[p][0][k], dt = val[p][1][k];
+                    s[k] = (s0 + a1 * ds) + a3 * dt;
+                    t[k] = (t0 + a2 * ds) + a4 * dt;
+                    r[k] = M(0);
+                }
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
+            }
+            case TsOp::DependentArTexture2D:
+            case TsOp::DependentGbTexture2D:
+            case TsOp::DependentHiloTexture2D:
+            case TsOp::DependentRgbTexture3D: {
+                const int p = st.previous;
+                for (int k = 0; k < 4; ++k) {
+                    if (st.op == TsOp::DependentArTexture2D) {
+                        s[k] = val[p][3][k];
+                        t[k] = val[p][0][k];
+                        r[k] = M(0);
+                    } else if (st.op == TsOp::DependentGbTexture2D) {
+                        s[k] = val[p][1][k];
+                        t[k] = val[p][2][k];
+                        r[k] = M(0);
+                    } else if (st.op == TsOp::DependentHiloTexture2D) {
+                        s[k] = val[p][0][k];
+                        t[k] = val[p][1][k];
+                        r[k] = M(0);
+                    } else {
+                        s[k] = val[p][0][k];
+                        t[k] = val[p][1][k];
+                        r[k] = val[p][2][k];
+                    }
+                }
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
+            }
+            case TsOp::DotProduct:
+                for (int k = 0; k < 4; ++k) {
+                    dot[i][k] = dotWith(i, k);
+                    val[i][0][k] = dot[i][k];
+                }
+                break;
+            case TsOp::DotProductPassThrough:
+                for (int k = 0; k < 4; ++k) {
+                    dot[i][k] = dotWith(i, k);
+                    const M v = clamp01(dot[i][k]);
+                    for (int c = 0; c < 4; ++c) val[i][c][k] = v;
+                }
+                break;
+            case TsOp::DotProductTexture1D:
+            case TsOp::DotProductTexture2D:
+            case TsOp::DotProductTextureRectangle:
+            case TsOp::DotProductTexture3D:
+                for (int k = 0; k < 4; ++k) {
+                    dot[i][k] = dotWith(i, k);
+                    if (st.op == TsOp::DotProductTexture1D) {
+                        s[k] = dot[i][k];
+                        t[k] = M(0);
+                        r[k] = M(0);
+                    } else if (st.op == TsOp::DotProductTexture3D) {
+                        s[k] = dot[i - 2][k];
+                        t[k] = dot[i - 1][k];
+                        r[k] = dot[i][k];
+                    } else {
+                        s[k] = dot[i - 1][k];
+                        t[k] = dot[i][k];
+                        r[k] = M(0);
+                    }
+                }
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
+            case TsOp::DotProductDepthReplace:
+            case TsOp::DotProductAffineDepthReplace: {
+                const double lo = std::min(setup_.depthRange[0], setup_.depthRange[1]);
+                const double hi = std::max(setup_.depthRange[0], setup_.depthRange[1]);
+                out.depthReplaced = true;
+                for (int k = 0; k < 4; ++k) {
+                    dot[i][k] = dotWith(i, k);
+                    const M z = st.op == TsOp::DotProductDepthReplace ? dot[i - 1][k] / dot[i][k]
+                                                                      : dot[i][k];
+                    out.depth[k] = static_cast<Real>(z);
+                    const double zd = static_cast<double>(z);
+                    if (!(zd >= lo && zd <= hi)) out.kill |= 1u << k;
+                }
+                break;
+            }
+            default:  // not emulated: compile() refused it
+                break;
+        }
+        if (fetched) {
+            for (int k = 0; k < 4; ++k) {
+                val[i][0][k] = static_cast<M>(texel.r[k]);
+                val[i][1][k] = static_cast<M>(texel.g[k]);
+                val[i][2][k] = static_cast<M>(texel.b[k]);
+                val[i][3][k] = static_cast<M>(texel.a[k]);
+            }
+        }
+        // Typed shader result and the texture unit RGBA result (the TEXTUREi register).
+        const TsResultType type = res.type[size_t(i)];
+        auto& sh = out.shader[size_t(i)];
+        auto& reg = out.tex[size_t(i)];
+        for (int k = 0; k < 4; ++k) {
+            sh.r[k] = static_cast<Real>(val[i][0][k]);
+            sh.g[k] = static_cast<Real>(val[i][1][k]);
+            sh.b[k] = static_cast<Real>(val[i][2][k]);
+            sh.a[k] = static_cast<Real>(val[i][3][k]);
+        }
+        if (type == TsResultType::UnsignedRgba || type == TsResultType::SignedRgba) {
+            reg = sh;
+            if (fetched && knobs_.alphaRgb == TsAlphaRgb::Zero &&
+                raster::baseFormat(tex.units[size_t(i)].texture->format()) ==
+                    raster::BaseFormat::Alpha)
+                for (int k = 0; k < 4; ++k) reg.r[k] = reg.g[k] = reg.b[k] = Real(0);
+        }
+        // HILO, Float, Invalid: the texture unit RGBA result is (0,0,0,0).
+    }
+    for (int i = 0; i < kMaxTextureUnits; ++i) {
+        out.type[size_t(i)] = i < stages_ ? res.type[size_t(i)] : TsResultType::Invalid;
+        out.consistent[size_t(i)] = i < stages_ ? res.consistent[size_t(i)] : 0;
+    }
+}
+
+template TsResolution TextureShaderProgram::resolve<float>(
+    const TextureAccess<float>&) const noexcept;
+template TsResolution TextureShaderProgram::resolve<double>(
+    const TextureAccess<double>&) const noexcept;
+template void TextureShaderProgram::run<float>(const FragmentQuad<float>&,
+                                               const TextureAccess<float>&,
+                                               TextureShaderQuadResult<float>&) const noexcept;
+template void TextureShaderProgram::run<double>(const FragmentQuad<double>&,
+                                                const TextureAccess<double>&,
+                                                TextureShaderQuadResult<double>&) const noexcept;
+
+// ---- minimum texture ----------------------------------------------------------------------------
+
+raster::Texture makeMinimumTexture(int n, MinimumTextureLayout layout,
+                                   const raster::TextureKnobs& knobs) {
+    if (n < 1 || n > 1024)
+        throw InputError(fmt::format("minimum texture resolution {}: expected 1..1024", n));
+    const bool la = layout == MinimumTextureLayout::La8;
+    raster::Texture tex(raster::TexTarget::Tex3D,
+                        la ? raster::TexFormat::LA8 : raster::TexFormat::RGBA8, n, n, n);
+    const size_t nc = la ? 2 : 4;
+    std::vector<float> v(static_cast<size_t>(n) * size_t(n) * size_t(n) * nc);
+    size_t o = 0;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const int m = std::min(i, std::min(j, k));
+                // Texel centre (m + ½)/n, formed in binary64 and rounded once to binary32.
+                const float c = static_cast<float>((m + 0.5) / n);
+                if (la) {
+                    v[o++] = c;
+                    v[o++] = 1.f;
+                } else {
+                    v[o++] = c;
+                    v[o++] = c;
+                    v[o++] = 1.f;
+                    v[o++] = 1.f;
+                }
+            }
+    tex.uploadFloat(v, knobs);
+    return tex;
+}
+
+raster::SamplerState minimumTextureSampler() {
+    raster::SamplerState s;
+    s.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
+              raster::WrapMode::ClampToEdge};
+    s.minFilter = raster::TexFilter::Linear;
+    s.magFilter = raster::TexFilter::Linear;
+    return s;
+}
+
+TextureShaderSetup weilerFigure8Setup(MinimumTextureLayout layout) {
+    TextureShaderSetup s;
+    const TsDotMapping m = layout == MinimumTextureLayout::La8 ? TsDotMapping::ForceBlueToOne
+                                                               : TsDotMapping::UnsignedIdentity;
+    s.stages[0].op = TsOp::Texture3D;
+    s.stages[1].op = TsOp::DotProduct;
+    s.stages[1].mapping = m;
+    s.stages[2].op = TsOp::DotProduct;
+    s.stages[2].mapping = m;
+    s.stages[3].op = TsOp::DotProductTexture3D;
+    s.stages[3].mapping = m;
+    for (int i = 1; i < 4; ++i) s.stages[size_t(i)].previous = 0;
+    return s;
+}
+
+}  // namespace tetrast::pipeline

@@ -1,0 +1,232 @@
+// NV_texture_shader / NV_texture_shader2 / NV_texture_shader3 stages (pipeline-semantics.md §6):
+// the GL state as a plain struct (TextureShaderSetup), compiled once per draw into a
+// TextureShaderProgram that runs 2×2 quads. Its output per unit is the texture unit RGBA result
+// — what the register combiners read as TEXTUREi — plus the typed shader result, a kill mask
+// (CULL_FRAGMENT, depth-replace reject) and an optional replaced depth. The glue FragmentStage
+// (texture shaders → register combiners) is not here.
+//
+// Semantics, as implemented:
+//  * Stages run in unit order over every lane of the quad (helper lanes too, so dependent
+//    fetches see a full quad). Coordinates are the unit's interpolated (s,t,r,q), read
+//    non-projective; ops that divide by q do it here, in the ts.arith type.
+//  * Consistency (§6.1): compile() checks what depends only on the setup (placement errors
+//    are GL INVALID_OPERATION → InputError; ops beyond ts.version or not emulated →
+//    UnsupportedError). Whatever depends on the bound textures (target, format, result types
+//    of previous stages, the one-depth-replace rule) is a forward pass per quad over
+//    the TextureAccess (resolve()); an inconsistent stage behaves as NONE: RGBA (0,0,0,0),
+//    result invalid, and every stage reading it is inconsistent too.
+//  * Arithmetic (ts.arith, [F]): each operation rounded in binary32 or binary64, no fused
+//    multiply-add, fixed evaluation order: dot = (s·a + t·b) + r·c; offset s' = (s + a1·ds) +
+//    a3·dt, t' = (t + a2·ds) + a4·dt; signed HILO's third component
+//    sqrt(max(0, (1 − hi·hi) − lo·lo)) (IEEE sqrt, correctly rounded). Texture fetches take
+//    their coordinates in the interpolator's type (the quad's Real).
+//  * Results: unsigned RGBA in [0,1]; signed RGBA in [−1,1]; HILO shader results are
+//    (hi, lo, 0, 0) and reach the combiners as (0,0,0,0); DOT_PRODUCT's shader result is
+//    the float dot (stored in r), RGBA (0,0,0,0); PASS_THROUGH clamp01(s,t,r,q);
+//    DOT_PRODUCT_PASS_THROUGH clamp01(dot)×4; an ALPHA texel's RGB in the register is
+//    ts.alpha_rgb (1 per Table 3.E by default).
+//  * CULL_FRAGMENT compares with IEEE semantics: GEQUAL passes iff x ≥ 0 (−0 passes),
+//    LESS passes iff x < 0 (so −0 and NaN fail under LESS, NaN fails under GEQUAL).
+//  * DOT_PRODUCT_DEPTH_REPLACE: depth = dotP/dotC; DOT_PRODUCT_AFFINE_DEPTH_REPLACE (ts3):
+//    depth = dotC; a lane whose depth is outside [min(n,f), max(n,f)] of setup.depthRange
+//    (or NaN) is killed.
+//  * Not emulated (UnsupportedError at compile, naming the op): cube-map ops (no cube-map
+//    textures exist in raster/texture.h) and the DS/DT offset ops (no DSDT formats):
+//    TEXTURE_CUBE_MAP, DOT_PRODUCT_TEXTURE_CUBE_MAP, DOT_PRODUCT_REFLECT_CUBE_MAP,
+//    DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP, DOT_PRODUCT_DIFFUSE_CUBE_MAP,
+//    DEPENDENT_RGB_TEXTURE_CUBE_MAP, OFFSET_TEXTURE_2D(_SCALE), OFFSET_TEXTURE_RECTANGLE(_SCALE),
+//    OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE), OFFSET_PROJECTIVE_TEXTURE_RECTANGLE(_SCALE).
+//    The offset arithmetic is emulated through the ts3 OFFSET_HILO_* ops.
+//  * Float textures (RGBA16F/RGBA32F) have no texture-shader result type here: a stage
+//    fetching one is inconsistent.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "pipeline/profile.h"
+#include "pipeline/stages.h"
+#include "raster/texture.h"
+
+namespace tetrast::pipeline {
+
+// SHADER_OPERATION_NV values (GL names without the _NV suffix in comments).
+enum class TsOp : uint8_t {
+    None,
+    Texture1D,
+    Texture2D,
+    TextureRectangle,
+    TextureCubeMap,
+    PassThrough,
+    CullFragment,
+    OffsetTexture2D,
+    OffsetTexture2DScale,
+    OffsetTextureRectangle,
+    OffsetTextureRectangleScale,
+    DependentArTexture2D,
+    DependentGbTexture2D,
+    DotProduct,
+    DotProductTexture2D,
+    DotProductTextureRectangle,
+    DotProductTextureCubeMap,
+    DotProductReflectCubeMap,
+    DotProductConstEyeReflectCubeMap,
+    DotProductDiffuseCubeMap,
+    DotProductDepthReplace,
+    // NV_texture_shader2
+    Texture3D,
+    DotProductTexture3D,
+    // NV_texture_shader3
+    OffsetProjectiveTexture2D,
+    OffsetProjectiveTexture2DScale,
+    OffsetProjectiveTextureRectangle,
+    OffsetProjectiveTextureRectangleScale,
+    OffsetHiloTexture2D,
+    OffsetHiloTextureRectangle,
+    OffsetHiloProjectiveTexture2D,
+    OffsetHiloProjectiveTextureRectangle,
+    DependentHiloTexture2D,
+    DependentRgbTexture3D,
+    DependentRgbTextureCubeMap,
+    DotProductPassThrough,
+    DotProductTexture1D,
+    DotProductAffineDepthReplace,
+};
+inline constexpr int kTsOpCount = static_cast<int>(TsOp::DotProductAffineDepthReplace) + 1;
+
+// GL spelling ("DOT_PRODUCT_NV", "TEXTURE_2D", ...).
+const char* toString(TsOp op);
+// Accepts the GL spelling with or without the GL_ prefix and the _NV suffix.
+std::optional<TsOp> tsOpFromName(std::string_view name);
+// 1, 2 or 3: the NV_texture_shader level that defines the op.
+int tsOpVersion(TsOp op);
+
+enum class TsCull : uint8_t { GEqual, Less };  // CULL_MODES_NV entries
+enum class TsDotMapping : uint8_t {            // RGBA_UNSIGNED_DOT_PRODUCT_MAPPING_NV
+    UnsignedIdentity,
+    ExpandNormal,
+    ForceBlueToOne,  // NV_texture_shader3
+};
+const char* toString(TsDotMapping m);
+
+// TexEnv(TEXTURE_SHADER_NV, ...) state of one texture unit; defaults are the GL defaults.
+struct TextureShaderStage {
+    TsOp op = TsOp::None;
+    int previous = 0;  // PREVIOUS_TEXTURE_INPUT_NV as a unit index (TEXTURE0 + previous)
+    std::array<TsCull, 4> cull{TsCull::GEqual, TsCull::GEqual, TsCull::GEqual, TsCull::GEqual};
+    TsDotMapping mapping = TsDotMapping::UnsignedIdentity;
+    std::array<float, 4> offsetMatrix{1.f, 0.f, 0.f, 1.f};  // a1..a4, column-major [a1 a3; a2 a4]
+    float offsetScale = 1.f;  // OFFSET_TEXTURE_SCALE_NV (the _SCALE ops)
+    float offsetBias = 0.f;   // OFFSET_TEXTURE_BIAS_NV
+};
+
+struct TextureShaderSetup {
+    std::array<TextureShaderStage, kMaxTextureUnits> stages{};
+    std::array<float, 3> constEye{0.f, 0.f, -1.f};  // CONST_EYE_NV
+    // glDepthRange(n, f) of the draw: a replaced depth outside [min, max] kills the lane.
+    std::array<double, 2> depthRange{0.0, 1.0};
+};
+
+// Typed shader result of a stage (NV_texture_shader "texture shader results").
+enum class TsResultType : uint8_t {
+    Invalid,
+    UnsignedRgba,
+    SignedRgba,
+    UnsignedHilo,
+    SignedHilo,
+    Float,  // DOT_PRODUCT_NV
+};
+const char* toString(TsResultType t);
+
+// Per-quad output. Units ≥ stages() are (0,0,0,0), Invalid.
+template <class Real>
+struct TextureShaderQuadResult {
+    // Texture unit RGBA result = combiner register TEXTUREi.
+    std::array<raster::QuadColor<Real>, kMaxTextureUnits> tex{};
+    // Typed shader result: RGBA; (hi, lo, 0, 0); (dot, 0, 0, 0) for Float; 0 for Invalid.
+    std::array<raster::QuadColor<Real>, kMaxTextureUnits> shader{};
+    std::array<TsResultType, kMaxTextureUnits> type{};
+    std::array<uint8_t, kMaxTextureUnits> consistent{};
+    uint32_t kill = 0;           // lanes discarded: CULL_FRAGMENT, depth replace out of range
+    bool depthReplaced = false;  // a consistent depth-replace stage ran: depth[] is valid
+    Real depth[4]{};
+};
+
+// The per-draw, texture-dependent part of consistency (resolve()).
+struct TsResolution {
+    std::array<uint8_t, kMaxTextureUnits> consistent{};
+    std::array<TsResultType, kMaxTextureUnits> type{};
+    int depthStage = -1;  // the consistent depth-replace stage, if any
+};
+
+class TextureShaderProgram {
+  public:
+    TextureShaderProgram() = default;
+    // Validates the setup against the profile (ts.stages, ts.version, ts.arith, ts.alpha_rgb).
+    // InputError for GL INVALID_OPERATION placements (an op needing a previous stage on unit
+    // 0, the dot-product ops on too early a unit, DOT_PRODUCT_NV on the last unit, a previous
+    // input ≥ the unit, a non-NONE op on a unit ≥ ts.stages); UnsupportedError naming an op
+    // that is above ts.version or not emulated (see the file comment).
+    static TextureShaderProgram compile(const TextureShaderSetup& setup, const Profile& profile);
+
+    const TextureShaderSetup& setup() const { return setup_; }
+    int stages() const { return stages_; }
+    // TEXn groups read (all stages whose op reads its coordinates), perspective-correct and
+    // NON-projective.
+    VaryingSpec inputs() const { return inputs_; }
+    bool writesDepth() const { return writesDepth_; }
+
+    // Consistency and result types of every stage for the bound textures.
+    template <class Real>
+    TsResolution resolve(const TextureAccess<Real>& tex) const noexcept;
+
+    // Runs one quad. const, thread safe, no allocation. Real = float or double.
+    template <class Real>
+    void run(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+             TextureShaderQuadResult<Real>& out) const noexcept;
+
+  private:
+    template <class Real, class M>
+    void runT(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+              TextureShaderQuadResult<Real>& out) const noexcept;
+
+    TextureShaderSetup setup_{};
+    int stages_ = 0;
+    TextureShaderKnobs knobs_{};
+    VaryingSpec inputs_{};
+    bool writesDepth_ = false;
+};
+
+// ---- Weiler, Kraus & Ertl 2002 minimum texture (§4.1, Fig. 8; papers.md §1) -------------------
+
+// Layout of the minimum texture's texel.
+enum class MinimumTextureLayout : uint8_t {
+    // LUMINANCE8_ALPHA8 (L = min, A = 1): the paper's choice. Under NV_texture_shader a
+    // DOT_PRODUCT reads (L, L, L) — the constant 1 is reachable only with the ts3
+    // FORCE_BLUE_TO_ONE mapping (s·L + t·L + r).
+    La8,
+    // RGBA8 (min, min, 1, 1): the same trick within NV_texture_shader 1/2 (GeForce3): the
+    // blue 1 lets DOT_PRODUCT add the r coordinate as a constant.
+    Rgba8BlueOne,
+};
+
+// An n×n×n 3D texture whose texel (i, j, k) holds min of its texel centre
+// ((i+½)/n, (j+½)/n, (k+½)/n) = (min(i,j,k)+½)/n, stored as an uploaded float (rounded to
+// 8 bits with the profile's tex.upload_round). Sample it with minimumTextureSampler() and
+// the homogeneous coordinate q (TEXTURE_3D divides by q). n: 1..1024 (InputError otherwise).
+raster::Texture makeMinimumTexture(int n, MinimumTextureLayout layout = MinimumTextureLayout::La8,
+                                   const raster::TextureKnobs& knobs = {});
+// CLAMP_TO_EDGE on s, t, r (ray parameters > 1 clamp harmlessly, §4.1), LINEAR.
+raster::SamplerState minimumTextureSampler();
+
+// The Figure 8 setup: stage 0 TEXTURE_3D (minimum texture, coordinates (t1, t2, t3, w));
+// stage 1 DOT_PRODUCT (w·g_d, 0, s_f) → s_b = g_d·l + s_f; stage 2 DOT_PRODUCT (0, 0, s_f) →
+// s_f; stage 3 DOT_PRODUCT_TEXTURE_3D (w, 0, 0) → l, and the 3D lookup at (s_b, s_f, l).
+// The constant s_f rides in r (the paper puts it in q, which NV_texture_shader's 3-component
+// dot product does not read). La8 sets FORCE_BLUE_TO_ONE on stages 1–2 (needs ts.version 3);
+// Rgba8BlueOne uses UNSIGNED_IDENTITY (any version ≥ 2).
+TextureShaderSetup weilerFigure8Setup(MinimumTextureLayout layout);
+
+}  // namespace tetrast::pipeline
