@@ -47,6 +47,7 @@
 #include <string_view>
 
 #include "pipeline/profile.h"
+#include "pipeline/program_lexer.h"
 #include "pipeline/stages.h"
 #include "raster/texture.h"
 
@@ -198,6 +199,23 @@ class TextureShaderProgram {
     VaryingSpec inputs_{};
     bool writesDepth_ = false;
 };
+
+// ---- nvparse "!!TS1.0" text (pipeline/ts_parser.cpp)
+// ---------------------------------------------
+
+// Parses an nvparse texture-shader script: the header `!!TS1.0`, then one instruction per
+// stage ending in `;` (nop(), texture_1d/2d/3d/rectangle/cube_map(), pass_through(),
+// cull_fragment(GEQUAL_TO_ZERO|LESS_THAN_ZERO ×4), offset_[projective_]2d|rectangle[_scale]
+// (texN, a1, a2, a3, a4[, scale, bias]), dependent_ar|gb(texN), and the dot-product families
+// dot_product_2d|rectangle|depth_replace_1of2/2of2, dot_product_3d|cube_map|
+// reflect_cube_map_eye_from_qs|reflect_cube_map_const_eye|
+// cube_map_and_reflect_cube_map_eye_from_qs|cube_map_and_reflect_cube_map_const_eye_1of3..3of3
+// whose argument is texN or expand(texN) (EXPAND_NORMAL); the const_eye 1of3 forms add
+// the eye vector ex, ey, ez). `//`, `/* */` and `#` comments. A family must appear complete
+// and in order (1of2 then 2of2). Fewer than `maxStages` instructions leave NONE.
+// Errors are ProgramError (an InputError): "FILE:LINE: column C: message (at 'TOKEN')".
+TextureShaderSetup parseTextureShaderText(std::string_view source, const std::string& file = "",
+                                          int maxStages = 4);
 
 // ---- Weiler, Kraus & Ertl 2002 minimum texture (§4.1, Fig. 8; papers.md §1) -------------------
 
