@@ -1,6 +1,9 @@
-// Precision knobs of the programmable vertex stage (pipeline-semantics.md §0, §2.5, §3.1).
+// Precision knobs of the programmable stages: vertex programs (pipeline-semantics.md §0, §2.5,
+// §3.1) and register combiners (§7.5).
 // The Profile (pipeline/profile.h) embeds these; stage code reads knobs, never profile names.
 #pragma once
+
+#include <cstdint>
 
 namespace tetrast::pipeline {
 
@@ -22,6 +25,26 @@ struct VertexKnobs {
     VpArith arbArith = VpArith::Binary32Rne;  // vp.arb_arith
     VpRcp rcp = VpRcp::Exact;                 // vp.rcp = exact | approx22
     VpExpLog explog = VpExpLog::Accurate;     // vp.explog = accurate | spec_worst
+};
+
+// Register combiner arithmetic (pipeline/combiners.h, §7.5).
+enum class CombArith : uint8_t {
+    Fixed,  // signed fixed point k/S, S = 2^(bits-1) - 1, on every register write
+    Float,  // binary64, clamps only as the spec writes them (`exact` profile)
+};
+// Where and how fixed-point combiner values are rounded onto the grid: on the register write
+// only (products and sums exact), or also after every product / dot product; nearest (half
+// up) or truncating (floor, two's complement bits dropped).
+enum class CombRound : uint8_t { WriteNearest, WriteTruncate, ProductNearest, ProductTruncate };
+inline constexpr bool combRoundTruncates(CombRound r) {
+    return r == CombRound::WriteTruncate || r == CombRound::ProductTruncate;
+}
+
+struct CombinerKnobs {
+    int stages = 8;                             // combiner.stages: MAX_GENERAL_COMBINERS (2..8)
+    int bits = 9;                               // combiner.bits: signed width incl. sign (2..16)
+    CombRound round = CombRound::WriteNearest;  // combiner.round
+    CombArith arith = CombArith::Fixed;         // combiner.arith = fixed | float
 };
 
 }  // namespace tetrast::pipeline

@@ -20,6 +20,8 @@ Profile Profile::gf3() {
     p.blend.floatBlend = raster::FloatBlend::None;
     p.fb = FramebufferKnobs{};
     p.ts = TextureShaderKnobs{};  // 4 stages, NV_texture_shader2, binary32
+    // NV2x: 8 general combiners [?], 9-bit k/255 rounded to nearest on register writes [R].
+    p.combiner = CombinerKnobs{};
     return p;
 }
 
@@ -63,6 +65,7 @@ Profile Profile::exact() {
     p.fb.depth = raster::DepthFormat::Float64;
     p.ts.version = 3;
     p.ts.arith = TsArith::Binary64;
+    p.combiner.arith = CombArith::Float;
     return p;
 }
 
@@ -247,6 +250,25 @@ std::vector<Knob> buildKnobs() {
         "RGB of an ALPHA texel in the TEXTUREi register: one (Table 3.E) or zero (combiners)",
         {{"one", TsAlphaRgb::One}, {"zero", TsAlphaRgb::Zero}},
         [](Profile& p) -> TsAlphaRgb& { return p.ts.alphaRgb; }));
+    k.push_back(intKnob("combiner.stages",
+                        "MAX_GENERAL_COMBINERS: general combiner stages available (spec: >= 2)", 2,
+                        8, [](Profile& p) -> int& { return p.combiner.stages; }));
+    k.push_back(intKnob("combiner.bits",
+                        "signed combiner register width: value k/(2^(bits-1)-1), 9 = k/255", 2, 16,
+                        [](Profile& p) -> int& { return p.combiner.bits; }));
+    k.push_back(enumKnob<CombRound>(
+        "combiner.round",
+        "combiner rounding: on register writes only or also after each product; nearest "
+        "(half up) or truncate (floor)",
+        {{"write_nearest", CombRound::WriteNearest},
+         {"write_truncate", CombRound::WriteTruncate},
+         {"product_nearest", CombRound::ProductNearest},
+         {"product_truncate", CombRound::ProductTruncate}},
+        [](Profile& p) -> CombRound& { return p.combiner.round; }));
+    k.push_back(enumKnob<CombArith>("combiner.arith",
+                                    "combiner arithmetic: fixed point grid or binary64 (float)",
+                                    {{"fixed", CombArith::Fixed}, {"float", CombArith::Float}},
+                                    [](Profile& p) -> CombArith& { return p.combiner.arith; }));
     return k;
 }
 

@@ -3,8 +3,8 @@
 // nv3x, nv40 and exact. Every knob has a dotted name and can be set from text
 // (`--set raster.subpixel_bits=4`); stage code reads knobs, never the profile's name.
 //
-// Knobs that belong to stages not built yet (register combiners, fragment programs) are
-// added together with those stages, never reserved ahead.
+// Knobs that belong to stages not built yet (fragment programs) are added together with those
+// stages, never reserved ahead.
 #pragma once
 
 #include <cstdint>
@@ -54,6 +54,7 @@ struct Profile {
     raster::BlendKnobs blend;  // blend.*
     FramebufferKnobs fb;       // fb.*
     TextureShaderKnobs ts;     // ts.*
+    CombinerKnobs combiner;    // combiner.*
 
     static Profile gf3();
     static Profile nv3x();

@@ -99,8 +99,9 @@ std::string errorOf(Profile& p, const char* name, const char* value) {
 
 TEST(Profile, BadNamesAndValuesAreClearErrors) {
     Profile p = Profile::gf3();
-    const std::string unknown = errorOf(p, "combiner.bits", "10");
-    EXPECT_NE(unknown.find("unknown knob 'combiner.bits'"), std::string::npos) << unknown;
+    const std::string unknown = errorOf(p, "combiner.width", "10");
+    EXPECT_NE(unknown.find("unknown knob 'combiner.width'"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("combiner.bits"), std::string::npos) << unknown;
     EXPECT_NE(unknown.find("raster.subpixel_bits"), std::string::npos) << unknown;
     for (const char* bad : {"17", "0", "-1", "4x", "", " 4", "four"}) {
         const std::string e = errorOf(p, "raster.subpixel_bits", bad);
