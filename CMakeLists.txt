@@ -17,6 +17,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(TetrastWarnings)
 include(TetrastDependencies)
 include(TetrastModule)
+include(TetrastResources)
 
 # Where the real data sets live (tests skip what needs them when it is absent).
 set(TETRAST_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
@@ -28,6 +29,7 @@ tetrast_module(raster    PUBLIC_DEPS tetrast::core)
 tetrast_module(pipeline  PUBLIC_DEPS tetrast::raster)
 tetrast_module(sort      PUBLIC_DEPS tetrast::core)
 tetrast_module(tetra     PUBLIC_DEPS tetrast::pipeline tetrast::sort PRIVATE_DEPS TetGen::TetGen)
+tetrast_embed_programs(tetrast_tetra tetra/programs)
 tetrast_module(reference PUBLIC_DEPS tetrast::core PRIVATE_DEPS embree)
 
 # The scene / experiment loader is an apps/ library reused by tests and benchmarks.

@@ -1,0 +1,243 @@
+// The Projected Tetrahedra variants of issue 9 on the emulated device:
+//  pt/classic — Shirley & Tuchman 1990 as VTK's vtkProjectedTetrahedraMapper does it: the
+//    thick vertex gets the mean of the TF colours and extinctions at its front and back
+//    points and opacity 1 − exp(−tau·l), the silhouette vertices their TF colour with zero
+//    opacity; premultiplied colours are sent as vertex colours (8-bit after interpolation on
+//    the fixed-point profiles) and Gouraud shaded; back-to-front ONE / ONE_MINUS_SRC_ALPHA.
+//  pt/stein — Stein, Becker & Max 1994: the mean extinction and the thickness of the segment
+//    at each fan vertex become texture coordinates of a 2D INTENSITY8 texture holding
+//    1 − exp(−tau·l), so the opacity is exponentiated per fragment; the mean TF colour is
+//    Gouraud shaded and MODULATE gives premultiplied (c·α, α); same blending.
+//  pt/preint — Röttger, Kraus & Ertl 2000: (s_front, s_back, l) as texture coordinates,
+//    interpolated screen-linearly as they did, into the 3D pre-integrated table (tetra/preint),
+//    the fetched RGBA replaces the fragment colour, same blending. On gf3 the 3D fetch is the
+//    TEXTURE_3D texture-shader stage feeding the default register combiners, which is the
+//    fixed-function REPLACE path here until the texture-shader issue lands.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "raster/texture.h"
+#include "tetra/preint.h"
+#include "tetra/pt_classify.h"
+#include "tetra/render_detail.h"
+
+namespace tetrast::tetra::detail {
+
+namespace {
+
+// Vertex data of the fans, 5 vertices per tet slot (thick vertex + 4 corners).
+struct FanArrays {
+    std::vector<double> pos, color, tex;
+    std::vector<uint8_t> triCount;
+    std::vector<std::array<std::array<uint8_t, 3>, 4>> tri;
+    std::vector<uint8_t> ptClass;
+};
+
+enum class PtMethod { Classic, Stein, Preint };
+
+}  // namespace
+
+Image renderPt(const RenderRequest& rq, RenderStats& st) {
+    const TetMesh& mesh = *rq.mesh;
+    const Variant& var = rq.variant;
+    const PtMethod method = var.method() == "classic" ? PtMethod::Classic
+                            : var.method() == "stein" ? PtMethod::Stein
+                                                      : PtMethod::Preint;
+    const OpticalModel model = rq.optics.model;
+    if (model != OpticalModel::EmissionAbsorption &&
+        !(method == PtMethod::Preint && model == OpticalModel::Absorption))
+        throw InputError(fmt::format(
+            "pt/{} renders emission_absorption{}; model '{}' is not available for it", var.method(),
+            method == PtMethod::Preint ? " and absorption" : "", toString(model)));
+    if (rq.optics.depthCue || rq.optics.lighting)
+        throw InputError("pt: depth cueing and lighting are not available for the PT variants yet");
+
+    const PreparedCells cells = prepareCells(rq, isOrderIndependent(model), st);
+    const std::vector<uint32_t>& drawList = cells.drawList;
+    const auto s = mesh.scalar();
+
+    // ---- tables ------------------------------------------------------------------------
+    auto t0 = Clock::now();
+    const double sMin = cells.sMin, sMax = cells.sMax, lMax = cells.lMax;
+    std::shared_ptr<const PreintTable> table;
+    std::shared_ptr<raster::Texture> texture;
+    if (method == PtMethod::Preint) {
+        TableLayout L;
+        L.nFront = L.nBack = var.getInt("lut_size");
+        L.nLength = var.getInt("lut_length");
+        L.sMin = sMin;
+        L.sMax = sMax;
+        L.lMax = lMax;
+        L.axis = parseLengthAxis(var.get("lut_scale"));
+        L.storage = parseTableStorage(var.get("lut"));
+        TableOptions opt;
+        opt.build = parseTableBuild(var.get("lut_build"));
+        if (L.storage == TableStorage::Hilo16)
+            TETRAST_UNSUPPORTED(
+                "pt/preint with lut=hilo16 (two HILO lookups need the combiners or a "
+                "fragment program: use method kraus once it lands)");
+        table = cachedTable(rq.tf, rq.optics, L, opt);
+        for (int c = 0; c < 3; ++c)
+            if (table->scale[static_cast<size_t>(c)] > 1.0)
+                TETRAST_UNSUPPORTED(
+                    "pt/preint with transfer-function colours above 1 (the table "
+                    "would need a combiner scale)");
+        const auto fmtTex = L.storage == TableStorage::Float ? raster::TexFormat::RGBA32F
+                                                             : raster::TexFormat::RGBA8;
+        texture = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D, fmtTex, L.nFront,
+                                                    L.nBack, L.nLength);
+        std::vector<float> texels(table->rgba.size());
+        for (size_t i = 0; i < texels.size(); ++i) texels[i] = static_cast<float>(table->rgba[i]);
+        texture->uploadFloat(texels, rq.profile.tex);
+    }
+    double tauMax = 0.0;
+    int expSize = 0;
+    if (method == PtMethod::Stein) {
+        for (const TfPoint& p : rq.tf.points()) tauMax = std::max(tauMax, p.tau);
+        if (!(tauMax > 0.0)) tauMax = 1.0;
+        expSize = var.getInt("exp_size");
+        // Texel (i, j) holds 1 − exp(−tau_i·l_j), tau_i = tauMax·i/(n−1), l_j = lMax·j/(n−1).
+        texture = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D, raster::TexFormat::I8,
+                                                    expSize, expSize);
+        std::vector<float> texels(static_cast<size_t>(expSize) * static_cast<size_t>(expSize));
+        for (int j = 0; j < expSize; ++j)
+            for (int i = 0; i < expSize; ++i) {
+                const double tau = tauMax * i / (expSize - 1), l = lMax * j / (expSize - 1);
+                texels[static_cast<size_t>(j) * static_cast<size_t>(expSize) +
+                       static_cast<size_t>(i)] = static_cast<float>(-std::expm1(-tau * l));
+            }
+        texture->uploadFloat(texels, rq.profile.tex);
+    }
+    st.tablesSeconds = since(t0);
+
+    // ---- classify and build the fans (CPU work, as the papers did) ------------------------
+    t0 = Clock::now();
+    const glm::dmat4 vp = rq.camera.viewProjection();
+    const bool persp = rq.camera.projection == Projection::Perspective;
+    const glm::dvec3 eye = rq.camera.eye, dir = rq.camera.viewDir();
+    const size_t nd = drawList.size();
+    FanArrays fa;
+    fa.pos.resize(nd * 5 * 3);
+    fa.color.resize(method != PtMethod::Preint ? nd * 5 * 4 : 0);
+    fa.tex.resize(method != PtMethod::Classic ? nd * 5 * 3 : 0);
+    fa.triCount.assign(nd, 0);
+    fa.tri.resize(nd);
+    fa.ptClass.assign(nd, 0);
+    const TableLayout* L = table ? &table->layout : nullptr;
+    parallelFor(nd, 1024, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) {
+            const Tet& v = mesh.tets[drawList[i]];
+            std::array<glm::dvec3, 4> p;
+            std::array<double, 4> sv;
+            bool behind = false;
+            for (size_t k = 0; k < 4; ++k) {
+                p[k] = mesh.position(v[k]);
+                sv[k] = s[v[k]];
+                behind = behind || !((vp * glm::dvec4(p[k], 1.0)).w > 0.0);
+            }
+            if (behind) continue;  // triCount stays 0: counted below
+            const PtFan fan = classifyTet(p, sv, vp, persp, eye, dir);
+            fa.triCount[i] = static_cast<uint8_t>(fan.triangleCount);
+            fa.tri[i] = fan.triangle;
+            fa.ptClass[i] = static_cast<uint8_t>(fan.ptClass);
+            for (size_t k = 0; k < 5; ++k) {
+                const PtVertex& pv = fan.vertex[k];
+                double* P = &fa.pos[(i * 5 + k) * 3];
+                if (method == PtMethod::Preint) {
+                    // Projected on the CPU to NDC with w = 1, so the device interpolates the
+                    // texture coordinates screen-linearly (as Röttger et al. did).
+                    const glm::dvec4 c = vp * glm::dvec4(pv.position, 1.0);
+                    P[0] = c.x / c.w;
+                    P[1] = c.y / c.w;
+                    P[2] = c.z / c.w;
+                } else {
+                    P[0] = pv.position.x;
+                    P[1] = pv.position.y;
+                    P[2] = pv.position.z;
+                }
+                if (method == PtMethod::Classic) {
+                    const TfSample f = rq.tf.evaluate(pv.sFront), g = rq.tf.evaluate(pv.sBack);
+                    const double tau = 0.5 * (f.tau + g.tau);
+                    const double alpha =
+                        pv.thickness > 0.0 ? -std::expm1(-tau * pv.thickness) : 0.0;
+                    double* C = &fa.color[(i * 5 + k) * 4];
+                    C[0] = 0.5 * (f.r + g.r) * alpha;
+                    C[1] = 0.5 * (f.g + g.g) * alpha;
+                    C[2] = 0.5 * (f.b + g.b) * alpha;
+                    C[3] = alpha;
+                } else if (method == PtMethod::Stein) {
+                    const TfSample f = rq.tf.evaluate(pv.sFront), g = rq.tf.evaluate(pv.sBack);
+                    double* C = &fa.color[(i * 5 + k) * 4];
+                    C[0] = 0.5 * (f.r + g.r);
+                    C[1] = 0.5 * (f.g + g.g);
+                    C[2] = 0.5 * (f.b + g.b);
+                    C[3] = 1.0;
+                    // Texel-centre coordinates of (mean tau, thickness): affine, so
+                    // interpolating them interpolates the two quantities.
+                    const double n = expSize;
+                    double* T = &fa.tex[(i * 5 + k) * 3];
+                    T[0] =
+                        (std::clamp(0.5 * (f.tau + g.tau) / tauMax, 0.0, 1.0) * (n - 1) + 0.5) / n;
+                    T[1] = (std::clamp(pv.thickness / lMax, 0.0, 1.0) * (n - 1) + 0.5) / n;
+                    T[2] = 0.0;
+                } else {
+                    double* T = &fa.tex[(i * 5 + k) * 3];
+                    T[0] = L->sCoord(pv.sFront, L->nFront);
+                    T[1] = L->sCoord(pv.sBack, L->nBack);
+                    T[2] = L->lengthCoord(pv.thickness);
+                }
+            }
+        }
+    });
+    std::vector<uint32_t> indices;
+    indices.reserve(nd * 12);
+    for (size_t i = 0; i < nd; ++i) {
+        if (fa.triCount[i] == 0) {
+            ++st.tetsBehindEye;
+            continue;
+        }
+        ++st.tetsDrawn;
+        (fa.ptClass[i] == 1 ? st.class1 : st.class2)++;
+        for (int k = 0; k < fa.triCount[i]; ++k)
+            for (int c = 0; c < 3; ++c)
+                indices.push_back(static_cast<uint32_t>(
+                    i * 5 + fa.tri[i][static_cast<size_t>(k)][static_cast<size_t>(c)]));
+    }
+
+    // ---- device state and draw ----------------------------------------------------------
+    pipeline::Device dev(rq.profile);
+    dev.resize(rq.camera.width, rq.camera.height);
+    dev.clear({rq.background[0], rq.background[1], rq.background[2], rq.background[3]});
+    dev.setMvp(method == PtMethod::Preint ? glm::dmat4(1.0) : vp);
+    raster::BlendState blend;
+    blend.enabled = true;
+    blend.srcRgb = blend.srcAlpha = raster::BlendFactor::One;
+    blend.dstRgb = blend.dstAlpha = raster::BlendFactor::OneMinusSrcAlpha;
+    dev.setBlend(blend);
+    pipeline::VertexArrays va;
+    va.count = nd * 5;
+    va.set(pipeline::kAttribPosition, fa.pos.data(), 3);
+    if (method != PtMethod::Preint) va.set(pipeline::kAttribColor0, fa.color.data(), 4);
+    if (method != PtMethod::Classic) {
+        raster::SamplerState smp;
+        smp.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
+                    raster::WrapMode::ClampToEdge};
+        smp.minFilter = smp.magFilter = raster::TexFilter::Linear;
+        dev.bindTexture(0, texture, smp);
+        dev.setTexEnv(0, method == PtMethod::Stein ? pipeline::TexEnvMode::Modulate
+                                                   : pipeline::TexEnvMode::Replace);
+        dev.enableTexture(0, true);
+        va.set(pipeline::kAttribTex0, fa.tex.data(), 3);
+    }
+    st.draw = dev.draw(va, indices);
+    Image img = dev.readBack();
+    st.drawSeconds = since(t0);
+    return img;
+}
+
+}  // namespace tetrast::tetra::detail

@@ -1,0 +1,37 @@
+// Internal pieces shared by the algorithms behind tetra::render (design.md §2, §8): the
+// common "prepare" and "sort" steps and one entry point per algorithm. Not part of the
+// public API; include only from tetra/*.cpp.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "core/image.h"
+#include "tetra/render.h"
+
+namespace tetrast::tetra::detail {
+
+using Clock = std::chrono::steady_clock;
+inline double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The cells an algorithm draws, in drawing order, and the ranges its tables need.
+struct PreparedCells {
+    std::vector<uint32_t> drawList;  // visible cells; sorted back to front when sorted
+    double sMin = 0, sMax = 1;       // scalar range of the mesh (sMax > sMin)
+    double lMax = 1;                 // longest edge of a drawn cell (> 0)
+};
+
+// Culls cells whose scalar range the TF maps to nothing (variant knob `cull`), orders the
+// rest by the variant's `sort` knob ("auto": none for order-independent models, else mpvo on
+// convex meshes and mpvonc otherwise; `orderIndependent` says whether this algorithm's model
+// commutes), and measures the ranges. Fills st.prepareSeconds, sortSeconds, tetsCulled,
+// sortMethod, cellsInCycles.
+PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, RenderStats& st);
+
+// One entry point per algorithm (variant.algorithm); each fills the rest of `st`.
+Image renderPt(const RenderRequest& rq, RenderStats& st);  // tetra/pt_render.cpp
+
+}  // namespace tetrast::tetra::detail
