@@ -133,4 +133,42 @@ void ProgramLexer::failAtEnd(const Token& near, const std::string& message) cons
                        describe(near), message);
 }
 
+size_t blankCComments(std::string& s) {
+    size_t i = 0;
+    while (i + 1 < s.size()) {
+        if (s[i] == '/' && s[i + 1] == '/') {
+            while (i < s.size() && s[i] != '\n') s[i++] = ' ';
+        } else if (s[i] == '/' && s[i + 1] == '*') {
+            const size_t start = i;
+            s[i++] = ' ';
+            s[i++] = ' ';
+            for (;;) {
+                if (i >= s.size()) return start;
+                if (s[i] == '*' && i + 1 < s.size() && s[i + 1] == '/') {
+                    s[i++] = ' ';
+                    s[i++] = ' ';
+                    break;
+                }
+                if (s[i] != '\n') s[i] = ' ';
+                ++i;
+            }
+        } else {
+            ++i;
+        }
+    }
+    return std::string::npos;
+}
+
+void failUnterminatedComment(std::string_view text, size_t at, const std::string& file) {
+    int line = 1;
+    size_t lineStart = 0;
+    for (size_t i = 0; i < at && i < text.size(); ++i)
+        if (text[i] == '\n') {
+            ++line;
+            lineStart = i + 1;
+        }
+    throw ProgramError(file, static_cast<int64_t>(at), line, static_cast<int>(at - lineStart) + 1,
+                       "/*", "unterminated /* comment");
+}
+
 }  // namespace tetrast::pipeline

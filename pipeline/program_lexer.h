@@ -88,4 +88,12 @@ class ProgramLexer {
 // Text of a token for messages ("end of input" at the end).
 std::string describe(const Token& t);
 
+// The nvparse script languages (!!TS1.0, !!RC1.0) also take `// …` and `/* … */` comments:
+// replaces them by spaces, keeping newlines so line and column positions stay valid. Returns
+// the offset of an unterminated `/*`, or npos.
+size_t blankCComments(std::string& s);
+// Throws the ProgramError for an unterminated `/*` at byte `at` of `text`.
+[[noreturn]] void failUnterminatedComment(std::string_view text, size_t at,
+                                          const std::string& file);
+
 }  // namespace tetrast::pipeline

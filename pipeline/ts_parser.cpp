@@ -1,7 +1,7 @@
 // nvparse `!!TS1.0` texture-shader scripts → TextureShaderSetup (grammar of nvparse's
 // ts1.0_grammar.y: one instruction per texture unit, `;`-terminated; see texture_shader.h).
-// Written on the shared ProgramLexer; C/C++ comments are blanked out first (keeping line and
-// column positions), since the lexer knows only `#` comments.
+// Written on the shared ProgramLexer; C/C++ comments are blanked out first (blankCComments,
+// keeping line and column positions), since the lexer knows only `#` comments.
 #include <fmt/format.h>
 
 #include <charconv>
@@ -12,34 +12,6 @@
 
 namespace tetrast::pipeline {
 namespace {
-
-// Replaces `// …` and `/* … */` by spaces (newlines kept). Returns the offset of an
-// unterminated `/*`, or npos.
-size_t blankComments(std::string& s) {
-    size_t i = 0;
-    while (i + 1 < s.size()) {
-        if (s[i] == '/' && s[i + 1] == '/') {
-            while (i < s.size() && s[i] != '\n') s[i++] = ' ';
-        } else if (s[i] == '/' && s[i + 1] == '*') {
-            const size_t start = i;
-            s[i++] = ' ';
-            s[i++] = ' ';
-            for (;;) {
-                if (i >= s.size()) return start;
-                if (s[i] == '*' && i + 1 < s.size() && s[i + 1] == '/') {
-                    s[i++] = ' ';
-                    s[i++] = ' ';
-                    break;
-                }
-                if (s[i] != '\n') s[i] = ' ';
-                ++i;
-            }
-        } else {
-            ++i;
-        }
-    }
-    return std::string::npos;
-}
 
 // A dot-product family: the op of each part (1of2/2of2 or 1of3..3of3).
 struct Family {
@@ -300,24 +272,13 @@ TextureShaderSetup parseTextureShaderText(std::string_view source, const std::st
         throw InputError(
             fmt::format("texture shader stages {}: expected 1..{}", maxStages, kMaxTextureUnits));
     std::string text(source);
-    const size_t unterminated = blankComments(text);
+    const size_t unterminated = blankCComments(text);
     constexpr std::string_view kHeader = "!!TS1.0";
     if (text.compare(0, kHeader.size(), kHeader) != 0) {
         ProgramLexer lex(text, file, 0);
         lex.fail(lex.peek(), "a texture shader script starts with !!TS1.0");
     }
-    if (unterminated != std::string::npos) {
-        int line = 1;
-        size_t ls = 0;
-        for (size_t i = 0; i < unterminated; ++i)
-            if (text[i] == '\n') {
-                ++line;
-                ls = i + 1;
-            }
-        throw ProgramError(file, static_cast<int64_t>(unterminated), line,
-                           static_cast<int>(unterminated - ls) + 1, "/*",
-                           "unterminated /* comment");
-    }
+    if (unterminated != std::string::npos) failUnterminatedComment(text, unterminated, file);
     return TsParser(text, file, kHeader.size(), maxStages).parse();
 }
 
