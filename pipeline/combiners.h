@@ -36,6 +36,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pipeline/knobs.h"
@@ -228,5 +229,16 @@ class CombinerProgram {
     CombRegMask readMask_ = 0, writeMask_ = 0;
     std::vector<OpStage> stages_;
 };
+
+// Parses an nvparse `!!RC1.0` register-combiner script (pipeline/rc_parser.cpp; grammar of
+// NVIDIA SDK nvparse rc1.0): optional global `const0 = (r, g, b, a);` / `const1`, up to 8 general
+// combiners `{ [const0 = ...;] rgb { spare0 = expand(tex0) . col0; ... [scale_by_two();] }
+// alpha { ... } }` with `reg = a * b;`, `reg = a . b;`, `reg = a;`, `reg = mux();`,
+// `reg = sum();`, then the final combiner `final_product = e * f;`, `clamp_color_sum();`,
+// `out.rgb = lerp(a, b, c) + d;` (or `a * b + d`, `a + b`, `a`, ...) and `out.a = g;`.
+// Stage-local constants turn on PER_STAGE_CONSTANTS (stages without one use the global
+// value, as nvparse does). `//`, `/* */` and `#` comments. Errors are ProgramError
+// (an InputError: "FILE:LINE: column C: message (at 'TOKEN')").
+CombinerSetup parseRegisterCombiners(std::string_view source, const std::string& fileName);
 
 }  // namespace tetrast::pipeline
