@@ -10,9 +10,14 @@
 //    Gouraud shaded and MODULATE gives premultiplied (c·α, α); same blending.
 //  pt/preint — Röttger, Kraus & Ertl 2000: (s_front, s_back, l) as texture coordinates,
 //    interpolated screen-linearly as they did, into the 3D pre-integrated table (tetra/preint),
-//    the fetched RGBA replaces the fragment colour, same blending. On gf3 the 3D fetch is the
-//    TEXTURE_3D texture-shader stage feeding the default register combiners, which is the
-//    fixed-function REPLACE path here until the texture-shader issue lands.
+//    the fetched RGBA is the fragment colour, same blending.
+// Fragment path (variant knob `path`): `combiners` is the GeForce3 way — a texture-shader
+// stage (TEXTURE_3D for preint, TEXTURE_2D for stein) feeding the register combiners
+// (pipeline/nv_fragment.h): preint passes TEXTURE0 through general combiner 0, stein computes
+// TEXTURE0 · PRIMARY there. `fixed` is the fixed-function texture environment (REPLACE /
+// MODULATE). Float tables have no texture-shader result type, so `auto` takes `fixed` for them.
+// Either path outputs colours in [0, 1] (the combiners clamp their registers), so a table whose
+// cell colours exceed 1 is refused unless it is a float table.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -21,6 +26,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "pipeline/nv_fragment.h"
 #include "raster/texture.h"
 #include "tetra/preint.h"
 #include "tetra/pt_classify.h"
@@ -39,6 +45,41 @@ struct FanArrays {
 };
 
 enum class PtMethod { Classic, Stein, Preint };
+
+// The GeForce3 fragment setup of stein / preint: one texture-shader stage on unit 0, one
+// general combiner into SPARE0, the final combiner passing SPARE0 through.
+//  stein:  SPARE0 = TEXTURE0 · PRIMARY (rgb), TEXTURE0.a (alpha) — premultiplied (c·α, α).
+//  preint: SPARE0 = TEXTURE0.rgb · 1, TEXTURE0.a.
+pipeline::NvFragmentSetup ptCombinerSetup(bool stein) {
+    using pipeline::CombInput;
+    using pipeline::CombMapping;
+    using pipeline::CombReg;
+    using pipeline::CombUsage;
+    pipeline::NvFragmentSetup s;
+    pipeline::TextureShaderSetup ts;
+    ts.stages[0].op = stein ? pipeline::TsOp::Texture2D : pipeline::TsOp::Texture3D;
+    s.textureShader = ts;
+    pipeline::CombinerSetup& c = s.combiners;
+    c.numGeneral = 1;
+    const CombInput one{CombReg::Zero, CombMapping::UnsignedInvert, CombUsage::Rgb};
+    const CombInput oneA{CombReg::Zero, CombMapping::UnsignedInvert, CombUsage::Alpha};
+    pipeline::GeneralCombiner& g = c.general[0];
+    g.rgb = {};
+    g.rgb.a = {CombReg::Texture0, CombMapping::UnsignedIdentity, CombUsage::Rgb};
+    g.rgb.b =
+        stein ? CombInput{CombReg::Primary, CombMapping::UnsignedIdentity, CombUsage::Rgb} : one;
+    g.rgb.abOutput = CombReg::Spare0;
+    g.alpha = {};
+    g.alpha.a = {CombReg::Texture0, CombMapping::UnsignedIdentity, CombUsage::Alpha};
+    g.alpha.b = oneA;
+    g.alpha.c = g.alpha.d = {CombReg::Zero, CombMapping::UnsignedIdentity, CombUsage::Alpha};
+    g.alpha.abOutput = CombReg::Spare0;
+    const CombInput zero{CombReg::Zero, CombMapping::UnsignedIdentity, CombUsage::Rgb};
+    c.final.a = c.final.b = c.final.c = c.final.e = c.final.f = zero;
+    c.final.d = {CombReg::Spare0, CombMapping::UnsignedIdentity, CombUsage::Rgb};
+    c.final.g = {CombReg::Spare0, CombMapping::UnsignedIdentity, CombUsage::Alpha};
+    return s;
+}
 
 }  // namespace
 
@@ -66,6 +107,10 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
     const double sMin = cells.sMin, sMax = cells.sMax, lMax = cells.lMax;
     std::shared_ptr<const PreintTable> table;
     std::shared_ptr<raster::Texture> texture;
+    const std::string path = method == PtMethod::Classic ? "fixed" : var.get("path");
+    const bool combiners =
+        path == "combiners" ||
+        (path == "auto" && !(method == PtMethod::Preint && var.get("lut") == "float"));
     if (method == PtMethod::Preint) {
         TableLayout L;
         L.nFront = L.nBack = var.getInt("lut_size");
@@ -81,12 +126,19 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
             TETRAST_UNSUPPORTED(
                 "pt/preint with lut=hilo16 (two HILO lookups need the combiners or a "
                 "fragment program: use method kraus once it lands)");
+        if (combiners && L.storage == TableStorage::Float)
+            TETRAST_UNSUPPORTED(
+                "pt/preint with lut=float and path=combiners (texture shaders have no result "
+                "type for float textures; use path=fixed or auto)");
         table = cachedTable(rq.tf, rq.optics, L, opt);
         for (int c = 0; c < 3; ++c)
-            if (table->scale[static_cast<size_t>(c)] > 1.0)
-                TETRAST_UNSUPPORTED(
-                    "pt/preint with transfer-function colours above 1 (the table "
-                    "would need a combiner scale)");
+            if (L.storage != TableStorage::Float && table->scale[static_cast<size_t>(c)] > 1.0)
+                TETRAST_UNSUPPORTED(fmt::format(
+                    "pt/preint: table colours reach {:.3g} (a cell's emitted colour above 1): an "
+                    "8-bit table and the fragment path (register combiners clamp to [0, 1], as "
+                    "does the fixed-function path) cannot carry it; use lut=float on a float "
+                    "framebuffer",
+                    std::max({table->scale[0], table->scale[1], table->scale[2]})));
         const auto fmtTex = L.storage == TableStorage::Float ? raster::TexFormat::RGBA32F
                                                              : raster::TexFormat::RGBA8;
         texture = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D, fmtTex, L.nFront,
@@ -229,9 +281,14 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
                     raster::WrapMode::ClampToEdge};
         smp.minFilter = smp.magFilter = raster::TexFilter::Linear;
         dev.bindTexture(0, texture, smp);
-        dev.setTexEnv(0, method == PtMethod::Stein ? pipeline::TexEnvMode::Modulate
-                                                   : pipeline::TexEnvMode::Replace);
-        dev.enableTexture(0, true);
+        if (combiners) {
+            dev.setFragmentStage(std::make_shared<pipeline::NvFragmentStage>(
+                ptCombinerSetup(method == PtMethod::Stein), rq.profile));
+        } else {
+            dev.setTexEnv(0, method == PtMethod::Stein ? pipeline::TexEnvMode::Modulate
+                                                       : pipeline::TexEnvMode::Replace);
+            dev.enableTexture(0, true);
+        }
         va.set(pipeline::kAttribTex0, fa.tex.data(), 3);
     }
     st.draw = dev.draw(va, indices);

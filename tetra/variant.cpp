@@ -40,6 +40,13 @@ std::vector<MethodInfo> buildRegistry() {
                      commonPtKnobs()};
         m.knobs.push_back(
             {"exp_size", {}, "256", "texels per axis of the exponential texture", 2, 1024});
+        m.knobs.push_back({"path",
+                           {"auto", "combiners", "fixed"},
+                           "auto",
+                           "fragment path: combiners = a texture-shader stage feeding the register "
+                           "combiners (the GeForce3 way); fixed = the fixed-function texture "
+                           "environment; auto = combiners, except fixed for float tables (no "
+                           "texture-shader result type exists for them)"});
         r.push_back(m);
     }
     {
@@ -53,6 +60,13 @@ std::vector<MethodInfo> buildRegistry() {
         m.knobs.push_back({"lut_build", {"full", "incremental"}, "full", "table construction"});
         m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
         m.knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
+        m.knobs.push_back({"path",
+                           {"auto", "combiners", "fixed"},
+                           "auto",
+                           "fragment path: combiners = a texture-shader stage feeding the register "
+                           "combiners (the GeForce3 way); fixed = the fixed-function texture "
+                           "environment; auto = combiners, except fixed for float tables (no "
+                           "texture-shader result type exists for them)"});
         r.push_back(m);
     }
     return r;

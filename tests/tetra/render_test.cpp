@@ -58,7 +58,8 @@ Case smallGrid(const TransferFunction& tf, bool perspective) {
 }
 
 Image renderCase(const Case& c, const std::string& method, std::vector<std::string> knobs = {},
-                 RenderStats* st = nullptr) {
+                 RenderStats* st = nullptr,
+                 const pipeline::Profile& profile = pipeline::Profile::exact()) {
     RenderRequest rq;
     rq.mesh = &c.mesh;
     rq.topo = &c.topo;
@@ -66,7 +67,7 @@ Image renderCase(const Case& c, const std::string& method, std::vector<std::stri
     rq.tf = c.tf;
     rq.variant = Variant::make("pt", method);
     for (const auto& k : knobs) rq.variant.setAssignment(k);
-    rq.profile = pipeline::Profile::exact();
+    rq.profile = profile;
     return render(rq, st);
 }
 
@@ -185,6 +186,56 @@ TEST(RenderPt, CulledCellsAreSkippedAndCounted) {
     EXPECT_GT(st.tetsCulled, 0u);
     EXPECT_EQ(st.tetsCulled + st.tetsDrawn, c.mesh.tetCount());
     EXPECT_EQ(st.sortMethod, "mpvo");  // the grid is convex
+}
+
+// ---- the GeForce3 fragment path: texture shader + register combiners ------------------------
+
+TEST(RenderPtGf3, PreintCombinersEqualTheFixedFunctionReplace) {
+    // An 8-bit texel filtered LINEAR, quantised onto the combiner grid k/255 (nearest) and
+    // passed through, rounds exactly as REPLACE's colour rounds at the 8-bit write: the two
+    // paths give the same bytes when the table needs no scale.
+    const Case c = smallGrid(smoothTf(), false);
+    const auto gf3 = pipeline::Profile::gf3();
+    const Image a = renderCase(c, "preint", {"lut_size=64", "path=combiners"}, nullptr, gf3);
+    const Image b = renderCase(c, "preint", {"lut_size=64", "path=fixed"}, nullptr, gf3);
+    const auto m = reference::compareImages(a, b);
+    EXPECT_EQ(m.maxAbs, 0.0);
+    EXPECT_GT(reference::compareImages(a, Image(a.width(), a.height())).maxAbs, 0.1);  // not empty
+}
+
+TEST(RenderPtGf3, SteinCombinersMatchModulateWithinOneStep) {
+    // TEXTURE0 · PRIMARY in the combiners (exact product, one rounding onto k/255) against
+    // MODULATE's 8-bit product: at most one 8-bit step apart.
+    const Case c = smallGrid(smoothTf(), false);
+    const auto gf3 = pipeline::Profile::gf3();
+    const Image a = renderCase(c, "stein", {"path=combiners"}, nullptr, gf3);
+    const Image b = renderCase(c, "stein", {"path=fixed"}, nullptr, gf3);
+    const auto m = reference::compareImages(a, b);
+    std::printf("stein combiners vs modulate: max %.5f mean %.6f\n", m.maxAbs, m.meanAbs);
+    EXPECT_LE(m.maxAbs, 1.0 / 255 + 1e-6);
+}
+
+TEST(RenderPtGf3, PreintTableColoursAboveOneAreRefusedNotClamped) {
+    // Cell colours above 1 cannot leave an 8-bit table or the combiners (which clamp to
+    // [0, 1]): a clear error on either path, never a silently clamped image.
+    const TransferFunction bright(
+        {{0.0, 3.0, 0.6, 0.3, 1.0}, {0.5, 0.6, 2.4, 0.9, 3.0}, {1.0, 0.3, 0.9, 2.7, 2.0}});
+    const Case c = smallGrid(bright, false);
+    const auto gf3 = pipeline::Profile::gf3();
+    for (const char* path : {"path=combiners", "path=fixed"})
+        EXPECT_THROW(renderCase(c, "preint", {"lut_size=32", path}, nullptr, gf3), UnsupportedError)
+            << path;
+}
+
+TEST(RenderPtGf3, FloatTablesTakeTheFixedPathUnderAuto) {
+    const Case c = smallGrid(smoothTf(), false);
+    const auto exact = pipeline::Profile::exact();
+    EXPECT_THROW(renderCase(c, "preint", {"lut=float", "path=combiners"}, nullptr, exact),
+                 UnsupportedError);
+    const Image img =
+        renderCase(c, "preint", {"lut=float", "lut_size=128", "lut_length=32"}, nullptr, exact);
+    const auto m = reference::compareImages(img, referenceOf(c));
+    EXPECT_LT(m.maxAbs, 1e-2);
 }
 
 }  // namespace
