@@ -6,10 +6,11 @@
 
 namespace tetrast::cli {
 
-void addMeshCommands(CLI::App& app);       // mesh info|convert|generate (cmd_mesh.cpp)
-void addReferenceCommands(CLI::App& app);  // reference, compare (cmd_reference.cpp)
-void addSortCommands(CLI::App& app);       // sort (cmd_sort.cpp)
-void addEvalCommands(CLI::App& app);       // eval vp|fp|combiners (cmd_eval.cpp)
-void addRenderCommands(CLI::App& app);     // render (cmd_render.cpp)
+void addMeshCommands(CLI::App& app);           // mesh info|convert|generate (cmd_mesh.cpp)
+void addReferenceCommands(CLI::App& app);      // reference, compare (cmd_reference.cpp)
+void addSortCommands(CLI::App& app);           // sort (cmd_sort.cpp)
+void addEvalCommands(CLI::App& app);           // eval vp|fp|combiners (cmd_eval.cpp)
+void addRenderCommands(CLI::App& app);         // render (cmd_render.cpp)
+void addEvalTexShaderCommand(CLI::App& eval);  // eval texshader (cmd_eval_texshader.cpp)
 
 }  // namespace tetrast::cli
