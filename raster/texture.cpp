@@ -566,11 +566,19 @@ std::array<T, 4> expandBaseFormat(BaseFormat base, TexConsumer consumer,
         case BaseFormat::Intensity:
             return {c[0], c[0], c[0], c[0]};
         case BaseFormat::Alpha:
-            return consumer == TexConsumer::Combiner ? std::array<T, 4>{T(0), T(0), T(0), c[0]}
-                                                     : std::array<T, 4>{T(1), T(1), T(1), c[0]};
+            return consumer == TexConsumer::TextureShader
+                       ? std::array<T, 4>{T(1), T(1), T(1), c[0]}
+                       : std::array<T, 4>{T(0), T(0), T(0), c[0]};
         case BaseFormat::Hilo:
-            return consumer == TexConsumer::Combiner ? std::array<T, 4>{T(0), T(0), T(0), T(0)}
-                                                     : std::array<T, 4>{c[0], c[1], T(0), T(0)};
+            switch (consumer) {
+                case TexConsumer::Combiner:
+                    return {T(0), T(0), T(0), T(0)};
+                case TexConsumer::TextureShader:
+                    return {c[0], c[1], T(0), T(0)};
+                case TexConsumer::FragmentProgram:
+                    return {c[0], c[1], T(1), T(1)};
+            }
+            return c;
     }
     return c;
 }

@@ -56,9 +56,12 @@ enum class TexFilter : uint8_t {
     LinearMipmapLinear,
 };
 // Who consumes the texel: texture env / register combiners (ALPHA → (0,0,0,A), HILO →
-// (0,0,0,0)) or texture shaders (ALPHA → (1,1,1,A) per NV_texture_shader Table 3.E, HILO →
-// (hi, lo, 0, 0) as the typed shader result).
-enum class TexConsumer : uint8_t { Combiner, TextureShader };
+// (0,0,0,0)), texture shaders (ALPHA → (1,1,1,A) per NV_texture_shader Table 3.E, HILO →
+// (hi, lo, 0, 0) as the typed shader result) or a fragment program's TEX/TXP/TXB (ALPHA →
+// (0,0,0,A) as GL's texture-environment table; HILO → (hi, lo, 1, 1): NVIDIA documents that
+// the w of a HILO fetch in an NV3x fragment program is always 1 [?], and z = 1 is the unsigned
+// HILO expansion of NV_texture_shader's dot products (hi, lo, 1); signed HILO gets the same).
+enum class TexConsumer : uint8_t { Combiner, TextureShader, FragmentProgram };
 
 const char* toString(TexFormat f);
 const char* toString(WrapMode w);

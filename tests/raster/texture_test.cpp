@@ -214,6 +214,25 @@ TEST(Texture, FormatDecodeAndExpansion) {
                     << toString(c.f) << " consumer " << static_cast<int>(consumer) << " comp " << i;
         }
     }
+    // A fragment program's view: GL's table for ALPHA (like the combiners), HILO as
+    // (hi, lo, 1, 1).
+    const std::vector<std::pair<Case, std::array<double, 4>>> program = {
+        {cases[3], {0, 0, 0, k64}},
+        {cases[5], {32768.0 / 65535.0, 1, 1, 1}},
+        {cases[6], {-1, 0.5, 1, 1}},
+        {cases[1], {k128, k128, k128, k64}},
+    };
+    for (const auto& [c, want] : program) {
+        Texture tex(TexTarget::Tex2D, c.f, 1, 1);
+        tex.uploadFloat(c.upload);
+        const SamplerParams p =
+            deriveSampler(tex, samplerState(TexFilter::Nearest, WrapMode::Repeat), {},
+                          TexConsumer::FragmentProgram);
+        const auto v = sampleGeneric<double>(p, tex, 0.5, 0.5, 0.0, false);
+        for (int i = 0; i < 4; ++i)
+            EXPECT_EQ(v[static_cast<size_t>(i)], want[static_cast<size_t>(i)])
+                << toString(c.f) << " fragment program comp " << i;
+    }
     // Signed decode conventions (NVIDIA default, GL option).
     Texture s8(TexTarget::Tex1D, TexFormat::SIGNED_RGBA8, 1);
     s8.uploadRaw(std::vector<uint8_t>{0x80, 0x7F, 0x00, 0x01});  // −128, 127, 0, 1
