@@ -1,18 +1,16 @@
-// Convexification (seed paper §6) as a binary space partition of the mesh's bounding box by
-// planes through boundary triangles. Each region keeps the boundary-triangle fragments that
-// cross its interior; a region without fragments lies wholly inside or outside the mesh, and
-// the outside ones are the convex auxiliary cells. Cut choice (§6.2): among `cutCandidates`
-// fragments drawn at random, the one whose plane straddles the fewest other fragments (the
-// seed's "fewest intersections with the sub-volume's boundary"). Vertices within kSnap of a
-// cutting plane count as on it (§6: "vertices with a very small distance to P are moved onto
-// the cutting plane"), so near-coplanar boundary triangles are not shredded into slivers.
+// Convexification (seed paper §6) as a binary space partition of the convex container by
+// planes through boundary triangles; see sort/convexify.h for the method. Vertices within
+// eps of a cutting plane count as on it (§6: "vertices with a very small distance to P are
+// moved onto the cutting plane"), so near-coplanar boundary triangles are not shredded.
 //
-// Differences from the seed's formulation (documented in the report): the partition cuts the
-// whole box, not only the exterior sub-volume, and a disconnected exterior region is split
-// by planes rather than separated for free, so the cell count can exceed the seed's.
+// Differences from the seed's formulation (documented in bench/RESULTS.md): the partition
+// cuts the whole container, not only the exterior sub-volume, and a disconnected exterior
+// region is split by planes rather than separated for free; the merge pass undoes the cuts
+// whose two sides form one convex exterior cell, but the count stays above the seed's.
 #include "sort/convexify.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,6 +36,8 @@ struct BoundaryTri {
     Plane plane;      // outward unit normal
     uint32_t tet;
     int face;
+    std::array<uint32_t, 3> id;  // mesh vertex ids of v
+    bool concavity = false;      // a neighbour bends behind the plane (seed §6.2)
 };
 
 struct Fragment {
@@ -47,7 +47,7 @@ struct Fragment {
 
 struct RegionFace {
     Poly v;
-    int32_t plane;  // index into the cut table, or −1 for a bounding-box face
+    int32_t plane;  // index into the plane table (container planes and cuts)
     bool flip;      // outward normal of the region face is −n (true) or +n (false)
 };
 
@@ -262,24 +262,60 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         t.plane = {n / len, glm::dot(n / len, t.v[0])};
         t.tet = bf.tet;
         t.face = bf.face;
+        for (size_t i = 0; i < 3; ++i) {
+            const glm::dvec3 p = t.v[i];
+            for (size_t k = 0; k < 3; ++k) {
+                const uint32_t vid = tv[static_cast<size_t>(lf[k])];
+                if (mesh.position(vid) == p) t.id[i] = vid;
+            }
+        }
         tris.push_back(t);
+    }
+    // Seed §6.2: a cut through T removes a concavity of the exterior when T has a
+    // neighbour across an edge with an opening angle below 180° there, i.e. the neighbour's
+    // far vertex lies behind T's plane (a convex edge of the mesh).
+    {
+        std::vector<std::pair<std::pair<uint32_t, uint32_t>, uint32_t>> edges;
+        for (uint32_t i = 0; i < tris.size(); ++i)
+            for (size_t e = 0; e < 3; ++e) {
+                const uint32_t a = tris[i].id[e], b = tris[i].id[(e + 1) % 3];
+                edges.push_back({{std::min(a, b), std::max(a, b)}, i});
+            }
+        std::sort(edges.begin(), edges.end());
+        for (size_t i = 0; i < edges.size();) {
+            size_t j = i;
+            while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+            for (size_t x = i; x < j; ++x)
+                for (size_t y = i; y < j; ++y) {
+                    if (x == y) continue;
+                    BoundaryTri& t = tris[edges[x].second];
+                    const BoundaryTri& o = tris[edges[y].second];
+                    for (size_t k = 0; k < 3; ++k)
+                        if (o.id[k] != edges[i].first.first && o.id[k] != edges[i].first.second &&
+                            t.plane.dist(o.v[k]) < -eps)
+                            t.concavity = true;
+                }
+            i = j;
+        }
     }
 
     // The root region: the bounding box (faces outward), with every boundary triangle that
     // does not lie on a box face as a fragment.
     std::vector<Region> work(1);
+    std::vector<Cut> cuts;  // every plane a region face lies on: container planes, then cuts
     {
         const glm::dvec3 lo = bb.lo, hi = bb.hi;
         auto P = [&](int i, int j, int k) {
             return glm::dvec3(i ? hi.x : lo.x, j ? hi.y : lo.y, k ? hi.z : lo.z);
         };
         Region& root = work[0];
-        root.faces = {{{P(0, 0, 0), P(0, 0, 1), P(0, 1, 1), P(0, 1, 0)}, -1, false},
-                      {{P(1, 0, 0), P(1, 1, 0), P(1, 1, 1), P(1, 0, 1)}, -1, false},
-                      {{P(0, 0, 0), P(1, 0, 0), P(1, 0, 1), P(0, 0, 1)}, -1, false},
-                      {{P(0, 1, 0), P(0, 1, 1), P(1, 1, 1), P(1, 1, 0)}, -1, false},
-                      {{P(0, 0, 0), P(0, 1, 0), P(1, 1, 0), P(1, 0, 0)}, -1, false},
-                      {{P(0, 0, 1), P(1, 0, 1), P(1, 1, 1), P(0, 1, 1)}, -1, false}};
+        // Box faces in the order of the container planes below (+x, −x, +y, −y, +z, −z).
+        root.faces = {{{P(1, 0, 0), P(1, 1, 0), P(1, 1, 1), P(1, 0, 1)}, 0, false},
+                      {{P(0, 0, 0), P(0, 0, 1), P(0, 1, 1), P(0, 1, 0)}, 1, false},
+                      {{P(0, 1, 0), P(0, 1, 1), P(1, 1, 1), P(1, 1, 0)}, 2, false},
+                      {{P(0, 0, 0), P(1, 0, 0), P(1, 0, 1), P(0, 0, 1)}, 3, false},
+                      {{P(0, 0, 1), P(1, 0, 1), P(1, 1, 1), P(0, 1, 1)}, 4, false},
+                      {{P(0, 0, 0), P(0, 1, 0), P(1, 1, 0), P(1, 0, 0)}, 5, false}};
         // Container planes: the box, and with the hull container every boundary triangle
         // that supports the mesh (all boundary vertices on or behind its plane). The
         // container is then the box cut by those planes: a convex polyhedron containing
@@ -319,11 +355,12 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
                     }
                 if (!supporting) continue;
                 container.push_back(t.plane);
+                const int32_t planeId = static_cast<int32_t>(container.size() - 1);
                 // Keep the inner side of the container so far, if the plane cuts it at all.
-                bool cuts = false;
+                bool crosses = false;
                 for (const RegionFace& f : root.faces)
-                    for (const glm::dvec3& v : f.v) cuts |= t.plane.dist(v) > eps;
-                if (!cuts) continue;
+                    for (const glm::dvec3& v : f.v) crosses |= t.plane.dist(v) > eps;
+                if (!crosses) continue;
                 std::vector<RegionFace> kept;
                 onPlane.clear();
                 for (const RegionFace& f : root.faces) {
@@ -332,12 +369,13 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
                         kept.push_back({pb, f.plane, f.flip});
                 }
                 Poly cap = hullOnPlane(onPlane, t.plane.n, eps);
-                if (!cap.empty()) kept.push_back({cap, -1, false});
+                if (!cap.empty()) kept.push_back({cap, planeId, false});
                 root.faces = std::move(kept);
             }
             r.containerPlanes = container.size() - boxPlanes;
         }
         r.containerVolume = convexVolume(root.faces);
+        for (const Plane& c : container) cuts.push_back({c, {}});
         for (uint32_t i = 0; i < tris.size(); ++i) {
             const BoundaryTri& t = tris[i];
             bool onContainer = false;
@@ -351,12 +389,11 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         }
     }
 
-    std::vector<Cut> cuts;
     std::vector<std::vector<RegionFace>> leaves;
     SplitMix rng{options.seed};
     const size_t candidates = static_cast<size_t>(options.cutCandidates);
     Poly pa, pb, onPlane;
-    std::vector<double> s;
+    std::vector<uint32_t> pool;
     while (!work.empty()) {
         Region reg = std::move(work.back());
         work.pop_back();
@@ -365,9 +402,16 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             continue;
         }
         // §6.2: the candidate whose plane straddles the fewest fragments.
+        // Candidates are fragments of triangles at a concavity when there are any.
+        pool.clear();
+        if (options.concavityCuts)
+            for (uint32_t i = 0; i < reg.frags.size(); ++i)
+                if (tris[reg.frags[i].tri].concavity) pool.push_back(i);
+        if (pool.empty())
+            for (uint32_t i = 0; i < reg.frags.size(); ++i) pool.push_back(i);
         size_t best = 0, bestScore = SIZE_MAX;
         for (size_t c = 0; c < candidates; ++c) {
-            const size_t pick = static_cast<size_t>(rng.next() % reg.frags.size());
+            const size_t pick = pool[static_cast<size_t>(rng.next() % pool.size())];
             const Plane& pl = tris[reg.frags[pick].tri].plane;
             size_t score = 0;
             for (const Fragment& f : reg.frags) {
@@ -388,7 +432,6 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         const Plane pl = tris[reg.frags[best].tri].plane;
         const int32_t cutId = static_cast<int32_t>(cuts.size());
         cuts.push_back({pl, {}});
-        Cut& cut = cuts.back();
 
         // Does the plane really pass through the region?
         bool anyPos = false, anyNeg = false;
@@ -408,7 +451,7 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
                 below |= d < -eps;
             }
             if (!above && !below) {
-                cut.coplanar.push_back(std::move(f));
+                cuts.back().coplanar.push_back(std::move(f));
                 continue;
             }
             if (!anyPos || !anyNeg) {
@@ -427,7 +470,20 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         }
         if (!anyPos || !anyNeg) {
             // The plane only touches the region: it keeps its shape, minus the fragments
-            // lying in the plane (they lie on the region's boundary).
+            // lying in the plane. They lie on one of the region's faces; they are filed
+            // under that face's plane, whose leaf faces they can touch.
+            for (Fragment& f : cuts[static_cast<size_t>(cutId)].coplanar) {
+                for (const RegionFace& rf : reg.faces) {
+                    const Plane& fp = cuts[static_cast<size_t>(rf.plane)].plane;
+                    bool on = true;
+                    for (const glm::dvec3& v : f.v) on = on && std::abs(fp.dist(v)) <= eps;
+                    if (on) {
+                        cuts[static_cast<size_t>(rf.plane)].coplanar.push_back(std::move(f));
+                        break;
+                    }
+                }
+            }
+            cuts[static_cast<size_t>(cutId)].coplanar.clear();
             Region& keep = anyPos ? pos : neg;
             keep.faces = std::move(reg.faces);
             work.push_back(std::move(keep));
@@ -453,23 +509,24 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
     }
     r.leaves = leaves.size();
 
-    // Leaf faces by cut: evidence of inside/outside from the boundary triangles they touch,
-    // and the leaf–leaf contacts.
+    // Leaf faces by plane: evidence of inside/outside from the boundary triangles they
+    // touch, and the leaf–leaf contacts.
     struct FaceRef {
         uint32_t leaf, face;
     };
     std::vector<std::vector<FaceRef>> byCut(cuts.size());
     for (uint32_t l = 0; l < leaves.size(); ++l)
         for (uint32_t f = 0; f < leaves[l].size(); ++f)
-            if (leaves[l][f].plane >= 0)
-                byCut[static_cast<size_t>(leaves[l][f].plane)].push_back({l, f});
+            byCut[static_cast<size_t>(leaves[l][f].plane)].push_back({l, f});
     std::vector<int> outsideVotes(leaves.size(), 0), insideVotes(leaves.size(), 0);
     struct TetLink {
         uint32_t leaf, tri;
+        double area;
     };
     struct LeafLink {
         uint32_t negLeaf, posLeaf;
         int32_t cut;
+        double area;
     };
     std::vector<TetLink> tetLinks;
     std::vector<LeafLink> leafLinks;
@@ -482,11 +539,12 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             for (const Fragment& frag : cuts[c].coplanar) {
                 const uint32_t ti = frag.tri;
                 const BoundaryTri& t = tris[ti];
-                if (overlapArea(face.v, frag.v, n) <= areaEps) continue;
+                const double area = overlapArea(face.v, frag.v, n);
+                if (area <= areaEps) continue;
                 const glm::dvec3 faceOut = face.flip ? -n : n;
                 if (glm::dot(t.plane.n, faceOut) < 0.0) {
                     ++outsideVotes[fr.leaf];
-                    tetLinks.push_back({fr.leaf, ti});
+                    tetLinks.push_back({fr.leaf, ti, area});
                 } else {
                     ++insideVotes[fr.leaf];
                 }
@@ -496,54 +554,219 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             if (leaves[a.leaf][a.face].flip) continue;  // a: negative-side leaf
             for (const FaceRef& b : refs) {
                 if (!leaves[b.leaf][b.face].flip) continue;
-                if (overlapArea(leaves[a.leaf][a.face].v, leaves[b.leaf][b.face].v, n) > areaEps)
-                    leafLinks.push_back({a.leaf, b.leaf, static_cast<int32_t>(c)});
+                const double area =
+                    overlapArea(leaves[a.leaf][a.face].v, leaves[b.leaf][b.face].v, n);
+                if (area > areaEps)
+                    leafLinks.push_back({a.leaf, b.leaf, static_cast<int32_t>(c), area});
             }
         }
     }
 
-    // Classify the leaves; aux ids follow the tets.
-    std::vector<uint32_t> auxId(leaves.size(), kNoTet);
-    size_t auxFacesTotal = 0;
+    // Classify the leaves.
+    std::vector<uint8_t> outside(leaves.size(), 0);
+    std::vector<glm::dvec3> leafCentroid(leaves.size());
+    std::vector<double> leafVolume(leaves.size(), 0.0);
     for (uint32_t l = 0; l < leaves.size(); ++l) {
         glm::dvec3 c(0.0);
         size_t nv = 0;
         for (const RegionFace& f : leaves[l])
             for (const glm::dvec3& v : f.v) c += v, ++nv;
         c /= static_cast<double>(std::max<size_t>(nv, 1));
-        bool outside;
+        bool out;
         if (outsideVotes[l] > 0 && insideVotes[l] == 0)
-            outside = true;
+            out = true;
         else if (insideVotes[l] > 0 && outsideVotes[l] == 0)
-            outside = false;
+            out = false;
         else
-            outside = std::abs(windingNumber(tris, c)) < 0.5;
+            out = std::abs(windingNumber(tris, c)) < 0.5;
         // Leaf volume: tetrahedra fanned from the interior point (faces are convex).
         double vol = 0;
         for (const RegionFace& f : leaves[l])
             for (size_t i = 1; i + 1 < f.v.size(); ++i)
                 vol += std::abs(glm::dot(f.v[0] - c, glm::cross(f.v[i] - c, f.v[i + 1] - c))) / 6.0;
-        (outside ? r.exteriorVolume : r.interiorVolume) += vol;
+        (out ? r.exteriorVolume : r.interiorVolume) += vol;
         if (outsideVotes[l] > 0 && insideVotes[l] > 0) ++r.conflictingLeaves;
-        if (!outside) continue;
+        outside[l] = out ? 1 : 0;
+        leafCentroid[l] = c;
+        leafVolume[l] = vol;
+        if (out) ++r.exteriorLeaves;
+    }
+
+    // Merging (the BSP analogue of the seed's rule that a cut must remove a concavity): a
+    // plane that splits a region also splits exterior parts that needed no cut, and leaves
+    // thin wedges where it grazes the boundary. Neighbouring exterior leaves whose union is
+    // convex are merged, largest contact first. The union of convex A and B on the two
+    // sides of their contact plane Q is convex exactly when every vertex of B lies inside
+    // every face plane of A other than Q, and the other way round (then the union equals
+    // the intersection of those half-spaces).
+    std::vector<uint32_t> root(leaves.size());
+    std::iota(root.begin(), root.end(), 0u);
+    auto find = [&](uint32_t x) {
+        while (root[x] != x) x = root[x] = root[root[x]];
+        return x;
+    };
+    struct MergeCell {
+        std::vector<glm::dvec3> verts;  // extreme points
+        std::vector<Plane> planes;      // outward face planes
+        glm::dvec3 weighted{0.0};       // Σ volume · centroid of the member leaves
+        double volume = 0;
+    };
+    std::vector<MergeCell> cell(leaves.size());
+    for (uint32_t l = 0; l < leaves.size(); ++l) {
+        if (!outside[l]) continue;
+        MergeCell& m = cell[l];
+        for (const RegionFace& f : leaves[l]) {
+            const Plane& p = cuts[static_cast<size_t>(f.plane)].plane;
+            m.planes.push_back(f.flip ? Plane{-p.n, -p.d} : p);
+            for (const glm::dvec3& v : f.v) m.verts.push_back(v);
+        }
+        m.weighted = leafCentroid[l] * leafVolume[l];
+        m.volume = leafVolume[l];
+    }
+    const double mergeTol = eps;
+    auto coplanar = [&](const Plane& p, const Plane& q) {
+        return std::abs(std::abs(glm::dot(p.n, q.n)) - 1.0) <= 1e-9 &&
+               std::abs(p.dist(q.n * q.d)) <= mergeTol;
+    };
+    auto inside = [&](const MergeCell& a, const MergeCell& b, const Plane& q) {
+        for (const Plane& p : a.planes) {
+            if (coplanar(p, q)) continue;
+            for (const glm::dvec3& v : b.verts)
+                if (p.dist(v) > mergeTol) return false;
+        }
+        return true;
+    };
+    if (options.mergeAuxCells) {
+        std::vector<uint32_t> byArea(leafLinks.size());
+        std::iota(byArea.begin(), byArea.end(), 0u);
+        std::stable_sort(byArea.begin(), byArea.end(), [&](uint32_t a, uint32_t b) {
+            return leafLinks[a].area > leafLinks[b].area;
+        });
+        for (uint32_t li : byArea) {
+            const LeafLink& ll = leafLinks[li];
+            if (!outside[ll.negLeaf] || !outside[ll.posLeaf]) continue;
+            uint32_t a = find(ll.negLeaf), b = find(ll.posLeaf);
+            if (a == b) continue;
+            const Plane& q = cuts[static_cast<size_t>(ll.cut)].plane;
+            if (!inside(cell[a], cell[b], q) || !inside(cell[b], cell[a], q)) continue;
+            if (b < a) std::swap(a, b);
+            MergeCell& m = cell[a];
+            MergeCell& o = cell[b];
+            std::vector<Plane> planes;
+            for (const MergeCell* src : {&m, &o})
+                for (const Plane& p : src->planes) {
+                    if (coplanar(p, q)) continue;
+                    bool dup = false;
+                    for (const Plane& e : planes)
+                        dup = dup ||
+                              (glm::dot(e.n, p.n) > 1.0 - 1e-12 && std::abs(e.d - p.d) <= mergeTol);
+                    if (!dup) planes.push_back(p);
+                }
+            // Keep the extreme points: those on at least three of the face planes.
+            std::vector<glm::dvec3> verts;
+            for (const MergeCell* src : {&m, &o})
+                for (const glm::dvec3& v : src->verts) {
+                    int on = 0;
+                    for (const Plane& p : planes) on += std::abs(p.dist(v)) <= mergeTol ? 1 : 0;
+                    if (on < 3) continue;
+                    bool dup = false;
+                    for (const glm::dvec3& e : verts) dup = dup || glm::length(e - v) <= mergeTol;
+                    if (!dup) verts.push_back(v);
+                }
+            m.planes = std::move(planes);
+            m.verts = std::move(verts);
+            m.weighted += o.weighted;
+            m.volume += o.volume;
+            o = MergeCell{};
+            root[b] = a;
+            ++r.merges;
+        }
+    }
+
+    // Aux ids (one per merged cell) follow the tets, in leaf order of the merged cells.
+    std::vector<uint32_t> auxId(leaves.size(), kNoTet);
+    for (uint32_t l = 0; l < leaves.size(); ++l) {
+        if (!outside[l] || find(l) != l) continue;
         auxId[l] = g.cellCount++;
-        g.centroid.push_back(c);
-        auxFacesTotal += leaves[l].size();
+        const MergeCell& m = cell[l];
+        g.centroid.push_back(m.volume > 0 ? m.weighted / m.volume : leafCentroid[l]);
         ++r.auxCells;
     }
+    for (uint32_t l = 0; l < leaves.size(); ++l)
+        if (outside[l]) auxId[l] = auxId[find(l)];
     TETRAST_CHECK_EQ(g.centroid.size(), size_t{g.cellCount});
-    for (const TetLink& tl : tetLinks) {
-        if (auxId[tl.leaf] == kNoTet) continue;
-        const BoundaryTri& t = tris[tl.tri];
+
+    // Faces of the merged cells: member faces not lying against another member.
+    std::vector<std::vector<uint8_t>> internal(leaves.size());
+    for (uint32_t l = 0; l < leaves.size(); ++l) internal[l].assign(leaves[l].size(), 0);
+    for (const LeafLink& ll : leafLinks) {
+        if (!outside[ll.negLeaf] || !outside[ll.posLeaf]) continue;
+        if (auxId[ll.negLeaf] != auxId[ll.posLeaf]) continue;
+        for (uint32_t l : {ll.negLeaf, ll.posLeaf})
+            for (size_t f = 0; f < leaves[l].size(); ++f)
+                if (leaves[l][f].plane == ll.cut) internal[l][f] = 1;
+    }
+    r.auxCellFaces.assign(r.auxCells, {});
+    std::vector<std::vector<std::pair<int32_t, bool>>> facePlanes(r.auxCells);
+    for (uint32_t l = 0; l < leaves.size(); ++l) {
+        if (!outside[l]) continue;
+        const size_t a = auxId[l] - g.tetCount;
+        for (size_t f = 0; f < leaves[l].size(); ++f) {
+            if (internal[l][f]) continue;
+            r.auxCellFaces[a].push_back(leaves[l][f].v);
+            facePlanes[a].push_back({leaves[l][f].plane, leaves[l][f].flip});
+        }
+    }
+    size_t auxFacesTotal = 0;
+    for (auto& fp : facePlanes) {
+        std::sort(fp.begin(), fp.end());
+        auxFacesTotal += static_cast<size_t>(std::unique(fp.begin(), fp.end()) - fp.begin());
+    }
+
+    // Graph faces, each contact once.
+    // Contacts smaller than minContactRelative · diag² are dropped (see SortOptions).
+    const double minContact = options.minContactRelative * diag * diag;
+    std::vector<std::pair<std::pair<uint32_t, uint32_t>, double>> tetContacts;  // (tri, aux)
+    for (const TetLink& tl : tetLinks)
+        if (auxId[tl.leaf] != kNoTet) tetContacts.push_back({{tl.tri, auxId[tl.leaf]}, tl.area});
+    std::sort(tetContacts.begin(), tetContacts.end());
+    for (size_t i = 0; i < tetContacts.size();) {
+        size_t j = i;
+        double area = 0;
+        for (; j < tetContacts.size() && tetContacts[j].first == tetContacts[i].first; ++j)
+            area += tetContacts[j].second;
+        const auto [tri, aux] = tetContacts[i].first;
+        i = j;
+        if (area < minContact) {
+            ++r.droppedContacts;
+            continue;
+        }
+        const BoundaryTri& t = tris[tri];
         const glm::dvec4 p = outwardFacePlane(mesh, t.tet, t.face);
-        g.addFace(t.tet, auxId[tl.leaf], glm::dvec3(p), p.w);
+        g.addFace(t.tet, aux, glm::dvec3(p), p.w);
         ++r.auxTetFaces;
         ++r.auxFaces;
     }
+    std::vector<std::pair<std::array<uint32_t, 3>, double>> auxContacts;  // (neg, pos, plane)
     for (const LeafLink& ll : leafLinks) {
-        if (auxId[ll.negLeaf] == kNoTet || auxId[ll.posLeaf] == kNoTet) continue;
-        const Plane& pl = cuts[static_cast<size_t>(ll.cut)].plane;
-        g.addFace(auxId[ll.negLeaf], auxId[ll.posLeaf], pl.n, pl.d);
+        const uint32_t a = auxId[ll.negLeaf], b = auxId[ll.posLeaf];
+        if (a == kNoTet || b == kNoTet || a == b) continue;
+        auxContacts.push_back({{a, b, static_cast<uint32_t>(ll.cut)}, ll.area});
+    }
+    std::sort(auxContacts.begin(), auxContacts.end());
+    for (size_t i = 0; i < auxContacts.size();) {
+        size_t j = i;
+        double area = 0;
+        for (; j < auxContacts.size() && auxContacts[j].first == auxContacts[i].first; ++j)
+            area += auxContacts[j].second;
+        const auto [a, b, c] = auxContacts[i].first;
+        i = j;
+        if (area < minContact) {
+            ++r.droppedContacts;
+            continue;
+        }
+        const Plane& pl = cuts[c].plane;
+        g.addFace(a, b, pl.n, pl.d);
         ++r.auxFaces;
     }
     r.averageAuxFaces =

@@ -136,6 +136,9 @@ class GraphSorter final : public Sorter {
             stats_.auxCells = r.auxCells;
             stats_.auxFaces = r.auxFaces;
             stats_.cuts = r.cuts;
+            stats_.exteriorLeaves = r.exteriorLeaves;
+            stats_.merges = r.merges;
+            stats_.droppedContacts = r.droppedContacts;
             stats_.averageAuxCellFaces = r.averageAuxFaces;
         }
         stats_.cells = mesh.tetCount();
@@ -228,6 +231,9 @@ std::unique_ptr<Sorter> makeSorter(Method method, const TetMesh& mesh, const Mes
     if (!(options.snapRelative >= 0.0 && options.snapRelative < 1e-2))
         throw InputError(
             fmt::format("sort: convexify snap must be in [0, 0.01), got {}", options.snapRelative));
+    if (!(options.minContactRelative >= 0.0 && options.minContactRelative < 1e-2))
+        throw InputError(fmt::format("sort: convexify minimum contact must be in [0, 0.01), got {}",
+                                     options.minContactRelative));
     if (method == Method::Centroid) return std::make_unique<CentroidSorter>(mesh);
     return std::make_unique<GraphSorter>(method, mesh, topo, options);
 }

@@ -14,8 +14,10 @@
 //              farthest face centroid first, so disconnected parts are laid down roughly back
 //              to front. A heuristic; it can be wrong.
 //   convexify  the seed's convexification (§6): the exterior between the boundary and the
-//              bounding box is cut into convex auxiliary cells (sort/convexify.h); they join
-//              the graph, never the output, and plain MPVO runs on the extended graph.
+//              convex container is cut into convex auxiliary cells (sort/convexify.h), cut
+//              planes through triangles at concavities, neighbouring cells with a convex
+//              union merged; they join the graph, never the output, and plain MPVO runs on
+//              the extended graph.
 // Cycles (any graph method): cells left when the traversal stalls are split into strongly
 // connected components (iterative Tarjan); the components are laid out in topological
 // order, and inside each component with more than one cell the documented fall-back (used
@@ -54,6 +56,14 @@ struct SortOptions {
     // volume in "outside" leaves, 1e-9 partitions the box exactly.
     double snapRelative = 1e-9;
     Container container = Container::Hull;  // convexify
+    // convexify: merge neighbouring exterior leaves whose union is convex (sort/convexify.h).
+    bool mergeAuxCells = true;
+    // convexify: draw cut candidates only from triangles at a concavity of the exterior
+    // (a neighbour bends behind the triangle's plane; seed §6.2) while the region has any.
+    bool concavityCuts = true;
+    // convexify: graph faces of auxiliary cells whose contact area is below this (relative
+    // to the squared bounding-box diagonal) are dropped.
+    double minContactRelative = 0.0;
 };
 
 struct SortStats {
@@ -61,6 +71,9 @@ struct SortStats {
     size_t auxCells = 0;             // auxiliary (never drawn) cells in the graph
     size_t auxFaces = 0;             // graph faces joining auxiliary cells (to tets and each other)
     size_t cuts = 0;                 // convexify: cutting planes applied
+    size_t exteriorLeaves = 0;       // convexify: exterior BSP leaves before merging
+    size_t merges = 0;               // convexify: leaf pairs merged into one convex cell
+    size_t droppedContacts = 0;      // convexify: contacts below minContactRelative
     double averageAuxCellFaces = 0;  // convexify: polygon faces per auxiliary cell
     size_t cycles = 0;               // last frame: strongly connected components with > 1 cell
     size_t cellsInCycles = 0;        // last frame: cells (tets + auxiliary) in those components

@@ -31,6 +31,9 @@ struct SortCliOptions {
     int cutCandidates = 10;
     std::string container = "hull";
     uint64_t seed = 1;
+    bool noMerge = false;
+    bool anyCut = false;
+    double minContact = 0.0;
     int repeat = 1;
     std::string orderFile;
     bool json = false;
@@ -78,6 +81,9 @@ void runSort(const SortCliOptions& o) {
     so.cutCandidates = o.cutCandidates;
     so.seed = o.seed;
     so.container = o.container == "box" ? sort::Container::Box : sort::Container::Hull;
+    so.mergeAuxCells = !o.noMerge;
+    so.concavityCuts = !o.anyCut;
+    so.minContactRelative = o.minContact;
     auto sorter = sort::makeSorter(method, mesh, topo, so);
     std::vector<uint32_t> order;
     double total = 0, best = 1e300;
@@ -117,6 +123,12 @@ void runSort(const SortCliOptions& o) {
                   {"cuts", st.cuts},
                   {"cut_candidates", o.cutCandidates},
                   {"container", o.container},
+                  {"exterior_leaves", st.exteriorLeaves},
+                  {"merges", st.merges},
+                  {"merge", !o.noMerge},
+                  {"concavity_cuts", !o.anyCut},
+                  {"min_contact", o.minContact},
+                  {"dropped_contacts", st.droppedContacts},
                   {"cycles", st.cycles},
                   {"cells_in_cycles", st.cellsInCycles},
                   {"tets_in_cycles", st.tetsInCycles},
@@ -154,9 +166,10 @@ void runSort(const SortCliOptions& o) {
                 topo.boundary.size(), topo.componentCount, topo.convex ? "convex" : "non-convex");
     if (method == sort::Method::Convexify)
         std::printf(
-            "  convexify: %zu auxiliary cells (%.1f faces each), %zu graph faces, %zu "
-            "cuts, %d cut candidates\n",
-            st.auxCells, st.averageAuxCellFaces, st.auxFaces, st.cuts, o.cutCandidates);
+            "  convexify: %zu auxiliary cells (%.1f faces each; %zu exterior leaves, %zu "
+            "merges), %zu graph faces, %zu cuts, %d cut candidates\n",
+            st.auxCells, st.averageAuxCellFaces, st.exteriorLeaves, st.merges, st.auxFaces, st.cuts,
+            o.cutCandidates);
     std::printf(
         "  preprocess %.3f ms, sort %.3f ms (best %.3f ms of %d), %.2f M cells/s, %d "
         "threads\n",
@@ -202,6 +215,15 @@ void addSortCommands(CLI::App& app) {
     cmd->add_option("--container", o->container,
                     "convexify: convex container, hull (default) or box (the bounding box)")
         ->check(CLI::IsMember({"hull", "box"}));
+    cmd->add_flag("--no-merge", o->noMerge,
+                  "convexify: keep every exterior BSP leaf (no merging of convex unions)");
+    cmd->add_flag("--any-cut", o->anyCut,
+                  "convexify: draw cut candidates from all fragments, not only those of "
+                  "triangles at a concavity");
+    cmd->add_option("--min-contact", o->minContact,
+                    "convexify: drop auxiliary contacts smaller than X times the squared "
+                    "bounding-box diagonal (default 0)")
+        ->check(CLI::Range(0.0, 0.01));
     cmd->add_option("--seed", o->seed, "convexify: seed of the candidate choice (default 1)");
     cmd->add_option("--repeat", o->repeat, "sort N times, report mean and best time (default 1)")
         ->check(CLI::Range(1, 100000));

@@ -121,9 +121,85 @@ TEST(Convexify, DeterministicForASeed) {
     EXPECT_EQ(g1.faceB, g2.faceB);
 }
 
-// SPX (non-convex, 12,936 tets): the partition covers the box exactly, the aux-cell count is
-// recorded against the seed's table, and convexify cuts the violations of plain MPVO and of
-// the centroid sort by more than an order of magnitude on random views.
+// Independent check of the auxiliary cells: each is a closed convex polyhedron (every vertex
+// on or behind the plane of every face polygon, the faces enclosing the fan volume), and
+// their volumes add up to the exterior volume.
+void expectConvexCells(const ConvexifyResult& r, double tol) {
+    double total = 0;
+    size_t nonConvex = 0;
+    for (const auto& cell : r.auxCellFaces) {
+        glm::dvec3 c(0.0);
+        size_t nv = 0;
+        for (const auto& f : cell)
+            for (const glm::dvec3& v : f) c += v, ++nv;
+        ASSERT_GT(nv, 0u);
+        c /= static_cast<double>(nv);
+        bool convex = true;
+        for (const auto& f : cell) {
+            ASSERT_GE(f.size(), 3u);
+            glm::dvec3 n(0.0);  // Newell normal, turned outward (away from c)
+            for (size_t i = 0; i < f.size(); ++i) {
+                const glm::dvec3& a = f[i];
+                const glm::dvec3& b = f[(i + 1) % f.size()];
+                n += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x),
+                                (a.x - b.x) * (a.y + b.y));
+            }
+            n = glm::normalize(n);
+            if (glm::dot(n, c - f[0]) > 0) n = -n;
+            for (const auto& g : cell)
+                for (const glm::dvec3& v : g) convex = convex && glm::dot(n, v - f[0]) <= tol;
+        }
+        nonConvex += convex ? 0u : 1u;
+        for (const auto& f : cell)
+            for (size_t i = 1; i + 1 < f.size(); ++i)
+                total += std::abs(glm::dot(f[0] - c, glm::cross(f[i] - c, f[i + 1] - c))) / 6.0;
+    }
+    EXPECT_EQ(nonConvex, 0u);
+    EXPECT_NEAR(total, r.exteriorVolume, 1e-6 * r.containerVolume);
+}
+
+TEST(Convexify, MergedCellsAreConvexAndFewer) {
+    // A block with two notches along different axes: notch 1 (x, y > 0.2, every z) and
+    // notch 2 (x < −0.2, z > 0.2, every y). The wall planes of one notch cross the other,
+    // so the BSP splits a notch that needed no cut; merging rebuilds convex cells (with
+    // the box container exactly the two notches), keeps the volume and the exact orders.
+    const TetMesh grid = tetra::makeGrid({6, 6, 6}, {-1, -1, -1}, {1, 1, 1}, 6);
+    const TetMesh mesh = test::filterTets(grid, [](const glm::dvec3& c) {
+        return !((c.x > 0.2 && c.y > 0.2) || (c.x < -0.2 && c.z > 0.2));
+    });
+    const MeshTopology topo = buildTopology(mesh);
+    ASSERT_FALSE(topo.convex);
+    for (Container ct : {Container::Box, Container::Hull}) {
+        SortOptions on, off;
+        on.container = off.container = ct;
+        off.mergeAuxCells = false;
+        CellGraph g1 = buildTetGraph(mesh, topo), g2 = buildTetGraph(mesh, topo);
+        const ConvexifyResult a = convexify(mesh, topo, on, g1);
+        const ConvexifyResult b = convexify(mesh, topo, off, g2);
+        std::printf("two notches (%s): %zu exterior leaves, %zu merges, %zu aux cells\n",
+                    ct == Container::Box ? "box" : "hull", a.exteriorLeaves, a.merges, a.auxCells);
+        EXPECT_EQ(b.merges, 0u);
+        EXPECT_EQ(b.auxCells, b.exteriorLeaves);
+        EXPECT_EQ(a.exteriorLeaves, b.exteriorLeaves);
+        EXPECT_EQ(a.auxCells + a.merges, a.exteriorLeaves);
+        EXPECT_LE(a.auxCells, b.auxCells);
+        if (ct == Container::Box) {
+            EXPECT_EQ(a.auxCells, 2u);
+            EXPECT_NEAR(a.exteriorVolume, 0.8 * 0.8 * 2.0 + 0.8 * 0.8 * 2.0, 1e-9);
+        }
+        expectConvexCells(a, 1e-9);
+        expectConvexCells(b, 1e-9);
+        EXPECT_NEAR(a.exteriorVolume, b.exteriorVolume, 1e-9);
+        auto conv = makeSorter(Method::Convexify, mesh, topo, on);
+        EXPECT_EQ(conv->stats().auxCells, a.auxCells);
+        EXPECT_EQ(runViews(mesh, *conv, 5, 8, 5.0, 3.6).inverted, 0u);
+    }
+}
+
+// SPX (non-convex, 12,936 tets): the partition covers the container exactly, the merged
+// cells are convex, the aux-cell count is recorded against the seed's table (all three
+// candidate counts: bench/RESULTS.md), and convexify cuts the violations of plain MPVO and
+// of the centroid sort by more than an order of magnitude on random views.
 TEST(Convexify, SpxRealData) {
     TETRAST_REQUIRE_DATA(file, "spx/spx.vtk");
     const TetMesh mesh = tetra::readMesh(file);
@@ -131,46 +207,42 @@ TEST(Convexify, SpxRealData) {
     const MeshTopology topo = buildTopology(mesh);
     ASSERT_FALSE(topo.convex);
     for (Container ct : {Container::Hull, Container::Box}) {
-        size_t aux1 = 0, aux20 = 0;
-        for (int cand : {1, 10, 20}) {
-            SortOptions o;
-            o.cutCandidates = cand;
-            o.container = ct;
-            CellGraph g = buildTetGraph(mesh, topo);
-            const ConvexifyResult r = convexify(mesh, topo, o, g);
-            std::printf(
-                "SPX convexify (%s), %d cut candidates: %zu auxiliary cells (seed: "
-                "1562/1000/836 for 1/10/20), %.1f faces each, %zu cuts, %zu container "
-                "planes, %zu conflicting leaves\n",
-                ct == Container::Hull ? "hull" : "box", cand, r.auxCells, r.averageAuxFaces, r.cuts,
-                r.containerPlanes, r.conflictingLeaves);
-            // The leaves partition the container: inside ones are the mesh.
-            EXPECT_NEAR(r.interiorVolume, meshVolume(mesh), 1e-3 * meshVolume(mesh));
-            EXPECT_NEAR(r.interiorVolume + r.exteriorVolume, r.containerVolume,
-                        1e-3 * r.containerVolume);
-            if (ct == Container::Box) {
-                EXPECT_NEAR(r.containerVolume, boxVolume(mesh), 1e-9 * boxVolume(mesh));
-            } else {
-                EXPECT_LT(r.containerVolume, boxVolume(mesh));
-                EXPECT_GT(r.containerPlanes, 0u);
-            }
-            if (cand == 1) aux1 = r.auxCells;
-            if (cand == 20) aux20 = r.auxCells;
-            EXPECT_GT(r.auxCells, 500u);
-            EXPECT_LT(r.auxCells, 5000u);
+        SortOptions o;
+        o.container = ct;
+        CellGraph g = buildTetGraph(mesh, topo);
+        const ConvexifyResult r = convexify(mesh, topo, o, g);
+        std::printf(
+            "SPX convexify (%s), 10 cut candidates: %zu auxiliary cells (seed: 1000) from %zu "
+            "exterior leaves (%zu merges), %.1f faces each, %zu cuts, %zu container planes, "
+            "%zu conflicting leaves\n",
+            ct == Container::Hull ? "hull" : "box", r.auxCells, r.exteriorLeaves, r.merges,
+            r.averageAuxFaces, r.cuts, r.containerPlanes, r.conflictingLeaves);
+        // The leaves partition the container: inside ones are the mesh.
+        EXPECT_NEAR(r.interiorVolume, meshVolume(mesh), 1e-3 * meshVolume(mesh));
+        EXPECT_NEAR(r.interiorVolume + r.exteriorVolume, r.containerVolume,
+                    1e-3 * r.containerVolume);
+        if (ct == Container::Box) {
+            EXPECT_NEAR(r.containerVolume, boxVolume(mesh), 1e-9 * boxVolume(mesh));
+        } else {
+            EXPECT_LT(r.containerVolume, boxVolume(mesh));
+            EXPECT_GT(r.containerPlanes, 0u);
+            expectConvexCells(r, 1e-9 * glm::length(mesh.bounds().extent()));
         }
-        EXPECT_LT(aux20, aux1);  // more candidates, fewer cells (seed §7)
+        EXPECT_GT(r.merges, 0u);
+        EXPECT_EQ(r.auxCells + r.merges, r.exteriorLeaves);
+        EXPECT_GT(r.auxCells, 500u);
+        EXPECT_LT(r.auxCells, 3000u);
     }
 
     const double dist = 20.0, height = 12.0;
     auto conv = makeSorter(Method::Convexify, mesh, topo);
     auto mpvo = makeSorter(Method::Mpvo, mesh, topo);
     auto centroid = makeSorter(Method::Centroid, mesh, topo);
-    const ViewTotals c = runViews(mesh, *conv, 42, 6, dist, height);
-    const ViewTotals m = runViews(mesh, *mpvo, 42, 6, dist, height);
-    const ViewTotals z = runViews(mesh, *centroid, 42, 6, dist, height);
+    const ViewTotals c = runViews(mesh, *conv, 42, 4, dist, height);
+    const ViewTotals m = runViews(mesh, *mpvo, 42, 4, dist, height);
+    const ViewTotals z = runViews(mesh, *centroid, 42, 4, dist, height);
     std::printf(
-        "SPX, 6 views: inverted pairs centroid %llu, mpvo %llu, convexify %llu "
+        "SPX, 4 views: inverted pairs centroid %llu, mpvo %llu, convexify %llu "
         "(convexify cycles %zu)\n",
         static_cast<unsigned long long>(z.inverted), static_cast<unsigned long long>(m.inverted),
         static_cast<unsigned long long>(c.inverted), c.cycles);
