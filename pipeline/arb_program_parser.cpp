@@ -22,11 +22,27 @@ std::optional<double> parseFloat(std::string_view s) {
     return v;
 }
 
-std::optional<std::array<uint8_t, 4>> parseSwizzle(std::string_view s) {
+namespace {
+// xyzw → itself; rgba → xyzw when allowed; anything else unchanged (rejected by the caller).
+// `set` records which name set a swizzle uses (1 xyzw, 2 rgba) so they are not mixed.
+char componentName(char c, bool rgba, int& set) {
+    const int mine = (c == 'x' || c == 'y' || c == 'z' || c == 'w') ? 1 : 2;
+    if (mine == 2 && !rgba) return '?';
+    static constexpr std::string_view kRgba = "rgba", kXyzw = "xyzw";
+    const size_t k = kRgba.find(c);
+    if (mine == 2 && k == std::string_view::npos) return '?';
+    if (set != 0 && set != mine) return '?';
+    set = mine;
+    return mine == 1 ? c : kXyzw[k];
+}
+}  // namespace
+
+std::optional<std::array<uint8_t, 4>> parseSwizzle(std::string_view s, bool rgba) {
     if (s.size() != 1 && s.size() != 4) return std::nullopt;
     std::array<uint8_t, 4> sel{};
+    int set = 0;
     for (size_t i = 0; i < 4; ++i) {
-        const char c = s[s.size() == 1 ? 0 : i];
+        const char c = componentName(s[s.size() == 1 ? 0 : i], rgba, set);
         switch (c) {
             case 'x':
                 sel[i] = kSelX;
@@ -47,12 +63,13 @@ std::optional<std::array<uint8_t, 4>> parseSwizzle(std::string_view s) {
     return sel;
 }
 
-std::optional<uint8_t> parseMask(std::string_view s) {
+std::optional<uint8_t> parseMask(std::string_view s, bool rgba) {
     static constexpr std::string_view kComp = "xyzw";
     uint8_t mask = 0;
     int last = -1;
+    int set = 0;
     for (char c : s) {
-        const size_t k = kComp.find(c);
+        const size_t k = kComp.find(componentName(c, rgba, set));
         if (k == std::string_view::npos || static_cast<int>(k) <= last) return std::nullopt;
         last = static_cast<int>(k);
         mask = static_cast<uint8_t>(mask | (1u << k));
@@ -61,10 +78,10 @@ std::optional<uint8_t> parseMask(std::string_view s) {
     return mask;
 }
 
-void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask) {
+void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba) {
     if (!lex.accept('.')) return;
     const Token m = lex.expectIdentifier("a write mask");
-    const auto parsed = parseMask(m.text);
+    const auto parsed = parseMask(m.text, rgba);
     if (!parsed) lex.fail(m, "bad write mask (a non-empty subset of xyzw, in that order)");
     mask = *parsed;
 }
@@ -440,7 +457,7 @@ size_t Parser::swizzleSuffix(VpSrc& s, Token& swzTok) {
     swzTok = lex_.peek();
     if (!lex_.accept('.')) return 4;
     swzTok = lex_.expectIdentifier("a swizzle");
-    const auto sel = parseSwizzle(swzTok.text);
+    const auto sel = parseSwizzle(swzTok.text, dialect_.rgba);
     if (!sel) lex_.fail(swzTok, "bad swizzle (one component or four, from xyzw)");
     std::copy(sel->begin(), sel->end(), s.swizzle);
     return swzTok.text.size();
@@ -551,6 +568,7 @@ void Parser::paramUse(VpSrc& s, int object, const Token& nameTok, size_t instr, 
 }
 
 void Parser::extendedSwizzle(VpSrc& s) {
+    int set = 0;
     for (int c = 0; c < 4; ++c) {
         lex_.expect(',', "',' and a SWZ component");
         bool neg = false;
@@ -561,20 +579,25 @@ void Parser::extendedSwizzle(VpSrc& s) {
         }
         const Token e = lex_.next();
         uint8_t sel = 0;
+        const char name = e.kind == TokenKind::Identifier && e.text.size() == 1
+                              ? componentName(e.text[0], dialect_.rgba, set)
+                              : '?';
         if (e.kind == TokenKind::Number && e.text == "0") {
             sel = kSelZero;
         } else if (e.kind == TokenKind::Number && e.text == "1") {
             sel = kSelOne;
-        } else if (e.is("x")) {
+        } else if (name == 'x') {
             sel = kSelX;
-        } else if (e.is("y")) {
+        } else if (name == 'y') {
             sel = kSelY;
-        } else if (e.is("z")) {
+        } else if (name == 'z') {
             sel = kSelZ;
-        } else if (e.is("w")) {
+        } else if (name == 'w') {
             sel = kSelW;
         } else {
-            lex_.fail(e, "a SWZ component is one of 0, 1, x, y, z, w");
+            lex_.fail(e, dialect_.rgba ? "a SWZ component is one of 0, 1, x, y, z, w (or r, g, "
+                                         "b, a; not mixed)"
+                                       : "a SWZ component is one of 0, 1, x, y, z, w");
         }
         s.swizzle[c] = sel;
         s.negate = static_cast<uint8_t>((s.negate & ~(1u << c)) |
@@ -607,7 +630,7 @@ VpDst Parser::destination(Token* where) {
                 lex_.fail(t, "destination must be a temporary or an output");
         }
     }
-    parseOptionalWriteMask(lex_, d.mask);
+    parseOptionalWriteMask(lex_, d.mask, dialect_.rgba);
     return d;
 }
 

@@ -25,13 +25,15 @@ namespace tetrast::pipeline::arb {
 
 std::optional<int64_t> parseInt(std::string_view s);
 std::optional<double> parseFloat(std::string_view s);
-// Swizzle text ("x", "yzzx") → selectors; nullopt if not 1 or 4 of xyzw.
-std::optional<std::array<uint8_t, 4>> parseSwizzle(std::string_view s);
-// Write mask text ("xw") → bits; nullopt unless a non-empty subset of xyzw in order.
-std::optional<uint8_t> parseMask(std::string_view s);
+// Swizzle text ("x", "yzzx") → selectors; nullopt if not 1 or 4 of xyzw.  rgba: the
+// fragment-program alternative "r", "bgra" is accepted too (one set per swizzle).
+std::optional<std::array<uint8_t, 4>> parseSwizzle(std::string_view s, bool rgba = false);
+// Write mask text ("xw") → bits; nullopt unless a non-empty subset of xyzw (or, with rgba,
+// of rgba) in order.
+std::optional<uint8_t> parseMask(std::string_view s, bool rgba = false);
 // An optional ".mask" after a destination register (NV and ARB syntax); `mask` keeps its
 // value when there is none.
-void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask);
+void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba = false);
 
 // What differs between the two ARB languages at the level of the shared grammar.
 struct Dialect {
@@ -40,6 +42,7 @@ struct Dialect {
     bool fragment = false;     // state.* set of ARB_fragment_program (texenv, depth; no texgen,
                                // clip, point) instead of ARB_vertex_program's
     bool allowAddress = true;  // ADDRESS declarations and relative array reads
+    bool rgba = false;         // rgba component names besides xyzw (ARB_fragment_program)
     int maxParamSlots = kVpParams;  // allocated parameter slots (MAX_PROGRAM_PARAMETERS)
     int envParams = kVpParams;      // program.env[0..envParams-1]
     int localParams = kVpParams;    // program.local[0..localParams-1]
@@ -103,6 +106,8 @@ class Parser {
     int temps_ = 0;
     int addresses_ = 0;
 
+    int newParamObject(std::vector<VpParamBinding> items, bool isArray);
+
   private:
     void attribDecl();
     void tempDecl(bool address);
@@ -115,7 +120,6 @@ class Parser {
     std::vector<VpParamBinding> stateBinding(bool multi);
     std::vector<VpParamBinding> matrixBinding(bool multi);
     std::vector<VpParamBinding> paramItem(bool multi, bool declaration);
-    int newParamObject(std::vector<VpParamBinding> items, bool isArray);
     size_t swizzleSuffix(VpSrc& s, Token& swzTok);
     void paramUse(VpSrc& s, int object, const Token& nameTok, size_t instr, int srcIndex);
 };

@@ -1,5 +1,5 @@
 // Precision knobs of the programmable stages: vertex programs (pipeline-semantics.md §0, §2.5,
-// §3.1) and register combiners (§7.5).
+// §3.1), fragment programs (§3.2–3.3) and register combiners (§7.5).
 // The Profile (pipeline/profile.h) embeds these; stage code reads knobs, never profile names.
 #pragma once
 
@@ -65,6 +65,36 @@ struct TextureShaderKnobs {
     int version = 2;                        // ts.version: NV_texture_shader level 1, 2 or 3
     TsArith arith = TsArith::Binary32;      // ts.arith
     TsAlphaRgb alphaRgb = TsAlphaRgb::One;  // ts.alpha_rgb
+};
+
+// Register format of an ARB fragment program's ALU (pipeline-semantics.md §3.3).  Every
+// instruction evaluates its result in binary64 and rounds it once, to nearest even, into
+// this format when it is written (data moves keep their bits).
+enum class FpArith {
+    Binary32,  // IEEE binary32, denormals flushed on load and on every result (NV_fp fp32)
+    Fp24,      // s1e7m16, no denormals (an R300-like option; raster/formats.h encodeFp24)
+    Binary16,  // IEEE binary16 with denormals, |x| >= 65520 -> Inf (NV_fp fp16)
+    Binary64,  // `exact` profile
+};
+
+// Resource limits of ARB_fragment_program (MAX_PROGRAM_*_ARB).  Defaults are the spec's
+// minimums (issue 14 of ARB_fragment_program.txt); a profile may raise them.
+struct FpLimits {
+    int instructions = 72;  // fp.max_instructions (ALU + texture)
+    int alu = 48;           // fp.max_alu
+    int tex = 24;           // fp.max_tex (TEX TXP TXB KIL)
+    int indirections = 4;   // fp.max_indirections
+    int temps = 16;         // fp.max_temps
+    int params = 24;        // fp.max_params (allocated parameter slots)
+    int attribs = 10;       // fp.max_attribs (distinct fragment.* inputs)
+    int env = 24;           // fp.max_env (program.env[0..n-1])
+    int local = 24;         // fp.max_local (program.local[0..n-1])
+};
+
+struct FragmentKnobs {
+    FpArith arith = FpArith::Binary32;    // fp.arith
+    FpArith fastest = FpArith::Binary32;  // fp.fastest: programs with ARB_precision_hint_fastest
+    FpLimits limits;                      // fp.max_*
 };
 
 }  // namespace tetrast::pipeline

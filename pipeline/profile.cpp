@@ -32,6 +32,11 @@ Profile Profile::nv3x() {
     p.raster.subpixelBits = 8;
     p.tex.floatLinear = false;                      // NV_float_buffer: float textures NEAREST
     p.blend.floatBlend = raster::FloatBlend::None;  // NV_float_buffer: no blending
+    // ARB_fragment_program on NV3x: fp32 registers; `fastest` stays fp32 unless fp.fastest =
+    // binary16 is set (§3.3 [R]).  Limits as GeForce FX drivers report them [?].
+    p.fp.arith = FpArith::Binary32;
+    p.fp.fastest = FpArith::Binary32;
+    p.fp.limits = FpLimits{1024, 1024, 1024, 1024, 32, 512, 10, 256, 512};
     return p;
 }
 
@@ -40,6 +45,7 @@ Profile Profile::nv40() {
     p.name = "nv40";
     p.tex.floatLinear = true;                       // fp16 filtering [?]
     p.blend.floatBlend = raster::FloatBlend::Half;  // fp16 blending, fp32 not blendable
+    p.fp.limits = FpLimits{4096, 4096, 4096, 4096, 32, 1024, 10, 256, 512};  // [?]
     return p;
 }
 
@@ -50,6 +56,9 @@ Profile Profile::exact() {
     p.vp.arbArith = VpArith::Binary64;
     p.vp.rcp = VpRcp::Exact;
     p.vp.explog = VpExpLog::Accurate;
+    p.fp.arith = FpArith::Binary64;
+    p.fp.fastest = FpArith::Binary64;
+    p.fp.limits = FpLimits{4096, 4096, 4096, 4096, 32, 1024, 10, 256, 512};
     p.ff.transform = Precision::Binary64;
     // 16 sub-pixel bits (2^-17 px) with exact 64-bit integer edges stand in for unsnapped
     // binary64 edges: watertight by construction, interpolation in binary64.
@@ -152,6 +161,10 @@ const Choices<Precision> kPrecision = {{"binary32", Precision::Binary32},
                                        {"binary64", Precision::Binary64}};
 const Choices<VpArith> kVpArith = {
     {"rtz", VpArith::Binary32Rtz}, {"rne", VpArith::Binary32Rne}, {"binary64", VpArith::Binary64}};
+const Choices<FpArith> kFpArith = {{"binary32", FpArith::Binary32},
+                                   {"fp24", FpArith::Fp24},
+                                   {"binary16", FpArith::Binary16},
+                                   {"binary64", FpArith::Binary64}};
 const Choices<raster::FixRound> kFixRound = {{"half_up", raster::FixRound::NearestHalfUp},
                                              {"even", raster::FixRound::NearestEven},
                                              {"floor", raster::FixRound::Floor},
@@ -176,6 +189,35 @@ std::vector<Knob> buildKnobs() {
         "vp.explog", "EXP.z/LOG.z/LIT power: accurate or perturbed to the 2^-11 bound",
         {{"accurate", VpExpLog::Accurate}, {"spec_worst", VpExpLog::SpecWorst}},
         [](Profile& p) -> VpExpLog& { return p.vp.explog; }));
+    k.push_back(enumKnob<FpArith>(
+        "fp.arith", "ARB_fragment_program register format (results rounded to nearest)", kFpArith,
+        [](Profile& p) -> FpArith& { return p.fp.arith; }));
+    k.push_back(enumKnob<FpArith>("fp.fastest",
+                                  "register format for OPTION ARB_precision_hint_fastest programs",
+                                  kFpArith, [](Profile& p) -> FpArith& { return p.fp.fastest; }));
+    struct LimitKnob {
+        const char* name;
+        const char* help;
+        int lo, hi;
+        int FpLimits::*field;
+    };
+    static constexpr LimitKnob kLimits[] = {
+        {"fp.max_instructions", "MAX_PROGRAM_INSTRUCTIONS (ALU + texture)", 72, 65536,
+         &FpLimits::instructions},
+        {"fp.max_alu", "MAX_PROGRAM_ALU_INSTRUCTIONS", 48, 65536, &FpLimits::alu},
+        {"fp.max_tex", "MAX_PROGRAM_TEX_INSTRUCTIONS (TEX TXP TXB KIL)", 24, 65536, &FpLimits::tex},
+        {"fp.max_indirections", "MAX_PROGRAM_TEX_INDIRECTIONS", 4, 65536, &FpLimits::indirections},
+        {"fp.max_temps", "MAX_PROGRAM_TEMPORARIES", 16, 256, &FpLimits::temps},
+        {"fp.max_params", "MAX_PROGRAM_PARAMETERS (allocated slots)", 24, 4096, &FpLimits::params},
+        {"fp.max_attribs", "MAX_PROGRAM_ATTRIBS", 10, 12, &FpLimits::attribs},
+        {"fp.max_env", "MAX_PROGRAM_ENV_PARAMETERS", 24, 512, &FpLimits::env},
+        {"fp.max_local", "MAX_PROGRAM_LOCAL_PARAMETERS", 24, 512, &FpLimits::local},
+    };
+    for (const LimitKnob& l : kLimits) {
+        const auto field = l.field;
+        k.push_back(intKnob(l.name, l.help, l.lo, l.hi,
+                            [field](Profile& p) -> int& { return p.fp.limits.*field; }));
+    }
     k.push_back(enumKnob<Precision>(
         "ff.transform", "fixed-function MVP transform arithmetic (round to nearest)", kPrecision,
         [](Profile& p) -> Precision& { return p.ff.transform; }));

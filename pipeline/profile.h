@@ -3,8 +3,7 @@
 // nv3x, nv40 and exact. Every knob has a dotted name and can be set from text
 // (`--set raster.subpixel_bits=4`); stage code reads knobs, never the profile's name.
 //
-// Knobs that belong to stages not built yet (fragment programs) are added together with those
-// stages, never reserved ahead.
+// Knobs of a stage are added together with that stage, never reserved ahead.
 #pragma once
 
 #include <cstdint>
@@ -47,6 +46,7 @@ struct FramebufferKnobs {
 struct Profile {
     std::string name = "gf3";  // informational (reports); never tested by stage code
     VertexKnobs vp;            // vp.*
+    FragmentKnobs fp;          // fp.*
     FixedFunctionKnobs ff;     // ff.*
     RasterKnobs raster;        // raster.*
     raster::TextureKnobs tex;  // tex.*

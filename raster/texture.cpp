@@ -982,23 +982,27 @@ bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const Qua
 }  // namespace
 
 template <typename T>
+double quadRho2(const SamplerParams& p, const QuadCoords<T>& coords) noexcept {
+    const bool rect = p.target == TexTarget::Rectangle;
+    const T* c[3] = {coords.s, coords.t, coords.r};
+    double rx = 0, ry = 0;
+    for (int a = 0; a < p.dims; ++a) {
+        const double n = rect ? 1.0 : static_cast<double>(p.size[static_cast<size_t>(a)]);
+        const double dx = (static_cast<double>(c[a][1]) - static_cast<double>(c[a][0])) * n;
+        const double dy = (static_cast<double>(c[a][2]) - static_cast<double>(c[a][0])) * n;
+        rx += dx * dx;
+        ry += dy * dy;
+    }
+    return rx > ry ? rx : ry;
+}
+
+template <typename T>
 void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                 QuadColor<T>& out, uint32_t mask) noexcept {
     (void)mask;  // helper lanes are sampled too (their coordinates are valid)
     bool linear = p.minLinear != 0;
     if (p.minLinear != p.magLinear) {
-        // ρ² from the quad's differences in texel units (x: lane 1 − lane 0, y: lane 2 − lane 0).
-        const bool rect = p.target == TexTarget::Rectangle;
-        const T* c[3] = {coords.s, coords.t, coords.r};
-        double rx = 0, ry = 0;
-        for (int a = 0; a < p.dims; ++a) {
-            const double n = rect ? 1.0 : static_cast<double>(p.size[static_cast<size_t>(a)]);
-            const double dx = (static_cast<double>(c[a][1]) - static_cast<double>(c[a][0])) * n;
-            const double dy = (static_cast<double>(c[a][2]) - static_cast<double>(c[a][0])) * n;
-            rx += dx * dx;
-            ry += dy * dy;
-        }
-        const double rho2 = rx > ry ? rx : ry;
+        const double rho2 = quadRho2(p, coords);
         const double limit = p.magMinSwitch == 0.f ? 1.0 : 2.0;  // (2^c)²
         const bool magnify = !(rho2 > limit);                    // NaN → magnify
         linear = magnify ? p.magLinear != 0 : p.minLinear != 0;
@@ -1031,6 +1035,8 @@ template void projectCoords<float>(const float[4], const float[4], const float[4
                                    QuadCoords<float>&) noexcept;
 template void projectCoords<double>(const double[4], const double[4], const double[4],
                                     const double[4], QuadCoords<double>&) noexcept;
+template double quadRho2<float>(const SamplerParams&, const QuadCoords<float>&) noexcept;
+template double quadRho2<double>(const SamplerParams&, const QuadCoords<double>&) noexcept;
 template void sampleQuad<float>(const SamplerParams&, const Texture&, const QuadCoords<float>&,
                                 QuadColor<float>&, uint32_t) noexcept;
 template void sampleQuad<double>(const SamplerParams&, const Texture&, const QuadCoords<double>&,

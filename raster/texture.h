@@ -194,6 +194,12 @@ template <typename T>
 void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                 QuadColor<T>& out, uint32_t mask = 0xF) noexcept;
 
+// ρ² of GL 1.5 §3.8.8 for a quad, in texel units, from the lane differences (x: lane 1 − lane
+// 0, y: lane 2 − lane 0): the max of the two squared derivative lengths.  sampleQuad
+// magnifies iff ρ² ≤ (2^c)² (c = magMinSwitch); a LOD bias b moves the limit to (2^(c−b))².
+template <typename T>
+double quadRho2(const SamplerParams& p, const QuadCoords<T>& coords) noexcept;
+
 // One lane, explicit filter (the generic specification the quad routine and fast paths
 // are tested against).
 template <typename T>

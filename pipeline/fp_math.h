@@ -1,0 +1,33 @@
+// Transcendental and reciprocal functions of the emulated fragment ALU (ARB_fragment_program
+// EX2 LG2 POW RCP RSQ SIN COS SCS; pipeline-semantics.md §3.2–3.3).  Bit-defined binary64
+// routines without libm; the fragment interpreter rounds their results once into the register
+// format.  Special values follow the NV_fragment_program table (IEEE-like):
+//   fpEx2:  NaN → NaN, −Inf → +0, +Inf → +Inf, overflow → +Inf, underflow → 0 / denormal.
+//   fpLg2:  ±0 → −Inf, x < 0 → NaN, +Inf → +Inf, NaN → NaN; exact for powers of two.
+//   fpRcp:  1/x, IEEE division (correctly rounded; ±0 → ±Inf, ±Inf → ±0, 1 → 1 exactly).
+//   fpRsq:  1/sqrt(|x|) correctly rounded (ARB RSQ takes |x|): ±0 → +Inf, ±Inf → +0.
+//   fpPow:  fpEx2(b · fpLg2(a)) (ARB's ApproxPower; a < 0 → NaN, POW(0, 0) = NaN).
+//   fpSin/fpCos: ±Inf, NaN → NaN.
+// Accuracy (tests/pipeline/fp_math_test.cpp measures it over dense sweeps against an
+// independent reference):
+//   fpEx2 / fpLg2: relative error < 2^-50 (raster/fp32.h exp2F64 / log2F64).
+//   fpSin / fpCos: absolute error < 2^-50 for every finite x: reduction by π/2 with a
+//     four-part Cody–Waite constant for |x| < 2^20 and Payne–Hanek (1280 bits of 2/π) above,
+//     then degree-19/20 Taylor polynomials on [−π/4, π/4].  (ARB SIN/COS take any angle;
+//     NV_fp states its 2^-22 bound on [0, 2π), ARB SCS only [−π, π].)
+// All far inside the 2^-22 that NV_fragment_program asks of fp32 and the 1-in-10^5 of GL.
+#pragma once
+
+namespace tetrast::pipeline {
+
+double fpEx2(double x);
+double fpLg2(double x);
+double fpRcp(double x);
+double fpRsq(double x);
+double fpPow(double a, double b);
+double fpSin(double x);
+double fpCos(double x);
+// SCS: cos in c, sin in s (one reduction).
+void fpSinCos(double x, double& s, double& c);
+
+}  // namespace tetrast::pipeline

@@ -1,0 +1,504 @@
+// Batch interpreter for decoded ARB fragment programs (arithmetic: fragment_program.h).
+// A call runs the program over every fragment of up to kQuadBatch quads at once: each
+// register component is an array over the lanes (SoA), one pass over the instructions per
+// batch.  The register format is a template parameter (round<A>), so the generic loop is
+// instantiated once per (quad real type, format).
+#include "pipeline/fragment_program.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/error.h"
+#include "pipeline/fp_math.h"
+#include "raster/formats.h"
+#include "raster/fp32.h"
+
+namespace tetrast::pipeline {
+
+using namespace tetrast::raster;
+
+FragmentProgram::FragmentProgram(DecodedFragmentProgram decoded)
+    : decoded_(std::make_shared<const DecodedFragmentProgram>(std::move(decoded))),
+      locals_(kFpMaxEnv, VpVec4{}) {}
+
+void FragmentProgram::setLocal(int index, const VpVec4& v) {
+    if (index < 0 || index >= kFpMaxEnv)
+        throw InputError(
+            fmt::format("program.local[{}] out of range (0..{})", index, kFpMaxEnv - 1));
+    locals_[static_cast<size_t>(index)] = v;
+}
+
+void FpEnvironment::set(int index, const VpVec4& v) {
+    if (index < 0 || index >= kFpMaxEnv)
+        throw InputError(fmt::format("program.env[{}] out of range (0..{})", index, kFpMaxEnv - 1));
+    env_[static_cast<size_t>(index)] = v;
+}
+
+namespace {
+
+constexpr int kLanes = kQuadBatch * 4;
+
+// Rounds a binary64 value into the register format (to nearest even).
+template <FpArith A>
+inline double roundTo(double x) noexcept {
+    if constexpr (A == FpArith::Binary64) {
+        return x;
+    } else if constexpr (A == FpArith::Binary32) {
+        return static_cast<double>(flushDenormal(static_cast<float>(x)));
+    } else if constexpr (A == FpArith::Fp24) {
+        return static_cast<double>(decodeFp24(encodeFp24(x)));
+    } else {
+        return static_cast<double>(decodeHalf(encodeHalf(x)));
+    }
+}
+
+double roundAny(FpArith a, double x) {
+    switch (a) {
+        case FpArith::Binary32:
+            return roundTo<FpArith::Binary32>(x);
+        case FpArith::Fp24:
+            return roundTo<FpArith::Fp24>(x);
+        case FpArith::Binary16:
+            return roundTo<FpArith::Binary16>(x);
+        case FpArith::Binary64:
+            return x;
+    }
+    return x;
+}
+
+// _SAT: clamp to [0, 1]; NaN → +0 (and −0 → +0).
+inline double saturate(double x) noexcept { return x > 0.0 ? (x < 1.0 ? x : 1.0) : 0.0; }
+
+inline double absBits(double x) noexcept { return f64FromBits(f64Bits(x) & ~(uint64_t{1} << 63)); }
+
+// Per-thread register file, grown on a thread's first call only.
+struct Scratch {
+    std::vector<double> data;
+    double* attrib = nullptr;  // [kFpAttribs][4][kLanes]
+    double* temp = nullptr;    // [temps][4][kLanes]
+    double* out = nullptr;     // [2][4][kLanes]
+    void ensure(int temps) {
+        const size_t need = size_t(kFpAttribs + temps + 2) * 4 * kLanes;
+        if (data.size() < need) data.resize(need);
+        attrib = data.data();
+        temp = attrib + size_t(kFpAttribs) * 4 * kLanes;
+        out = temp + size_t(temps) * 4 * kLanes;
+    }
+};
+thread_local Scratch tScratch;
+
+inline double* lanePtr(double* base, int reg, int comp) {
+    return base + (size_t(reg) * 4 + size_t(comp)) * kLanes;
+}
+
+template <class Real, FpArith A>
+struct Interp {
+    const DecodedFragmentProgram& prog;
+    const std::vector<double>& table;
+    const TextureAccess<Real>& tex;
+    Scratch& r;
+    int n;  // lanes in use (4 per quad)
+
+    void fetch(const VpSrc& s, double dst[4][kLanes]) const {
+        for (int c = 0; c < 4; ++c) {
+            const uint8_t sel = s.swizzle[c];
+            double* d = dst[c];
+            if (sel == kSelZero || sel == kSelOne) {
+                std::fill_n(d, n, sel == kSelOne ? 1.0 : 0.0);
+            } else if (s.file == VpFile::Temp) {
+                std::memcpy(d, lanePtr(r.temp, s.index, sel), sizeof(double) * size_t(n));
+            } else if (s.file == VpFile::Attrib) {
+                std::memcpy(d, lanePtr(r.attrib, s.index, sel), sizeof(double) * size_t(n));
+            } else {
+                std::fill_n(d, n, table[size_t(s.index) * 4 + sel]);
+            }
+            if ((s.negate >> c) & 1)
+                for (int l = 0; l < n; ++l) d[l] = -d[l];
+        }
+    }
+
+    // Texture lookup of one instruction over all lanes; res receives texel values.
+    void texture(const FpInstruction& ins, double s[4][kLanes], double res[4][kLanes]) const {
+        const auto& unit = tex.units[ins.unit];
+        const bool complete = unit.texture && unit.texture->target() == ins.target;
+        for (int q = 0; q * 4 < n; ++q) {
+            const int b = q * 4;
+            if (!complete) {
+                for (int k = 0; k < 4; ++k) {
+                    res[0][b + k] = res[1][b + k] = res[2][b + k] = 0.0;
+                    res[3][b + k] = 1.0;
+                }
+                continue;
+            }
+            QuadCoords<Real> qc;
+            for (int k = 0; k < 4; ++k) {
+                double x = s[0][b + k], y = s[1][b + k], z = s[2][b + k];
+                if (ins.op == FpOpcode::TXP) {
+                    const double w = s[3][b + k];
+                    x = roundTo<A>(x / w);
+                    y = roundTo<A>(y / w);
+                    z = roundTo<A>(z / w);
+                }
+                qc.s[k] = static_cast<Real>(x);
+                qc.t[k] = static_cast<Real>(y);
+                qc.r[k] = static_cast<Real>(z);
+            }
+            QuadColor<Real> out;
+            const SamplerParams& p = unit.params;
+            if (ins.op == FpOpcode::TXB && p.minLinear != p.magLinear) {
+                // λ' = log2 ρ + bias: magnify iff ρ² ≤ (2^(c − bias))², per fragment.
+                const double rho2 = quadRho2<Real>(p, qc);
+                for (int k = 0; k < 4; ++k) {
+                    double bias = s[3][b + k];
+                    bias = bias > kFpMaxLodBias ? kFpMaxLodBias
+                                                : (bias < -kFpMaxLodBias ? -kFpMaxLodBias : bias);
+                    if (bias != bias) bias = 0.0;
+                    const double limit = exp2F64(2.0 * (double(p.magMinSwitch) - bias));
+                    const bool magnify = !(rho2 > limit);
+                    const auto v =
+                        sampleGeneric<Real>(p, *unit.texture, qc.s[k], qc.t[k], qc.r[k],
+                                            magnify ? p.magLinear != 0 : p.minLinear != 0);
+                    out.r[k] = v[0];
+                    out.g[k] = v[1];
+                    out.b[k] = v[2];
+                    out.a[k] = v[3];
+                }
+            } else {
+                tex.sample(ins.unit, qc, out, 0xF);
+            }
+            for (int k = 0; k < 4; ++k) {
+                res[0][b + k] = static_cast<double>(out.r[k]);
+                res[1][b + k] = static_cast<double>(out.g[k]);
+                res[2][b + k] = static_cast<double>(out.b[k]);
+                res[3][b + k] = static_cast<double>(out.a[k]);
+            }
+        }
+    }
+
+    uint64_t execute() const {
+        double s[3][4][kLanes];
+        double res[4][kLanes];
+        uint64_t kill = 0;
+        for (const FpInstruction& ins : prog.code) {
+            for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], s[i]);
+            uint8_t mask = ins.dst.mask;
+            auto each = [&](auto f) {
+                for (int c = 0; c < 4; ++c)
+                    for (int l = 0; l < n; ++l) res[c][l] = f(c, l);
+            };
+            auto scalar = [&](auto f) {
+                for (int l = 0; l < n; ++l) res[0][l] = res[1][l] = res[2][l] = res[3][l] = f(l);
+            };
+            switch (ins.op) {
+                case FpOpcode::MOV:
+                case FpOpcode::SWZ:
+                    each([&](int c, int l) { return s[0][c][l]; });
+                    break;
+                case FpOpcode::ABS:
+                    each([&](int c, int l) { return absBits(s[0][c][l]); });
+                    break;
+                case FpOpcode::ADD:
+                    each([&](int c, int l) { return s[0][c][l] + s[1][c][l]; });
+                    break;
+                case FpOpcode::SUB:
+                    each([&](int c, int l) { return s[0][c][l] - s[1][c][l]; });
+                    break;
+                case FpOpcode::MUL:
+                    each([&](int c, int l) { return s[0][c][l] * s[1][c][l]; });
+                    break;
+                case FpOpcode::MAD:
+                    each([&](int c, int l) { return s[0][c][l] * s[1][c][l] + s[2][c][l]; });
+                    break;
+                case FpOpcode::LRP:
+                    each([&](int c, int l) {
+                        const double a = s[0][c][l];
+                        return a * s[1][c][l] + (1.0 - a) * s[2][c][l];
+                    });
+                    break;
+                case FpOpcode::CMP:
+                    each([&](int c, int l) { return s[0][c][l] < 0.0 ? s[1][c][l] : s[2][c][l]; });
+                    break;
+                case FpOpcode::MIN:
+                    each([&](int c, int l) {
+                        return s[0][c][l] > s[1][c][l] ? s[1][c][l] : s[0][c][l];
+                    });
+                    break;
+                case FpOpcode::MAX:
+                    each([&](int c, int l) {
+                        return s[0][c][l] > s[1][c][l] ? s[0][c][l] : s[1][c][l];
+                    });
+                    break;
+                case FpOpcode::SLT:
+                    each([&](int c, int l) { return s[0][c][l] < s[1][c][l] ? 1.0 : 0.0; });
+                    break;
+                case FpOpcode::SGE:
+                    each([&](int c, int l) { return s[0][c][l] >= s[1][c][l] ? 1.0 : 0.0; });
+                    break;
+                case FpOpcode::FLR:
+                    each([&](int c, int l) { return floorF64(s[0][c][l]); });
+                    break;
+                case FpOpcode::FRC:
+                    each([&](int c, int l) { return s[0][c][l] - floorF64(s[0][c][l]); });
+                    break;
+                case FpOpcode::DP3:
+                case FpOpcode::DP4:
+                case FpOpcode::DPH:
+                    scalar([&](int l) {
+                        double acc = s[0][0][l] * s[1][0][l];
+                        acc = acc + s[0][1][l] * s[1][1][l];
+                        acc = acc + s[0][2][l] * s[1][2][l];
+                        if (ins.op == FpOpcode::DP4) acc = acc + s[0][3][l] * s[1][3][l];
+                        if (ins.op == FpOpcode::DPH) acc = acc + s[1][3][l];
+                        return acc;
+                    });
+                    break;
+                case FpOpcode::DST:
+                    for (int l = 0; l < n; ++l) {
+                        res[0][l] = 1.0;
+                        res[1][l] = s[0][1][l] * s[1][1][l];
+                        res[2][l] = s[0][2][l];
+                        res[3][l] = s[1][3][l];
+                    }
+                    break;
+                case FpOpcode::XPD:
+                    for (int l = 0; l < n; ++l) {
+                        auto a = [&](int c) { return s[0][c][l]; };
+                        auto b = [&](int c) { return s[1][c][l]; };
+                        res[0][l] = a(1) * b(2) - a(2) * b(1);
+                        res[1][l] = a(2) * b(0) - a(0) * b(2);
+                        res[2][l] = a(0) * b(1) - a(1) * b(0);
+                    }
+                    mask &= 0x7;  // w undefined: the destination keeps its w
+                    break;
+                case FpOpcode::LIT:
+                    for (int l = 0; l < n; ++l) {
+                        constexpr double kLimit = 127.99609375;  // 128 − 1/256
+                        const double x = s[0][0][l] > 0.0 ? s[0][0][l] : 0.0;
+                        const double y = s[0][1][l] > 0.0 ? s[0][1][l] : 0.0;
+                        double w = s[0][3][l];
+                        w = w < -kLimit ? -kLimit : (w > kLimit ? kLimit : w);
+                        res[0][l] = 1.0;
+                        res[1][l] = x;
+                        res[2][l] = x > 0.0 ? (w == 0.0 ? 1.0 : fpPow(y, w)) : 0.0;
+                        res[3][l] = 1.0;
+                    }
+                    break;
+                case FpOpcode::RCP:
+                    scalar([&](int l) { return fpRcp(s[0][0][l]); });
+                    break;
+                case FpOpcode::RSQ:
+                    scalar([&](int l) { return fpRsq(s[0][0][l]); });
+                    break;
+                case FpOpcode::EX2:
+                    scalar([&](int l) { return fpEx2(s[0][0][l]); });
+                    break;
+                case FpOpcode::LG2:
+                    scalar([&](int l) { return fpLg2(s[0][0][l]); });
+                    break;
+                case FpOpcode::POW:
+                    scalar([&](int l) { return fpPow(s[0][0][l], s[1][0][l]); });
+                    break;
+                case FpOpcode::SIN:
+                    scalar([&](int l) { return fpSin(s[0][0][l]); });
+                    break;
+                case FpOpcode::COS:
+                    scalar([&](int l) { return fpCos(s[0][0][l]); });
+                    break;
+                case FpOpcode::SCS:
+                    for (int l = 0; l < n; ++l) fpSinCos(s[0][0][l], res[1][l], res[0][l]);
+                    mask &= 0x3;  // z, w undefined: the destination keeps them
+                    break;
+                case FpOpcode::TEX:
+                case FpOpcode::TXP:
+                case FpOpcode::TXB:
+                    texture(ins, s[0], res);
+                    break;
+                case FpOpcode::KIL:
+                    for (int l = 0; l < n; ++l)
+                        if (s[0][0][l] < 0.0 || s[0][1][l] < 0.0 || s[0][2][l] < 0.0 ||
+                            s[0][3][l] < 0.0)
+                            kill |= uint64_t{1} << l;
+                    continue;
+            }
+            double* dstBase = ins.dst.file == VpFile::Temp ? r.temp : r.out;
+            for (int c = 0; c < 4; ++c) {
+                if (((mask >> c) & 1) == 0) continue;
+                double* d = lanePtr(dstBase, ins.dst.index, c);
+                if (ins.saturate) {
+                    for (int l = 0; l < n; ++l) d[l] = saturate(roundTo<A>(res[c][l]));
+                } else {
+                    for (int l = 0; l < n; ++l) d[l] = roundTo<A>(res[c][l]);
+                }
+            }
+        }
+        return kill;
+    }
+};
+
+template <class Real, FpArith A>
+void runBatch(const DecodedFragmentProgram& prog, const std::vector<double>& table,
+              std::span<const FragmentQuad<Real>> quads, const TextureAccess<Real>& tex,
+              std::span<FragmentResult<Real>> results) {
+    Scratch& r = tScratch;
+    r.ensure(prog.tempsUsed);
+    for (size_t q0 = 0; q0 < quads.size(); q0 += kQuadBatch) {
+        const size_t nq = std::min<size_t>(kQuadBatch, quads.size() - q0);
+        const int n = static_cast<int>(nq * 4);
+        for (int a = 0; a < kFpAttribs; ++a) {
+            if (((prog.attribsRead >> a) & 1) == 0) continue;
+            for (int c = 0; c < 4; ++c) {
+                double* d = lanePtr(r.attrib, a, c);
+                for (size_t q = 0; q < nq; ++q) {
+                    const FragmentQuad<Real>& fq = quads[q0 + q];
+                    const Real* src = a == kFpAttribPosition ? fq.pos[c] : fq.v[a][c];
+                    for (int k = 0; k < 4; ++k)
+                        d[q * 4 + size_t(k)] = roundTo<A>(static_cast<double>(src[k]));
+                }
+            }
+        }
+        for (int t = 0; t < prog.tempsUsed; ++t)
+            for (int c = 0; c < 4; ++c) std::fill_n(lanePtr(r.temp, t, c), n, 0.0);
+        for (int c = 0; c < 4; ++c)
+            std::fill_n(lanePtr(r.out, kFpOutColor, c), n, c == 3 ? 1.0 : 0.0);
+        if (prog.writesDepth) {
+            double* dz = lanePtr(r.out, kFpOutDepth, 2);
+            for (size_t q = 0; q < nq; ++q)
+                for (int k = 0; k < 4; ++k)
+                    dz[q * 4 + size_t(k)] = static_cast<double>(quads[q0 + q].pos[2][k]);
+        }
+        const Interp<Real, A> in{prog, table, tex, r, n};
+        const uint64_t kill = in.execute();
+        for (size_t q = 0; q < nq; ++q) {
+            FragmentResult<Real>& res = results[q0 + q];
+            Real* col[4] = {res.color.r, res.color.g, res.color.b, res.color.a};
+            for (int c = 0; c < 4; ++c) {
+                const double* s = lanePtr(r.out, kFpOutColor, c);
+                for (int k = 0; k < 4; ++k) col[c][k] = static_cast<Real>(s[q * 4 + size_t(k)]);
+            }
+            if (prog.writesDepth) {
+                const double* dz = lanePtr(r.out, kFpOutDepth, 2);
+                for (int k = 0; k < 4; ++k)
+                    res.depth[k] = static_cast<Real>(saturate(dz[q * 4 + size_t(k)]));
+            }
+            res.kill = static_cast<uint32_t>((kill >> (q * 4)) & 0xF);
+        }
+    }
+}
+
+}  // namespace
+
+FragmentProgramStage::FragmentProgramStage(const FragmentProgram& program, const FpEnvironment& env,
+                                           const FragmentKnobs& knobs,
+                                           const VpMatrixState& matrices,
+                                           const VpStateVectors& stateVectors)
+    : decoded_(std::make_shared<const DecodedFragmentProgram>(program.decoded())),
+      arith_(program.decoded().hint == FpPrecisionHint::Fastest ? knobs.fastest : knobs.arith) {
+    const DecodedFragmentProgram& d = *decoded_;
+    table_.assign(d.params.size() * 4, 0.0);
+    for (size_t i = 0; i < d.params.size(); ++i) {
+        const VpParamBinding& b = d.params[i];
+        VpVec4 v{};
+        switch (b.kind) {
+            case VpParamBinding::Kind::Constant:
+                v = b.value;
+                break;
+            case VpParamBinding::Kind::Env:
+                v = env.all()[b.index];
+                break;
+            case VpParamBinding::Kind::Local:
+                v = program.locals()[b.index];
+                break;
+            case VpParamBinding::Kind::MatrixRow:
+                v = matrices.get(b.matrix, b.index, b.transform)[b.row];
+                break;
+            case VpParamBinding::Kind::StateVector: {
+                const auto it = stateVectors.find(b.stateKey);
+                if (it == stateVectors.end())
+                    TETRAST_UNSUPPORTED(b.stateKey + " (the device did not supply this state)");
+                v = it->second;
+                break;
+            }
+        }
+        for (size_t c = 0; c < 4; ++c) table_[i * 4 + c] = roundAny(arith_, v[c]);
+    }
+}
+
+FragmentProgramStage::~FragmentProgramStage() = default;
+
+VaryingSpec FragmentProgramStage::inputs() const {
+    VaryingSpec s;
+    s.groups = uint16_t(decoded_->attribsRead & ((1u << kVaryingGroups) - 1));
+    s.linear = 0;      // perspective-correct (GL eq. 3.6)
+    s.projective = 0;  // fragment.texcoord is (s, t, r, q); TXP divides
+    return s;
+}
+
+template <class Real>
+void FragmentProgramStage::runT(std::span<const FragmentQuad<Real>> quads,
+                                const TextureAccess<Real>& tex,
+                                std::span<FragmentResult<Real>> results) const {
+    switch (arith_) {
+        case FpArith::Binary32:
+            return runBatch<Real, FpArith::Binary32>(*decoded_, table_, quads, tex, results);
+        case FpArith::Fp24:
+            return runBatch<Real, FpArith::Fp24>(*decoded_, table_, quads, tex, results);
+        case FpArith::Binary16:
+            return runBatch<Real, FpArith::Binary16>(*decoded_, table_, quads, tex, results);
+        case FpArith::Binary64:
+            return runBatch<Real, FpArith::Binary64>(*decoded_, table_, quads, tex, results);
+    }
+}
+
+void FragmentProgramStage::run(std::span<const FragmentQuad<float>> quads,
+                               const TextureAccess<float>& tex,
+                               std::span<FragmentResult<float>> results) const {
+    runT<float>(quads, tex, results);
+}
+
+void FragmentProgramStage::run(std::span<const FragmentQuad<double>> quads,
+                               const TextureAccess<double>& tex,
+                               std::span<FragmentResult<double>> results) const {
+    runT<double>(quads, tex, results);
+}
+
+namespace {
+template <class Real>
+FpOneResult runOnce(const FragmentProgramStage& stage,
+                    const std::array<VpVec4, kFpAttribs>& attribs, const TextureAccess<Real>& tex) {
+    FragmentQuad<Real> q{};
+    q.mask = 0xF;
+    for (int k = 0; k < 4; ++k) {
+        for (int c = 0; c < 4; ++c) {
+            q.pos[c][k] = static_cast<Real>(attribs[kFpAttribPosition][size_t(c)]);
+            for (int g = 0; g < kVaryingGroups; ++g)
+                q.v[g][c][k] = static_cast<Real>(attribs[size_t(g)][size_t(c)]);
+        }
+    }
+    FragmentResult<Real> r{};
+    stage.run(std::span<const FragmentQuad<Real>>(&q, 1), tex,
+              std::span<FragmentResult<Real>>(&r, 1));
+    FpOneResult out;
+    out.color = {static_cast<double>(r.color.r[0]), static_cast<double>(r.color.g[0]),
+                 static_cast<double>(r.color.b[0]), static_cast<double>(r.color.a[0])};
+    out.depth =
+        stage.writesDepth() ? static_cast<double>(r.depth[0]) : static_cast<double>(q.pos[2][0]);
+    out.killed = (r.kill & 1u) != 0;
+    return out;
+}
+}  // namespace
+
+FpOneResult runFragmentOnce(const FragmentProgramStage& stage,
+                            const std::array<VpVec4, kFpAttribs>& attribs,
+                            const TextureAccess<double>& tex) {
+    return runOnce<double>(stage, attribs, tex);
+}
+
+FpOneResult runFragmentOnce(const FragmentProgramStage& stage,
+                            const std::array<VpVec4, kFpAttribs>& attribs,
+                            const TextureAccess<float>& tex) {
+    return runOnce<float>(stage, attribs, tex);
+}
+
+}  // namespace tetrast::pipeline
