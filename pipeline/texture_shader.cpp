@@ -23,8 +23,8 @@ enum class Prev : uint8_t {
     UnsRgba,  // unsigned RGBA
     UnsHilo,  // unsigned HILO
     SgnHilo,  // signed HILO
-    Dsdt,     // DS/DT offset group (never available: no DSDT formats)
-    DsdtMag,  // DS/DT/MAG offset group (never available)
+    Dsdt,     // DS/DT texture offset group (DSDT8)
+    DsdtMag,  // DS/DT/MAG offset group (never available: no DSDT_MAG formats)
 };
 struct OpInfo {
     TsOp op;
@@ -38,7 +38,8 @@ struct OpInfo {
 };
 
 constexpr const char* kNoCube = "cube-map textures are not emulated (raster/texture.h)";
-constexpr const char* kNoDsdt = "the DSDT texture formats it offsets by are not emulated";
+constexpr const char* kNoMag =
+    "the DSDT_MAG texture formats whose magnitude it scales by are not emulated";
 
 constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::None, "NONE", 1, Tgt::None, Prev::None, 0, false, nullptr},
@@ -48,13 +49,13 @@ constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::TextureCubeMap, "TEXTURE_CUBE_MAP_ARB", 1, Tgt::Cube, Prev::None, 0, true, kNoCube},
     {TsOp::PassThrough, "PASS_THROUGH_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
     {TsOp::CullFragment, "CULL_FRAGMENT_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
-    {TsOp::OffsetTexture2D, "OFFSET_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::Dsdt, 0, true, kNoDsdt},
+    {TsOp::OffsetTexture2D, "OFFSET_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::Dsdt, 0, true, nullptr},
     {TsOp::OffsetTexture2DScale, "OFFSET_TEXTURE_2D_SCALE_NV", 1, Tgt::T2D, Prev::DsdtMag, 0, true,
-     kNoDsdt},
+     kNoMag},
     {TsOp::OffsetTextureRectangle, "OFFSET_TEXTURE_RECTANGLE_NV", 1, Tgt::Rect, Prev::Dsdt, 0, true,
-     kNoDsdt},
+     nullptr},
     {TsOp::OffsetTextureRectangleScale, "OFFSET_TEXTURE_RECTANGLE_SCALE_NV", 1, Tgt::Rect,
-     Prev::DsdtMag, 0, true, kNoDsdt},
+     Prev::DsdtMag, 0, true, kNoMag},
     {TsOp::DependentArTexture2D, "DEPENDENT_AR_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::UnsRgba, 0, false,
      nullptr},
     {TsOp::DependentGbTexture2D, "DEPENDENT_GB_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::UnsRgba, 0, false,
@@ -78,13 +79,13 @@ constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::DotProductTexture3D, "DOT_PRODUCT_TEXTURE_3D_NV", 2, Tgt::T3D, Prev::AnyDot, 2, true,
      nullptr},
     {TsOp::OffsetProjectiveTexture2D, "OFFSET_PROJECTIVE_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::Dsdt, 0,
-     true, kNoDsdt},
+     true, nullptr},
     {TsOp::OffsetProjectiveTexture2DScale, "OFFSET_PROJECTIVE_TEXTURE_2D_SCALE_NV", 3, Tgt::T2D,
-     Prev::DsdtMag, 0, true, kNoDsdt},
+     Prev::DsdtMag, 0, true, kNoMag},
     {TsOp::OffsetProjectiveTextureRectangle, "OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_NV", 3, Tgt::Rect,
-     Prev::Dsdt, 0, true, kNoDsdt},
+     Prev::Dsdt, 0, true, nullptr},
     {TsOp::OffsetProjectiveTextureRectangleScale, "OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_SCALE_NV", 3,
-     Tgt::Rect, Prev::DsdtMag, 0, true, kNoDsdt},
+     Tgt::Rect, Prev::DsdtMag, 0, true, kNoMag},
     {TsOp::OffsetHiloTexture2D, "OFFSET_HILO_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::SgnHilo, 0, true,
      nullptr},
     {TsOp::OffsetHiloTextureRectangle, "OFFSET_HILO_TEXTURE_RECTANGLE_NV", 3, Tgt::Rect,
@@ -145,6 +146,8 @@ TsResultType fetchType(raster::TexFormat f) {
             return TsResultType::UnsignedHilo;
         case TexFormat::SIGNED_HILO16:
             return TsResultType::SignedHilo;
+        case TexFormat::DSDT8:
+            return TsResultType::Dsdt;
         case TexFormat::RGBA16F:
         case TexFormat::RGBA32F:
             return TsResultType::Invalid;
@@ -166,6 +169,7 @@ bool prevAccepts(Prev p, TsResultType t) {
         case Prev::SgnHilo:
             return t == TsResultType::SignedHilo;
         case Prev::Dsdt:
+            return t == TsResultType::Dsdt;
         case Prev::DsdtMag:
             return false;
     }
@@ -230,6 +234,8 @@ const char* toString(TsResultType t) {
             return "signed_hilo";
         case TsResultType::Float:
             return "float";
+        case TsResultType::Dsdt:
+            return "dsdt";
     }
     return "?";
 }
@@ -465,11 +471,18 @@ void TextureShaderProgram::runT(const FragmentQuad<Real>& quad, const TextureAcc
                         if (!pass) out.kill |= 1u << k;
                     }
                 break;
+            case TsOp::OffsetTexture2D:
+            case TsOp::OffsetTextureRectangle:
+            case TsOp::OffsetProjectiveTexture2D:
+            case TsOp::OffsetProjectiveTextureRectangle:
             case TsOp::OffsetHiloTexture2D:
             case TsOp::OffsetHiloTextureRectangle:
             case TsOp::OffsetHiloProjectiveTexture2D:
             case TsOp::OffsetHiloProjectiveTextureRectangle: {
-                const bool proj = st.op == TsOp::OffsetHiloProjectiveTexture2D ||
+                // (ds, dt): a DSDT texel or a signed HILO (hi, lo), both read as (c0, c1, 0, 0).
+                const bool proj = st.op == TsOp::OffsetProjectiveTexture2D ||
+                                  st.op == TsOp::OffsetProjectiveTextureRectangle ||
+                                  st.op == TsOp::OffsetHiloProjectiveTexture2D ||
                                   st.op == TsOp::OffsetHiloProjectiveTextureRectangle;
                 const auto& m = st.offsetMatrix;
                 const M a1 = M(m[0]), a2 = M(m[1]), a3 = M(m[2]), a4 = M(m[3]);

@@ -30,13 +30,14 @@
 //  * DOT_PRODUCT_DEPTH_REPLACE: depth = dotP/dotC; DOT_PRODUCT_AFFINE_DEPTH_REPLACE (ts3):
 //    depth = dotC; a lane whose depth is outside [min(n,f), max(n,f)] of setup.depthRange
 //    (or NaN) is killed.
+//  * Offset ops: (ds, dt) from a DSDT8 texel (OFFSET_TEXTURE_*, OFFSET_PROJECTIVE_*) or a
+//    signed HILO (OFFSET_HILO_*); the projective forms divide s, t by q before the offset.
 //  * Not emulated (UnsupportedError at compile, naming the op): cube-map ops (no cube-map
-//    textures exist in raster/texture.h) and the DS/DT offset ops (no DSDT formats):
+//    textures exist in raster/texture.h) and the _SCALE offset ops (no DSDT_MAG formats):
 //    TEXTURE_CUBE_MAP, DOT_PRODUCT_TEXTURE_CUBE_MAP, DOT_PRODUCT_REFLECT_CUBE_MAP,
 //    DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP, DOT_PRODUCT_DIFFUSE_CUBE_MAP,
-//    DEPENDENT_RGB_TEXTURE_CUBE_MAP, OFFSET_TEXTURE_2D(_SCALE), OFFSET_TEXTURE_RECTANGLE(_SCALE),
-//    OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE), OFFSET_PROJECTIVE_TEXTURE_RECTANGLE(_SCALE).
-//    The offset arithmetic is emulated through the ts3 OFFSET_HILO_* ops.
+//    DEPENDENT_RGB_TEXTURE_CUBE_MAP, OFFSET_TEXTURE_2D_SCALE, OFFSET_TEXTURE_RECTANGLE_SCALE,
+//    OFFSET_PROJECTIVE_TEXTURE_2D_SCALE, OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_SCALE.
 //  * Float textures (RGBA16F/RGBA32F) have no texture-shader result type here: a stage
 //    fetching one is inconsistent.
 #pragma once
@@ -138,6 +139,7 @@ enum class TsResultType : uint8_t {
     UnsignedHilo,
     SignedHilo,
     Float,  // DOT_PRODUCT_NV
+    Dsdt,   // texture offset group (DSDT8 fetch): (ds, dt, 0, 0); (0,0,0,0) to the combiners
 };
 const char* toString(TsResultType t);
 

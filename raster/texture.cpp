@@ -34,6 +34,8 @@ const char* toString(TexFormat f) {
             return "RGBA16F";
         case TexFormat::RGBA32F:
             return "RGBA32F";
+        case TexFormat::DSDT8:
+            return "DSDT8";
     }
     return "?";
 }
@@ -87,6 +89,7 @@ BaseFormat baseFormat(TexFormat f) noexcept {
             return BaseFormat::Intensity;
         case TexFormat::HILO16:
         case TexFormat::SIGNED_HILO16:
+        case TexFormat::DSDT8:  // two signed components, never a colour: as HILO
             return BaseFormat::Hilo;
     }
     return BaseFormat::Rgba;
@@ -103,7 +106,7 @@ int componentCount(TexFormat f) noexcept {
     }
 }
 bool isSignedFormat(TexFormat f) noexcept {
-    return f == TexFormat::SIGNED_HILO16 || f == TexFormat::SIGNED_RGBA8;
+    return f == TexFormat::SIGNED_HILO16 || f == TexFormat::SIGNED_RGBA8 || f == TexFormat::DSDT8;
 }
 bool isFloatFormat(TexFormat f) noexcept {
     return f == TexFormat::RGBA16F || f == TexFormat::RGBA32F;
@@ -178,7 +181,8 @@ void Texture::uploadFloat(std::span<const float> values, const TextureKnobs& kno
             case TexFormat::I8:
                 *dst = encodeUnorm8(v, knobs.uploadRound);  // = encodeUnorm(v, 8), float path
                 break;
-            case TexFormat::SIGNED_RGBA8: {
+            case TexFormat::SIGNED_RGBA8:
+            case TexFormat::DSDT8: {
                 const auto c = static_cast<int8_t>(
                     encodeSnorm(static_cast<double>(v), 8, knobs.signedDecode, knobs.uploadRound));
                 std::memcpy(dst, &c, 1);
@@ -479,6 +483,7 @@ inline void loadCodes(const SamplerParams& p, const Texture& tex, int32_t x, int
     const int nc = componentCount(p.format);
     switch (p.format) {
         case TexFormat::SIGNED_RGBA8:
+        case TexFormat::DSDT8:
             for (int c = 0; c < nc; ++c) out[c] = static_cast<int8_t>(t[c]);
             break;
         case TexFormat::HILO16:
@@ -967,6 +972,9 @@ bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const Qua
             return true;
         case TexFormat::SIGNED_RGBA8:
             sampleLinearFixed<int8_t, 4>(p, tex, coords, out);
+            return true;
+        case TexFormat::DSDT8:
+            sampleLinearFixed<int8_t, 2>(p, tex, coords, out);
             return true;
         case TexFormat::HILO16:
             sampleLinearFixed<uint16_t, 2>(p, tex, coords, out);

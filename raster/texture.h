@@ -43,6 +43,8 @@ enum class TexFormat : uint8_t {
     SIGNED_RGBA8,   // signed 8-bit ×4
     RGBA16F,        // binary16 ×4
     RGBA32F,        // binary32 ×4
+    DSDT8,          // NV_texture_shader: signed 8-bit ds, dt (a texture-offset group; base
+                    // format treated as HILO: (0,0,0,0) to combiners, (ds, dt, 0, 0) to shaders)
 };
 enum class BaseFormat : uint8_t { Rgba, LuminanceAlpha, Luminance, Alpha, Intensity, Hilo };
 enum class WrapMode : uint8_t { Repeat, Clamp, ClampToEdge, ClampToBorder, MirroredRepeat };

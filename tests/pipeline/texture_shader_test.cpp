@@ -166,6 +166,40 @@ TEST(TextureShader, OffsetHiloAppliesTheColumnMajorMatrix) {
     expectTexel(r.tex[1], 0, codedTexel(4, 1));
 }
 
+// §6.3.3 with a DSDT8 texture: OFFSET_TEXTURE_2D, column-major matrix, projective form (ts3).
+TEST(TextureShader, OffsetTexture2DFromDsdt) {
+    Rig<float> rig;
+    rig.profile = Profile::nv3x();
+    raster::Texture dsdt(TexTarget::Tex2D, TexFormat::DSDT8, 1, 1);
+    const int8_t codes[2] = {16, -32};  // ds = 0.125, dt = −0.25 (NVIDIA c/128)
+    dsdt.uploadRaw({reinterpret_cast<const uint8_t*>(codes), 2});
+    rig.bind(0, std::move(dsdt));
+    rig.bind(1, codedTexture2D(8, 8));
+    rig.coords(0, {0.5, 0.5, 0.0, 1.0});
+    rig.coords(1, {0.3, 0.7, 0.0, 1.0});
+    TextureShaderSetup s = ops({TsOp::Texture2D, TsOp::OffsetTexture2D});
+    auto r = rig.run(s);  // (0.3 + 0.125, 0.7 − 0.25) = (0.425, 0.45) → texel (3, 3)
+    EXPECT_EQ(r.type[0], TsResultType::Dsdt);
+    expectTexel(r.shader[0], 0, {0.125f, -0.25f, 0.f, 0.f});
+    expectTexel(r.tex[0], 0, {0.f, 0.f, 0.f, 0.f});  // DSDT reaches the combiners as 0
+    expectTexel(r.tex[1], 0, codedTexel(3, 3));
+    s.stages[1].offsetMatrix = {0.f, 1.f, 1.f, 0.f};  // s' = s + dt, t' = t + ds
+    r = rig.run(s);
+    expectTexel(r.tex[1], 0, codedTexel(0, 6));  // (0.05, 0.825)
+    s.stages[1].op = TsOp::OffsetProjectiveTexture2D;
+    s.stages[1].offsetMatrix = {1.f, 0.f, 0.f, 1.f};
+    rig.coords(1, {0.6, 1.4, 0.0, 2.0});
+    r = rig.run(s);
+    expectTexel(r.tex[1], 0, codedTexel(3, 3));
+    // A DSDT result is no dot-product input, and a HILO one no OFFSET_TEXTURE_2D input.
+    rig.coords(1, {1.0, 1.0, 1.0, 1.0});
+    r = rig.run(ops({TsOp::Texture2D, TsOp::DotProduct, TsOp::DotProductTexture2D}));
+    EXPECT_EQ(r.consistent[1], 0);
+    raster::Texture hilo(TexTarget::Tex2D, TexFormat::SIGNED_HILO16, 1, 1);
+    rig.bind(0, std::move(hilo));
+    EXPECT_EQ(rig.run(ops({TsOp::Texture2D, TsOp::OffsetTexture2D})).consistent[1], 0);
+}
+
 // §6.3.4, §6.3.7: what is not emulated says so, naming the op.
 TEST(TextureShader, NotEmulatedOpsAreUnsupportedErrorsNamingThem) {
     const Profile p = Profile::nv3x();
@@ -174,9 +208,9 @@ TEST(TextureShader, NotEmulatedOpsAreUnsupportedErrorsNamingThem) {
         const TsOp op = static_cast<TsOp>(o);
         const std::string name = toString(op);
         const bool cube = name.find("CUBE_MAP") != std::string::npos;
-        const bool dsdt =
-            name.rfind("OFFSET_TEXTURE", 0) == 0 || name.rfind("OFFSET_PROJECTIVE", 0) == 0;
-        if (!cube && !dsdt) continue;
+        const bool scale =
+            name.rfind("OFFSET_", 0) == 0 && name.find("_SCALE_NV") != std::string::npos;
+        if (!cube && !scale) continue;
         TextureShaderSetup s;
         s.stages[3].op = op;  // unit 3: no placement error for any of them
         s.stages[1].op = s.stages[2].op = TsOp::DotProduct;
@@ -188,7 +222,7 @@ TEST(TextureShader, NotEmulatedOpsAreUnsupportedErrorsNamingThem) {
             ++refused;
         }
     }
-    EXPECT_EQ(refused, 14);  // 6 cube-map ops, 8 DS/DT offset ops
+    EXPECT_EQ(refused, 10);  // 6 cube-map ops, 4 DS/DT/MAG scale ops
 }
 
 TEST(TextureShader, OpsAboveTheProfileVersionAreUnsupported) {

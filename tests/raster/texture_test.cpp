@@ -722,7 +722,7 @@ TEST(Texture, BilinearFixedFormatsMatchLongDoubleModel) {
 // and every result inside its format's range.
 TEST(Texture, FuzzEveryFormatWrapAndFilterStaysInRange) {
     std::mt19937_64 rng(kSeed + 3);
-    std::uniform_int_distribution<int> fmtDist(0, 9), tgtDist(0, 3), wrapDist(0, 4), sz(1, 6),
+    std::uniform_int_distribution<int> fmtDist(0, 10), tgtDist(0, 3), wrapDist(0, 4), sz(1, 6),
         bitsDist(0, 10), rbits(0, 16), coin(0, 1);
     std::uniform_int_distribution<uint32_t> word;
     std::uniform_real_distribution<float> coord(-3.f, 4.f);
