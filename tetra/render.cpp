@@ -125,6 +125,8 @@ Image render(const RenderRequest& rq, RenderStats* statsOut) {
     Image img;
     if (algorithm == "pt")
         img = detail::renderPt(rq, st);
+    else if (algorithm == "vicp")
+        img = detail::renderVicp(rq, st);
     else
         throw InputError(fmt::format("algorithm '{}' is not implemented yet", algorithm));
     if (statsOut) *statsOut = st;

@@ -32,6 +32,7 @@ struct PreparedCells {
 PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, RenderStats& st);
 
 // One entry point per algorithm (variant.algorithm); each fills the rest of `st`.
-Image renderPt(const RenderRequest& rq, RenderStats& st);  // tetra/pt_render.cpp
+Image renderPt(const RenderRequest& rq, RenderStats& st);    // tetra/pt_render.cpp
+Image renderVicp(const RenderRequest& rq, RenderStats& st);  // tetra/vicp_render.cpp
 
 }  // namespace tetrast::tetra::detail

@@ -69,6 +69,47 @@ std::vector<MethodInfo> buildRegistry() {
                            "texture-shader result type exists for them)"});
         r.push_back(m);
     }
+    {
+        MethodInfo m{
+            "vicp", "gf3",
+            "Weiler, Kraus & Ertl 2002: view-independent cell projection on the GeForce3 — "
+            "12 view-independent vertices per tet, ray parameters in a !!VP1.0 program "
+            "(orthographic only), minimum texture + Fig. 8 texture shaders + register "
+            "combiners; emission / absorption / mip unsorted, emission_absorption sorted",
+            commonPtKnobs()};
+        m.knobs.push_back({"layout",
+                           {"float", "short"},
+                           "float",
+                           "vertex arrays: 15 floats per vertex (Table 1) or shorts where "
+                           "possible (Table 2)"});
+        m.knobs.push_back({"edge_fix",
+                           {"on", "off"},
+                           "on",
+                           "§4.3: the adjacent face's classification at each edge's start vertex"});
+        m.knobs.push_back({"big",
+                           {},
+                           "4",
+                           "stand-in (in units of the tet's longest edge) for entering ray "
+                           "parameters; > 1 clamps in the minimum texture. The Fig. 7 seams come "
+                           "from pixel centres on a shared edge, where its weight is 0 whatever "
+                           "big is",
+                           1,
+                           1e6});
+        m.knobs.push_back({"min_tex", {}, "128", "minimum texture texels per axis", 2, 512});
+        m.knobs.push_back({"min_format",
+                           {"auto", "la8", "rgba8"},
+                           "auto",
+                           "minimum texel: LA8 (the paper; needs ts.version 3 for the constant) "
+                           "or RGBA8 (min, min, 1, 1); auto = la8 when ts.version >= 3"});
+        m.knobs.push_back({"debug",
+                           {"none", "thickness"},
+                           "none",
+                           "thickness: l / (longest edge) as grey, summed over cells (Fig. 7)"});
+        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
+        m.knobs.push_back(
+            {"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
+        r.push_back(m);
+    }
     return r;
 }
 

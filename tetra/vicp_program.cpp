@@ -43,7 +43,7 @@ void vicpProgramState(const VicpVertexData& data, const VicpProgramParams& p,
         params.set(10, {0, 0, 0, 0});
         params.set(11, {0, p.colorScale, 0, 0});
     }
-    params.set(12, {-2.0, 0.0, 0.0, 0.0});
+    params.set(12, {-2.0, 1.0, 0.0, 0.0});
     if (p.lights.size() > size_t(kVicpMaxLights))
         throw InputError(fmt::format("vicp: {} lights, at most {} fit the 128-instruction program",
                                      p.lights.size(), kVicpMaxLights));
@@ -72,8 +72,8 @@ std::string vicpProgramSource(int lights) {
         "RSQ R7.z, R7.z;\n"
         "MUL R6.xyz, v[COL0], R7.z;\n"  // n = g / |g| (g = 0 gives 0: 0·Inf = 0)
         "DP3 R7.w, R6, c[4];\n"
-        "SLT R7.w, c[5].x, R7.w;\n"           // 1 when n·d > 0 (n faces away)
-        "MAD R7.w, R7.w, c[12].x, c[5].y;\n"  // ±1
+        "SLT R7.w, c[5].x, R7.w;\n"            // 1 when n·d > 0 (n faces away)
+        "MAD R7.w, R7.w, c[12].x, c[12].y;\n"  // ±1
         "MUL R6.xyz, R6, R7.w;\n";
     for (int i = 0; i < lights; ++i)
         block += fmt::format(

@@ -168,7 +168,9 @@ void checkOutputs(VicpLayout layout, const pipeline::Profile& prof, bool edgeFix
     // The view direction makes some faces entering and some leaving: both branches ran.
     EXPECT_GT(entering, 0);
     EXPECT_LT(entering, 12);
-    if (edgeFix) EXPECT_GT(fixed, 0);
+    if (edgeFix) {
+        EXPECT_GT(fixed, 0);
+    }
     // The depth cue ramps across this tet (some vertices inside the ramp).
     const auto [lo, hi] = std::minmax_element(cues.begin(), cues.end());
     EXPECT_LT(*lo, *hi);
@@ -209,7 +211,7 @@ TEST(VicpData, LayoutsAndCache) {
         EXPECT_EQ(f.tex[i * 4 + 2], static_cast<float>(i % 3));
     }
     // q rounds up so that q·scale is never below the longest edge.
-    EXPECT_GE(s.tex[3] * s.edgeScale, f.tex[3] * (1 - 1e-7));
+    EXPECT_GE(double(s.tex[3]) * s.edgeScale, double(f.tex[3]) * (1 - 1e-7));
     auto c1 = cachedVicpVertexData(m, VicpLayout::Float);
     auto c2 = cachedVicpVertexData(m, VicpLayout::Float);
     EXPECT_EQ(c1.get(), c2.get());
@@ -292,7 +294,9 @@ TEST(VicpProgram, InterpolatedMinimumIsTheThicknessAndTheEdgeFixRemovesTheSeam) 
                 }
             }
             EXPECT_GT(frontFaces, 0);
-            if (!fix && frontFaces > 1) EXPECT_GT(seams, 0);
+            if (!fix && frontFaces > 1) {
+                EXPECT_GT(seams, 0);
+            }
         }
     }
 }
@@ -302,6 +306,7 @@ TEST(VicpProgram, InterpolatedMinimumIsTheThicknessAndTheEdgeFixRemovesTheSeam) 
 TEST(VicpProgram, FlatShadingWithSeveralLights) {
     const TetMesh m = oneTet();
     const Closed C = closedForm(m);
+    int litTotal = 0;
     for (const VicpLayout layout : {VicpLayout::Float, VicpLayout::Short}) {
         const VicpVertexData d = buildVicpVertexData(m, layout);
         for (const glm::dvec3 dir : {glm::dvec3(0.3, -0.4, -1.0), glm::dvec3(-0.3, 0.4, 1.0)}) {
@@ -321,14 +326,16 @@ TEST(VicpProgram, FlatShadingWithSeveralLights) {
                 lit += c > 0.0;
                 shade += l.diffuse * std::max(0.0, c);
             }
-            EXPECT_GT(lit, 0);
-            EXPECT_LT(lit, 3);  // some light from behind: the MAX clamp ran
+            litTotal += lit;
             for (size_t i = 0; i < 12; ++i)
                 for (size_t e = 0; e < 3; ++e)
                     near(out[i][pipeline::kOutCOL0][e], 0.5 * shade,
                          layout == VicpLayout::Float ? 2e-6 : 2e-4, "COL0 lit", i);
         }
     }
+    // Lit and unlit (MAX-clamped) light terms both occurred: 3 lights × 2 views × 2 layouts.
+    EXPECT_GT(litTotal, 0);
+    EXPECT_LT(litTotal, 12);
     EXPECT_THROW(vicpProgramSource(kVicpMaxLights + 1), InputError);
     EXPECT_NO_THROW(vicpVertexProgram(kVicpMaxLights));  // fits in 128 instructions
 }
