@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "test_data.h"
+
 namespace tetrast::sort {
 namespace {
 
@@ -101,6 +103,35 @@ TEST(CmdSort, MethodFromTheSceneAndOrderFile) {
     std::string line;
     while (std::getline(in, line)) ++lines;
     EXPECT_EQ(lines, 5u * 6 * 6 * 6);
+}
+
+// SPX through the CLI: the convexify switches reach the sorter and the report adds up
+// (aux cells = exterior leaves − merges; no merging keeps every leaf; merging only lowers
+// the count).
+TEST(CmdSort, ConvexifySwitchesOnSpx) {
+    REQUIRE_BIN();
+    TETRAST_REQUIRE_DATA(file, "spx/spx.vtk");
+    const std::string mesh = "{\"file\": \"" + file.string() + "\", \"scalar\": \"scalars\"}";
+    const fs::path scene =
+        writeScene("spx.json", mesh, "{\"fit\": true, \"azimuth_deg\": 20, \"elevation_deg\": 15}");
+    auto report = [&](const std::string& flags) {
+        const CliRun r = run("sort " + scene.string() + " --method convexify --json " + flags);
+        EXPECT_EQ(r.code, 0) << r.out;
+        return nlohmann::json::parse(r.out);
+    };
+    const nlohmann::json merged = report("");
+    const nlohmann::json plain = report("--no-merge --any-cut");
+    EXPECT_TRUE(merged["merge"].get<bool>());
+    EXPECT_TRUE(merged["concavity_cuts"].get<bool>());
+    EXPECT_FALSE(plain["merge"].get<bool>());
+    EXPECT_FALSE(plain["concavity_cuts"].get<bool>());
+    EXPECT_EQ(plain["merges"], 0);
+    EXPECT_EQ(plain["aux_cells"], plain["exterior_leaves"]);
+    EXPECT_GT(merged["merges"].get<int>(), 0);
+    EXPECT_EQ(merged["aux_cells"].get<int>() + merged["merges"].get<int>(),
+              merged["exterior_leaves"].get<int>());
+    EXPECT_LT(merged["aux_cells"].get<int>(), plain["aux_cells"].get<int>());
+    EXPECT_EQ(merged["cells"], 12936);
 }
 
 TEST(CmdSort, UsageErrors) {

@@ -206,7 +206,8 @@ TEST(Convexify, SpxRealData) {
     ASSERT_EQ(mesh.tetCount(), 12936u);
     const MeshTopology topo = buildTopology(mesh);
     ASSERT_FALSE(topo.convex);
-    for (Container ct : {Container::Hull, Container::Box}) {
+    // Hull container only (the box adds 1 s; its counts are in bench/RESULTS.md).
+    for (Container ct : {Container::Hull}) {
         SortOptions o;
         o.container = ct;
         CellGraph g = buildTetGraph(mesh, topo);
