@@ -1,0 +1,105 @@
+// Their Table 1 / Table 2 analogue (Weiler, Kraus & Ertl 2002 §7; issue 10): tets/s of
+// vicp/gf3, unsorted emission, orthographic, on Blunt Fin (scenes/bluntfin.json, 187,395 tets)
+// and a generated orbital field of 148,955 tets (32³ grid split 5, as theirs), 1 and 2 threads,
+// float vs short vertex layouts. The vertex arrays are built once per mesh and cached (their
+// point): the first render warms that cache and the tables, the loop times whole frames.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "apps/scene/scene.h"
+#include "core/parallel.h"
+#include "tetra/render.h"
+
+namespace {
+
+using namespace tetrast;
+
+struct Loaded {
+    scene::Scene sc;
+    TetMesh mesh;
+    MeshTopology topo;
+    Camera camera;
+};
+
+std::unique_ptr<Loaded> load(const char* file) {
+    const auto path = std::filesystem::path(TETRAST_SOURCE_DIR) / "scenes" / file;
+    auto p = std::make_unique<Loaded>();
+    try {
+        p->sc = scene::loadScene(path);
+        p->sc.camera.camera.projection = Projection::Orthographic;
+        p->sc.camera.camera.width = 512;
+        p->sc.camera.camera.height = 512;
+        p->mesh = scene::loadSceneMesh(p->sc);
+    } catch (const std::exception&) {
+        return nullptr;
+    }
+    p->topo = buildTopology(p->mesh);
+    p->camera = scene::sceneCamera(p->sc, p->mesh);
+    p->sc.optics.model = OpticalModel::Emission;
+    return p;
+}
+
+const Loaded* dataset(int which) {
+    static std::unique_ptr<Loaded> bf = load("bluntfin.json");
+    static std::unique_ptr<Loaded> orb = load("demo.json");  // 32³ split 5 = 148,955 tets
+    return which == 0 ? bf.get() : orb.get();
+}
+
+void BM_Vicp(benchmark::State& st, int which, const char* layout) {
+    const Loaded* l = dataset(which);
+    if (!l) {
+        st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
+        return;
+    }
+    setThreadCount(static_cast<int>(st.range(0)));
+    tetra::RenderRequest rq;
+    rq.mesh = &l->mesh;
+    rq.topo = &l->topo;
+    rq.camera = l->camera;
+    rq.tf = l->sc.tf;
+    rq.optics = l->sc.optics;
+    rq.variant = tetra::Variant::make("vicp", "gf3");
+    rq.variant.set("layout", layout);
+    rq.variant.set("cull", "off");  // every cell drawn, as their unsorted Table 1 runs
+    rq.profile = pipeline::Profile::gf3();
+    tetra::RenderStats rs;
+    tetra::render(rq, &rs);  // builds and caches the vertex arrays and tables
+    double drawSum = 0;
+    for (auto _ : st) {
+        Image img = tetra::render(rq, &rs);
+        benchmark::DoNotOptimize(img.data().data());
+        drawSum += rs.sortSeconds + rs.drawSeconds;
+    }
+    const double n = static_cast<double>(st.iterations());
+    st.counters["tets"] = static_cast<double>(rs.tetsDrawn);
+    st.counters["fragments"] = static_cast<double>(rs.draw.fragments);
+    st.counters["frame_s"] = drawSum / n;
+    st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / drawSum;
+    setThreadCount(0);
+}
+BENCHMARK_CAPTURE(BM_Vicp, bluntfin_float, 0, "float")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, bluntfin_short, 0, "short")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, orbital_float, 1, "float")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, orbital_short, 1, "short")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
