@@ -87,6 +87,60 @@ BENCHMARK_CAPTURE(BM_BluntFin, preint, "preint")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Kraus, Qiao & Ebert 2004, Table 1 (Blunt Fin, 800×600, time per frame including sorting):
+// the rows are cumulative, as in the paper; 8-bit rows on nv3x, the float-buffer row on nv40.
+struct KrausRow {
+    const char* profile;
+    const char* knobs[8];
+};
+void BM_BluntFinKraus(benchmark::State& st, KrausRow row) {
+    const Loaded* l = bluntFin();
+    if (!l) {
+        st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
+        return;
+    }
+    setThreadCount(static_cast<int>(st.range(0)));
+    tetra::RenderRequest rq;
+    rq.mesh = &l->mesh;
+    rq.topo = &l->topo;
+    rq.camera = l->camera;
+    rq.tf = l->sc.tf;
+    rq.optics = l->sc.optics;
+    rq.variant = tetra::Variant::make("pt", "kraus");
+    rq.variant.set("sort", "mpvonc");
+    for (const char* k : row.knobs)
+        if (k) rq.variant.setAssignment(k);
+    rq.profile = pipeline::Profile::preset(row.profile);
+    tetra::RenderStats rs;
+    tetra::render(rq, &rs);  // warm the table cache
+    double sortSum = 0, drawSum = 0;
+    for (auto _ : st) {
+        Image img = tetra::render(rq, &rs);
+        benchmark::DoNotOptimize(img.data().data());
+        sortSum += rs.sortSeconds;
+        drawSum += rs.drawSeconds;
+    }
+    const double n = static_cast<double>(st.iterations());
+    st.counters["tets"] = static_cast<double>(rs.tetsDrawn);
+    st.counters["fragments"] = static_cast<double>(rs.draw.fragments);
+    st.counters["sort_s"] = sortSum / n;
+    st.counters["draw_s"] = drawSum / n;
+    setThreadCount(0);
+}
+#define TETRAST_KRAUS_ROW(name, ...)                                     \
+    BENCHMARK_CAPTURE(BM_BluntFinKraus, name, KrausRow{__VA_ARGS__}) \
+        ->Arg(1)                                                         \
+        ->Arg(2)                                                         \
+        ->Unit(benchmark::kMillisecond)                                  \
+        ->UseRealTime()
+TETRAST_KRAUS_ROW(t1_basic, "nv3x",
+                  {"interp=screen", "thickness=approx", "lut=rgba8", "lut_scale=uniform"});
+TETRAST_KRAUS_ROW(t1_perspective, "nv3x", {"lut=rgba8", "lut_scale=uniform"});
+TETRAST_KRAUS_ROW(t1_hilo, "nv3x", {"lut=hilo16", "lut_scale=uniform"});
+TETRAST_KRAUS_ROW(t1_log_total8, "nv3x", {"lut=hilo16", "lut_scale=log"});
+TETRAST_KRAUS_ROW(t1_dither, "nv3x", {"lut=hilo16", "lut_scale=log", "dither=alpha"});
+TETRAST_KRAUS_ROW(t1_fp16_nv40, "nv40", {"lut=hilo16", "lut_scale=log", "fb=rgba16f"});
+
 }  // namespace
 
 BENCHMARK_MAIN();

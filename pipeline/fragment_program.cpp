@@ -146,7 +146,10 @@ struct Interp {
                 qc.r[k] = static_cast<Real>(z);
             }
             QuadColor<Real> out;
-            const SamplerParams& p = unit.params;
+            // Texels expand as a fragment program sees them (HILO → (hi, lo, 1, 1);
+            // raster/texture.h), whatever consumer the device derived the unit for.
+            SamplerParams p = unit.params;
+            p.consumer = raster::TexConsumer::FragmentProgram;
             if (ins.op == FpOpcode::TXB && p.minLinear != p.magLinear) {
                 // λ' = log2 ρ + bias: magnify iff ρ² ≤ (2^(c − bias))², per fragment.
                 const double rho2 = quadRho2<Real>(p, qc);
@@ -166,7 +169,7 @@ struct Interp {
                     out.a[k] = v[3];
                 }
             } else {
-                tex.sample(ins.unit, qc, out, 0xF);
+                tex.sample(ins.unit, qc, out, 0xF, raster::TexConsumer::FragmentProgram);
             }
             for (int k = 0; k < 4; ++k) {
                 res[0][b + k] = static_cast<double>(out.r[k]);

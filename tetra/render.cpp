@@ -124,7 +124,8 @@ Image render(const RenderRequest& rq, RenderStats* statsOut) {
     const std::string& algorithm = rq.variant.algorithm();
     Image img;
     if (algorithm == "pt")
-        img = detail::renderPt(rq, st);
+        img =
+            rq.variant.method() == "kraus" ? detail::renderKraus(rq, st) : detail::renderPt(rq, st);
     else if (algorithm == "vicp")
         img = detail::renderVicp(rq, st);
     else

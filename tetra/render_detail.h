@@ -5,9 +5,12 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "core/image.h"
+#include "raster/texture.h"
 #include "tetra/render.h"
 
 namespace tetrast::tetra::detail {
@@ -32,7 +35,24 @@ struct PreparedCells {
 PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, RenderStats& st);
 
 // One entry point per algorithm (variant.algorithm); each fills the rest of `st`.
-Image renderPt(const RenderRequest& rq, RenderStats& st);    // tetra/pt_render.cpp
-Image renderVicp(const RenderRequest& rq, RenderStats& st);  // tetra/vicp_render.cpp
+Image renderPt(const RenderRequest& rq, RenderStats& st);     // tetra/pt_render.cpp
+Image renderKraus(const RenderRequest& rq, RenderStats& st);  // tetra/kraus_render.cpp
+Image renderVicp(const RenderRequest& rq, RenderStats& st);   // tetra/vicp_render.cpp
+
+// The program texts pt/kraus assembles for a variant (kraus.vp / kraus.fp cut by
+// selectProgramText), exposed for tests and `tetrast eval`.
+struct KrausPrograms {
+    std::string vertex, fragment;
+};
+KrausPrograms krausPrograms(const Variant& variant);
+// The pseudo-random RGBA8 texture of the dithering (texture unit 2, one texel per pixel,
+// repeated; fixed SplitMix64 bytes) and its sampler (NEAREST, REPEAT).
+inline constexpr int kKrausNoiseSize = 64;
+std::shared_ptr<raster::Texture> krausNoiseTexture();
+inline raster::SamplerState krausNoiseSampler() {
+    raster::SamplerState s;
+    s.minFilter = s.magFilter = raster::TexFilter::Nearest;
+    return s;
+}
 
 }  // namespace tetrast::tetra::detail

@@ -70,6 +70,42 @@ std::vector<MethodInfo> buildRegistry() {
         r.push_back(m);
     }
     {
+        MethodInfo m{"pt", "kraus",
+                     "Kraus, Qiao & Ebert 2004: each tet split in object space into one small tet "
+                     "per PT triangle; ARB vertex program (w = 1, attributes / w) and ARB fragment "
+                     "program (divide back, thickness, table coordinate, 3D lookup, dithering)",
+                     commonPtKnobs()};
+        m.knobs.push_back({"interp",
+                           {"perspective", "screen"},
+                           "perspective",
+                           "attribute interpolation: perspective-correct (divided back per "
+                           "fragment) or screen-linear"});
+        m.knobs.push_back({"thickness",
+                           {"exact", "approx"},
+                           "exact",
+                           "l = eye-space distance of the front and back points, or |z_b - z_f|"});
+        m.knobs.push_back({"lut",
+                           {"rgba8", "hilo16", "float"},
+                           "hilo16",
+                           "table storage: one RGBA8 lookup, two HILO16 lookups (R,G)+(B,A), or "
+                           "RGBA32F (NEAREST where the profile cannot filter float textures)"});
+        m.knobs.push_back({"lut_scale", {"uniform", "log"}, "log", "length axis (log: eq. 1)"});
+        m.knobs.push_back({"lut_build", {"full", "incremental"}, "full", "table construction"});
+        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
+        m.knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
+        m.knobs.push_back({"fb",
+                           {"rgba8", "rgba16f", "rgba32f"},
+                           "rgba8",
+                           "colour buffer (overrides the profile's fb.color); float buffers blend "
+                           "only where the profile's blend.float allows"});
+        m.knobs.push_back({"dither",
+                           {"none", "alpha", "rgb"},
+                           "none",
+                           "randomized rounding of the 8-bit output in the fragment program: "
+                           "alpha (over blending, §4.2) or rgb (additive blending)"});
+        r.push_back(m);
+    }
+    {
         MethodInfo m{
             "vicp", "gf3",
             "Weiler, Kraus & Ertl 2002: view-independent cell projection on the GeForce3 — "
