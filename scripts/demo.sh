@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the built-in demo (scenes/demo.json: a generated hydrogen-orbital grid,
 # no data files needed): render it with pre-integrated PT on the emulated GeForce3, render the
-# exact Embree reference, and measure the emulated image against it, time next to error.
+# exact Embree reference, and measure the emulated image against it, time next to error;
+# then run the small experiment scenes/demo_experiment.json into out/demo/index.html.
 set -euo pipefail
 build=${1:-build/release}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,4 +20,6 @@ echo "== exact reference (Embree)"
 echo "== error of each against the reference"
 "$build/tetrast" compare "$out/preint_gf3.png" "$out/reference.exr" --diff "$out/preint_diff.png"
 "$build/tetrast" compare "$out/classic_gf3.png" "$out/reference.exr" --diff "$out/classic_diff.png"
-echo "images in $out/"
+echo "== experiment: scenes/demo_experiment.json (variants x reference, HTML report)"
+"$build/tetrast" report "$here/scenes/demo_experiment.json" -o "$out"
+echo "images in $out/, report in $out/index.html"

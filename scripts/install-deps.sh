@@ -7,6 +7,7 @@ pkgs=(
   libglm-dev libopenimageio-dev libtet1.5-dev libembree-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
+  gnuplot-nox
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -23,3 +23,14 @@ tetrast_test_suite(apps tetrast::scene)
 if(TARGET tetrast_apps_tests)
   add_dependencies(tetrast_apps_tests tetrast)
 endif()
+
+# The report opened in a real browser (headless Chromium): label `browser`. Disabled when
+# chromium is not installed at configure time; `scripts/browser-test.sh` installs it and
+# runs the same check by hand.
+find_program(TETRAST_CHROMIUM NAMES chromium chromium-browser)
+add_test(NAME report_browser
+  COMMAND bash ${TETRAST_SOURCE_DIR}/scripts/browser-test.sh --tetrast $<TARGET_FILE:tetrast>)
+set_tests_properties(report_browser PROPERTIES LABELS browser TIMEOUT 180)
+if(NOT TETRAST_CHROMIUM)
+  set_tests_properties(report_browser PROPERTIES DISABLED TRUE)
+endif()

@@ -51,6 +51,11 @@ Scene loadScene(const std::filesystem::path& file);
 // are resolved against its directory).
 Scene parseScene(const std::string& text, const std::filesystem::path& name);
 
+struct JsonDoc;
+// Parses a scene from a document already parsed with positions (json_lines.h), e.g. one
+// assembled by the experiment loader; errors use `name` and the document's lines.
+Scene parseSceneDoc(const JsonDoc& doc, const std::filesystem::path& name);
+
 // Builds the scene's mesh (file or generator), validated, with the scene's scalar active.
 // `strict` (or the mesh object's "strict") makes every repair an error.
 TetMesh loadSceneMesh(const Scene& s, tetra::LoadReport* report = nullptr, bool strict = false);
@@ -68,6 +73,10 @@ TetMesh loadMeshObject(const nlohmann::json& meshObject, const std::filesystem::
 // An InputError located at the scene value `pointer` (e.g. "/variant/lut"):
 // "FILE:LINE: key 'variant.lut': msg". For algorithms validating the free-form variant.
 InputError sceneError(const Scene& s, const std::string& pointer, const std::string& msg);
+// The same for any document with a line map (the experiment file).
+InputError locatedError(const std::filesystem::path& file,
+                        const std::map<std::string, int64_t>& lines, const std::string& pointer,
+                        const std::string& msg);
 
 // Names of the transfer-function presets (docs/scene-format.md).
 const std::vector<std::string>& tfPresetNames();

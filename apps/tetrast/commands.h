@@ -11,6 +11,7 @@ void addReferenceCommands(CLI::App& app);      // reference, compare (cmd_refere
 void addSortCommands(CLI::App& app);           // sort (cmd_sort.cpp)
 void addEvalCommands(CLI::App& app);           // eval vp|fp|combiners (cmd_eval.cpp)
 void addRenderCommands(CLI::App& app);         // render (cmd_render.cpp)
+void addReportCommands(CLI::App& app);         // report, bench (cmd_report.cpp)
 void addEvalTexShaderCommand(CLI::App& eval);  // eval texshader (cmd_eval_texshader.cpp)
 
 }  // namespace tetrast::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
     tetrast::cli::addSortCommands(app);
     tetrast::cli::addEvalCommands(app);
     tetrast::cli::addRenderCommands(app);
+    tetrast::cli::addReportCommands(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

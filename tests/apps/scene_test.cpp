@@ -12,6 +12,7 @@
 #include <numbers>
 #include <string>
 
+#include "apps/scene/experiment.h"
 #include "test_data.h"
 
 namespace tetrast::scene {
@@ -342,6 +343,13 @@ TEST(Scene, ShippedScenesLoad) {
     for (const auto& e : fs::directory_iterator(dir)) {
         if (e.path().extension() != ".json") continue;
         SCOPED_TRACE(e.path().string());
+        // Experiment files (a top-level "scenes" list) live here too: they must load, with
+        // every scene they name (docs/experiment-format.md).
+        std::ifstream in(e.path());
+        if (nlohmann::json::parse(in).contains("scenes")) {
+            EXPECT_FALSE(loadExperiment(e.path()).scenes.empty());
+            continue;
+        }
         const Scene s = loadScene(e.path());
         ++n;
         // Meshes of real data load only when the data is there.
