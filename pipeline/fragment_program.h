@@ -27,8 +27,9 @@
 //  - undefined results we define: XPD.w and SCS.z/w leave the destination unchanged; LIT
 //    with exponent 0 gives 1 (0^0 = 1, as the vertex stage); unwritten result.color is
 //    (0, 0, 0, 1); TXP with q ≤ 0 uses the IEEE quotient.
-// Textures: TEX/TXP/TXB sample through the Device's texture units (TextureAccess). A unit
-// whose bound texture has a different target than the instruction names, or no texture,
+// Textures: TEX/TXP/TXB sample through the Device's texture units (TextureAccess), texels
+// expanded for raster::TexConsumer::FragmentProgram (ALPHA (0,0,0,A), HILO16 (hi, lo, 1, 1)). A
+// unit whose bound texture has a different target than the instruction names, or no texture,
 // returns (0, 0, 0, 1) (the incomplete-texture rule).  TXB's bias changes λ only; with no
 // mipmaps emulated it decides magnification vs minification when the unit's MIN and MAG
 // filters differ (bias clamped to ±kFpMaxLodBias).  CUBE targets are unsupported (no cube

@@ -418,6 +418,41 @@ TEST(FragmentProgram, ParametersKilAndDepth) {
     EXPECT_EQ(in.projective, 0);
 }
 
+// TEX reads texels as ARB_fragment_program sees them: HILO16 (hi, lo, 1, 1), ALPHA
+// (0, 0, 0, A), RGBA8 k/255; a unit bound to another target, or no texture, gives (0,0,0,1).
+TEST(FragmentProgram, TextureFormatsAndIncompleteUnits) {
+    raster::Texture hilo(raster::TexTarget::Tex2D, raster::TexFormat::HILO16, 1, 1);
+    hilo.uploadFloat(std::vector<float>{0.25f, 0.75f});
+    raster::Texture alpha(raster::TexTarget::Tex2D, raster::TexFormat::A8, 1, 1);
+    alpha.uploadFloat(std::vector<float>{0.5f});
+    raster::Texture vol(raster::TexTarget::Tex3D, raster::TexFormat::RGBA8, 1, 1, 1);
+    vol.uploadFloat(std::vector<float>{1, 0, 0, 1});
+    raster::SamplerState ss;
+    ss.minFilter = ss.magFilter = raster::TexFilter::Nearest;
+    TextureAccess<double> tex;
+    // Samplers derived for the combiners (the device's default): the stage still reads them
+    // as a fragment program.
+    tex.units[0] = {&hilo, raster::deriveSampler(hilo, ss, {})};
+    tex.units[1] = {&alpha, raster::deriveSampler(alpha, ss, {})};
+    tex.units[2] = {&vol, raster::deriveSampler(vol, ss, {})};
+    const FragmentProgram prog = FragmentProgram::assemble(
+        "!!ARBfp1.0\nTEMP a, b, c, d;\nTEX a, fragment.texcoord[0], texture[0], 2D;\n"
+        "TEX b, fragment.texcoord[0], texture[1], 2D;\nTEX c, fragment.texcoord[0], texture[2], 2D;\n"
+        "TEX d, fragment.texcoord[0], texture[5], 1D;\n"
+        "MAD a, b, {0, 0, 0, 10}, a;\nMAD a, c, 100, a;\nMAD result.color, d, 1000, a;\nEND\n");
+    const FragmentProgramStage stage(prog, FpEnvironment{}, knobs(FpArith::Binary64));
+    std::array<VpVec4, kFpAttribs> at{};
+    at[3] = {0.5, 0.5, 0.5, 1};
+    const FpOneResult r = runFragmentOnce(stage, at, tex);
+    const double hi = 16384.0 / 65535.0, lo = 49151.0 / 65535.0;  // round(0.25·65535) = 16384
+    // a = (hi, lo, 1, 1) + 10·(0,0,0,A) + 100·(0,0,0,1) (3D texture on a 2D fetch: incomplete)
+    //   + 1000·(0,0,0,1) (no texture on unit 5).
+    EXPECT_DOUBLE_EQ(r.color[0], hi);
+    EXPECT_DOUBLE_EQ(r.color[1], lo);
+    EXPECT_EQ(r.color[2], 1.0);
+    EXPECT_DOUBLE_EQ(r.color[3], 1.0 + 10.0 * 128.0 / 255.0 + 100.0 + 1000.0);
+}
+
 // ---- through the Device ----------------------------------------------------------------
 
 struct Quad {
