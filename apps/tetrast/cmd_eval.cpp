@@ -243,6 +243,7 @@ void addEvalCommands(CLI::App& app) {
     vp->add_flag("--disasm", o->disasm, "print the decoded program as text and exit");
     vp->callback([o] { runEvalVp(*o); });
     addEvalTexShaderCommand(*eval);
+    addEvalFpCommand(*eval);
 }
 
 }  // namespace tetrast::cli

@@ -13,5 +13,6 @@ void addEvalCommands(CLI::App& app);           // eval vp|fp|combiners (cmd_eval
 void addRenderCommands(CLI::App& app);         // render (cmd_render.cpp)
 void addReportCommands(CLI::App& app);         // report, bench (cmd_report.cpp)
 void addEvalTexShaderCommand(CLI::App& eval);  // eval texshader (cmd_eval_texshader.cpp)
+void addEvalFpCommand(CLI::App& eval);         // eval fp (cmd_eval_fp.cpp)
 
 }  // namespace tetrast::cli
