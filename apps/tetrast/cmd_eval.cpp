@@ -244,6 +244,7 @@ void addEvalCommands(CLI::App& app) {
     vp->callback([o] { runEvalVp(*o); });
     addEvalTexShaderCommand(*eval);
     addEvalFpCommand(*eval);
+    addEvalCombinersCommand(*eval);
 }
 
 }  // namespace tetrast::cli

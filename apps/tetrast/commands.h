@@ -14,5 +14,6 @@ void addRenderCommands(CLI::App& app);         // render (cmd_render.cpp)
 void addReportCommands(CLI::App& app);         // report, bench (cmd_report.cpp)
 void addEvalTexShaderCommand(CLI::App& eval);  // eval texshader (cmd_eval_texshader.cpp)
 void addEvalFpCommand(CLI::App& eval);         // eval fp (cmd_eval_fp.cpp)
+void addEvalCombinersCommand(CLI::App& eval);  // eval combiners (cmd_eval_combiners.cpp)
 
 }  // namespace tetrast::cli
