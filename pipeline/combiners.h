@@ -141,7 +141,10 @@ struct CombinerSetup {
 };
 
 // Register file of one quad: v[reg][component r,g,b,a][lane]. Values are real numbers; in
-// fixed arithmetic they must be on the combiner grid (store them with load()).
+// fixed arithmetic they must be on the combiner grid (store them with load()). run() reads the
+// registers of readMask() | writeMask() and TEXTURE0's alpha: those must hold initialised
+// values (value-initialise the struct once, `CombinerQuadRegs<Real> regs{};`, and load() what
+// readMask() asks for); only the final colour is guaranteed not to depend on unread registers.
 template <class Real>
 struct CombinerQuadRegs {
     Real v[kCombRegs][4][4];
