@@ -46,7 +46,7 @@ void NvFragmentStage::runT(std::span<const FragmentQuad<Real>> quads,
                            const TextureAccess<Real>& tex,
                            std::span<FragmentResult<Real>> results) const {
     TextureShaderQuadResult<Real> tsr;
-    CombinerQuadRegs<Real> regs;
+    CombinerQuadRegs<Real> regs{};  // zeroed once: run() may read registers it then overwrites
     raster::QuadColor<Real> fog;
     for (int k = 0; k < 4; ++k) {
         fog.r[k] = static_cast<Real>(setup_.fogColor[0]);

@@ -119,6 +119,16 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
         L.sMax = sMax;
         L.lMax = lMax;
         L.axis = parseLengthAxis(var.get("lut_scale"));
+        // The fan interpolates the table coordinate of l between the thick vertex and the
+        // silhouette (l = 0): exact when the coordinate is affine in l, i.e. uniform only. A
+        // log or exp2 axis interpolated this way under-reads every interior thickness (on the
+        // demo scene: RMSE 0.27 against the reference), so it is refused rather than drawn.
+        if (L.axis != LengthAxis::Uniform)
+            throw InputError(fmt::format(
+                "pt/preint: lut_scale={} needs the table coordinate computed per fragment (the "
+                "fan can only interpolate it, which is exact for lut_scale=uniform only); use "
+                "method kraus, which computes it in a fragment program",
+                var.get("lut_scale")));
         L.storage = parseTableStorage(var.get("lut"));
         TableOptions opt;
         opt.build = parseTableBuild(var.get("lut_build"));

@@ -227,6 +227,18 @@ TEST(RenderPtGf3, PreintTableColoursAboveOneAreRefusedNotClamped) {
             << path;
 }
 
+TEST(RenderPt, PreintRefusesANonUniformLengthAxis) {
+    const Case c = smallGrid(smoothTf(), false);
+    for (const char* axis : {"lut_scale=log", "lut_scale=exp2"}) {
+        try {
+            renderCase(c, "preint", {axis});
+            ADD_FAILURE() << axis << ": expected InputError";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("kraus"), std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(RenderPtGf3, FloatTablesTakeTheFixedPathUnderAuto) {
     const Case c = smallGrid(smoothTf(), false);
     const auto exact = pipeline::Profile::exact();
