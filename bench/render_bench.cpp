@@ -127,11 +127,11 @@ void BM_BluntFinKraus(benchmark::State& st, KrausRow row) {
     st.counters["draw_s"] = drawSum / n;
     setThreadCount(0);
 }
-#define TETRAST_KRAUS_ROW(name, ...)                                     \
+#define TETRAST_KRAUS_ROW(name, ...)                                 \
     BENCHMARK_CAPTURE(BM_BluntFinKraus, name, KrausRow{__VA_ARGS__}) \
-        ->Arg(1)                                                         \
-        ->Arg(2)                                                         \
-        ->Unit(benchmark::kMillisecond)                                  \
+        ->Arg(1)                                                     \
+        ->Arg(2)                                                     \
+        ->Unit(benchmark::kMillisecond)                              \
         ->UseRealTime()
 TETRAST_KRAUS_ROW(t1_basic, "nv3x",
                   {"interp=screen", "thickness=approx", "lut=rgba8", "lut_scale=uniform"});

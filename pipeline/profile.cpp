@@ -278,11 +278,11 @@ std::vector<Knob> buildKnobs() {
         "fb.depth", "depth buffer format",
         {{"fixed24", DepthFormat::Fixed24}, {"float64", DepthFormat::Float64}},
         [](Profile& p) -> DepthFormat& { return p.fb.depth; }));
-    k.push_back(intKnob("ts.stages", "texture shader stages (texture units running a shader op)",
-                        1, 8, [](Profile& p) -> int& { return p.ts.stages; }));
-    k.push_back(intKnob("ts.version",
-                        "NV_texture_shader level: 1, 2 (3D ops) or 3 (HILO/affine/pass-through ops)",
-                        1, 3, [](Profile& p) -> int& { return p.ts.version; }));
+    k.push_back(intKnob("ts.stages", "texture shader stages (texture units running a shader op)", 1,
+                        8, [](Profile& p) -> int& { return p.ts.stages; }));
+    k.push_back(intKnob(
+        "ts.version", "NV_texture_shader level: 1, 2 (3D ops) or 3 (HILO/affine/pass-through ops)",
+        1, 3, [](Profile& p) -> int& { return p.ts.version; }));
     k.push_back(enumKnob<TsArith>(
         "ts.arith", "texture shader coordinate math (dot products, q divisions, offsets)",
         {{"binary32", TsArith::Binary32}, {"binary64", TsArith::Binary64}},

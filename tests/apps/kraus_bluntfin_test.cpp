@@ -48,9 +48,10 @@ TEST(KrausBluntFin, AllRemediesAreWithinOneStepOfTheReference) {
         tetra::RenderStats st;
         const Image img = tetra::render(rq, &st);
         const auto m = reference::compareImages(img, ref);
-        std::printf("Blunt Fin 400x300 pt/kraus %s %s: mean abs %.6f (1/255 = %.6f), rmse %.5f, "
-                    "max %.4f, over 1/255 %.4f\n",
-                    profile, fb, m.meanAbs, 1 / 255.0, m.rmse, m.maxAbs, m.over1);
+        std::printf(
+            "Blunt Fin 400x300 pt/kraus %s %s: mean abs %.6f (1/255 = %.6f), rmse %.5f, "
+            "max %.4f, over 1/255 %.4f\n",
+            profile, fb, m.meanAbs, 1 / 255.0, m.rmse, m.maxAbs, m.over1);
         EXPECT_LT(m.meanAbs, 1.0 / 255.0) << profile << " " << fb;
         EXPECT_EQ(st.sortMethod, "mpvonc");
     }

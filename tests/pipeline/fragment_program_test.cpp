@@ -437,7 +437,8 @@ TEST(FragmentProgram, TextureFormatsAndIncompleteUnits) {
     tex.units[2] = {&vol, raster::deriveSampler(vol, ss, {})};
     const FragmentProgram prog = FragmentProgram::assemble(
         "!!ARBfp1.0\nTEMP a, b, c, d;\nTEX a, fragment.texcoord[0], texture[0], 2D;\n"
-        "TEX b, fragment.texcoord[0], texture[1], 2D;\nTEX c, fragment.texcoord[0], texture[2], 2D;\n"
+        "TEX b, fragment.texcoord[0], texture[1], 2D;\nTEX c, fragment.texcoord[0], texture[2], "
+        "2D;\n"
         "TEX d, fragment.texcoord[0], texture[5], 1D;\n"
         "MAD a, b, {0, 0, 0, 10}, a;\nMAD a, c, 100, a;\nMAD result.color, d, 1000, a;\nEND\n");
     const FragmentProgramStage stage(prog, FpEnvironment{}, knobs(FpArith::Binary64));
