@@ -106,7 +106,6 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
 
     const PreparedCells cells = prepareCells(rq, isOrderIndependent(model), st);
     const std::vector<uint32_t>& drawList = cells.drawList;
-    const auto s = mesh.scalar();
 
     // ---- tables -------------------------------------------------------------------------
     auto t0 = Clock::now();
@@ -165,16 +164,9 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
     std::vector<std::array<std::array<uint8_t, 3>, 4>> piece(nd);
     parallelFor(nd, 1024, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
-            const Tet& v = mesh.tets[drawList[i]];
             std::array<glm::dvec3, 4> p;
             std::array<double, 4> sv;
-            bool behind = false;
-            for (size_t k = 0; k < 4; ++k) {
-                p[k] = mesh.position(v[k]);
-                sv[k] = s[v[k]];
-                behind = behind || !((vp * glm::dvec4(p[k], 1.0)).w > 0.0);
-            }
-            if (behind) continue;  // count stays 0: counted below
+            if (!gatherTet(mesh, drawList[i], vp, p, sv)) continue;  // count stays 0: counted below
             const KrausSplit ks = splitTet(p, sv, vp, persp, eye, dir);
             count[i] = static_cast<uint8_t>(ks.count);
             ptClass[i] = static_cast<uint8_t>(ks.ptClass);

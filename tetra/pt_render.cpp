@@ -100,7 +100,6 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
 
     const PreparedCells cells = prepareCells(rq, isOrderIndependent(model), st);
     const std::vector<uint32_t>& drawList = cells.drawList;
-    const auto s = mesh.scalar();
 
     // ---- tables ------------------------------------------------------------------------
     auto t0 = Clock::now();
@@ -193,16 +192,10 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
     const TableLayout* L = table ? &table->layout : nullptr;
     parallelFor(nd, 1024, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
-            const Tet& v = mesh.tets[drawList[i]];
             std::array<glm::dvec3, 4> p;
             std::array<double, 4> sv;
-            bool behind = false;
-            for (size_t k = 0; k < 4; ++k) {
-                p[k] = mesh.position(v[k]);
-                sv[k] = s[v[k]];
-                behind = behind || !((vp * glm::dvec4(p[k], 1.0)).w > 0.0);
-            }
-            if (behind) continue;  // triCount stays 0: counted below
+            if (!gatherTet(mesh, drawList[i], vp, p, sv))
+                continue;  // triCount stays 0: counted below
             const PtFan fan = classifyTet(p, sv, vp, persp, eye, dir);
             fa.triCount[i] = static_cast<uint8_t>(fan.triangleCount);
             fa.tri[i] = fan.triangle;

@@ -3,8 +3,11 @@
 // public API; include only from tetra/*.cpp.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +36,22 @@ struct PreparedCells {
 // commutes), and measures the ranges. Fills st.prepareSeconds, sortSeconds, tetsCulled,
 // sortMethod, cellsInCycles.
 PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, RenderStats& st);
+
+// Corner positions and scalars of cell t, for the CPU-side projection of PT and its
+// variants. false when a corner is at or behind the eye plane (clip w ≤ 0): the cell is
+// skipped and counted as tetsBehindEye.
+inline bool gatherTet(const TetMesh& mesh, uint32_t t, const glm::dmat4& viewProj,
+                      std::array<glm::dvec3, 4>& p, std::array<double, 4>& sv) {
+    const Tet& v = mesh.tets[t];
+    const auto s = mesh.scalar();
+    bool behind = false;
+    for (size_t k = 0; k < 4; ++k) {
+        p[k] = mesh.position(v[k]);
+        sv[k] = s[v[k]];
+        behind = behind || !((viewProj * glm::dvec4(p[k], 1.0)).w > 0.0);
+    }
+    return !behind;
+}
 
 // One entry point per algorithm (variant.algorithm); each fills the rest of `st`.
 Image renderPt(const RenderRequest& rq, RenderStats& st);     // tetra/pt_render.cpp
