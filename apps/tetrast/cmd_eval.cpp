@@ -171,32 +171,25 @@ void runEvalVp(const EvalVpOptions& o) {
                         : routine.arith() == pipeline::VpArith::Binary32Rne ? "binary32 rne"
                                                                             : "binary64";
     // Name → 4 values of every register to report.
-    std::vector<std::pair<std::string, VpVec4>> rows;
+    RegisterRows rows;
+    const auto addRow = [&rows](std::string name, const VpVec4& v) {
+        rows.emplace_back(std::move(name), std::vector<double>(v.begin(), v.end()));
+    };
     if (d.isStateProgram()) {
         const auto c = routine.runStateProgram(attribs[0]);
         for (size_t i = 0; i < size_t(pipeline::kVpParams); ++i)
-            if (d.paramsWritten.test(i)) rows.emplace_back(fmt::format("c[{}]", i), c[i]);
+            if (d.paramsWritten.test(i)) addRow(fmt::format("c[{}]", i), c[i]);
     } else {
         const auto out = routine.runOne(attribs);
         for (int r = 0; r < pipeline::kVpOutputs; ++r)
             if ((d.outputsWritten >> r) & 1)
-                rows.emplace_back(d.isArb() ? pipeline::arbOutputName(r) : pipeline::outputName(r),
-                                  out[size_t(r)]);
+                addRow(d.isArb() ? pipeline::arbOutputName(r) : pipeline::outputName(r),
+                       out[size_t(r)]);
     }
+    const ValueFormat bitsOf = [f64](double x) { return hexBits(x, f64); };
     if (o.json) {
-        json outputs = json::object(), bits = json::object();
-        for (const auto& [name, v] : rows) {
-            json a = json::array(), b = json::array();
-            for (double x : v) {
-                a.push_back(jsonNumber(x));
-                b.push_back(hexBits(x, f64));
-            }
-            outputs[name] = a;
-            bits[name] = b;
-        }
         json j;
-        j["outputs"] = outputs;
-        j["bits"] = bits;
+        addRegisterJson(j, rows, bitsOf);
         j["profile"] = profile.name;
         j["arith"] = arith;
         j["instructions"] = d.code.size();
@@ -207,16 +200,12 @@ void runEvalVp(const EvalVpOptions& o) {
                 profile.name.c_str(), arith);
     size_t width = 4;
     for (const auto& r : rows) width = std::max(width, r.first.size());
-    for (const auto& [name, v] : rows) {
-        std::string nums, hex;
-        for (double x : v) {
-            nums += fmt::format(" {:>15}", f64 ? fmt::format("{:.17g}", x)
-                                               : fmt::format("{:.9g}", static_cast<float>(x)));
-            hex += " " + hexBits(x, f64);
-        }
-        std::printf("%-*s%s  |%s\n", static_cast<int>(width), name.c_str(), nums.c_str(),
-                    hex.c_str());
-    }
+    printRegisterRows(
+        rows, width,
+        [f64](double x) {
+            return f64 ? fmt::format("{:.17g}", x) : fmt::format("{:.9g}", static_cast<float>(x));
+        },
+        bitsOf);
 }
 
 }  // namespace

@@ -158,23 +158,13 @@ void runEvalFp(const EvalFpOptions& o) {
     const pipeline::FpOneResult r = pipeline::runFragmentOnce(stage, attribs, tex);
     const FpArith arith = stage.arith();
 
-    std::vector<std::pair<std::string, std::vector<double>>> rows;
+    RegisterRows rows;
     rows.emplace_back("result.color", std::vector<double>(r.color.begin(), r.color.end()));
     if (d.writesDepth) rows.emplace_back("result.depth", std::vector<double>{r.depth});
+    const ValueFormat bitsOf = [arith](double x) { return formatBits(x, arith); };
     if (o.json) {
-        json outputs = json::object(), bits = json::object();
-        for (const auto& [name, v] : rows) {
-            json a = json::array(), b = json::array();
-            for (double x : v) {
-                a.push_back(jsonNumber(x));
-                b.push_back(formatBits(x, arith));
-            }
-            outputs[name] = a;
-            bits[name] = b;
-        }
         json j;
-        j["outputs"] = outputs;
-        j["bits"] = bits;
+        addRegisterJson(j, rows, bitsOf);
         j["profile"] = profile.name;
         j["arith"] = arithName(arith);
         j["instructions"] = d.aluInstructions + d.texInstructions;
@@ -188,16 +178,13 @@ void runEvalFp(const EvalFpOptions& o) {
         "registers %s\n",
         o.file.c_str(), d.aluInstructions + d.texInstructions, d.aluInstructions, d.texInstructions,
         d.indirections, profile.name.c_str(), arithName(arith));
-    for (const auto& [name, v] : rows) {
-        std::string nums, hex;
-        for (double x : v) {
-            nums += fmt::format(" {:>15}", arith == FpArith::Binary64
-                                               ? fmt::format("{:.17g}", x)
-                                               : fmt::format("{:.9g}", static_cast<float>(x)));
-            hex += " " + formatBits(x, arith);
-        }
-        std::printf("%-13s%s  |%s\n", name.c_str(), nums.c_str(), hex.c_str());
-    }
+    printRegisterRows(
+        rows, 13,
+        [arith](double x) {
+            return arith == FpArith::Binary64 ? fmt::format("{:.17g}", x)
+                                              : fmt::format("{:.9g}", static_cast<float>(x));
+        },
+        bitsOf);
     std::printf("killed: %s\n", r.killed ? "yes" : "no");
 }
 

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -110,6 +111,35 @@ nlohmann::json jsonNumber(double v) {
     if (v == std::numeric_limits<double>::infinity()) return "inf";
     if (v == -std::numeric_limits<double>::infinity()) return "-inf";
     return v;
+}
+
+void addRegisterJson(nlohmann::json& j, const RegisterRows& rows, const ValueFormat& bitsOf) {
+    nlohmann::json outputs = nlohmann::json::object(), bits = nlohmann::json::object();
+    for (const auto& [name, values] : rows) {
+        nlohmann::json a = nlohmann::json::array(), b = nlohmann::json::array();
+        for (double x : values) {
+            a.push_back(jsonNumber(x));
+            b.push_back(bitsOf(x));
+        }
+        outputs[name] = a;
+        bits[name] = b;
+    }
+    j["outputs"] = outputs;
+    j["bits"] = bits;
+}
+
+void printRegisterRows(const RegisterRows& rows, size_t width, const ValueFormat& numberOf,
+                       const ValueFormat& bitsOf) {
+    for (const auto& [name, values] : rows) {
+        std::string nums, hex;
+        for (double x : values) {
+            nums += fmt::format(" {:>15}", numberOf(x));
+            hex += ' ';  // (not `" " + bitsOf(x)`: GCC 12 -Wrestrict false positive)
+            hex += bitsOf(x);
+        }
+        std::printf("%-*s%s  |%s\n", static_cast<int>(width), name.c_str(), nums.c_str(),
+                    hex.c_str());
+    }
 }
 
 }  // namespace tetrast::cli

@@ -4,10 +4,12 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace tetrast::cli {
 
@@ -29,5 +31,16 @@ std::string readFile(const std::string& path, const char* what);
 std::string hexBits(double v, bool f64);
 // A JSON number, or "nan"/"-nan"/"inf"/"-inf" strings.
 nlohmann::json jsonNumber(double v);
+
+// The registers an `eval` subcommand reports: name → values, printed as numbers and as the
+// bit patterns of the register format (which `bitsOf` renders).
+using RegisterRows = std::vector<std::pair<std::string, std::vector<double>>>;
+using ValueFormat = std::function<std::string(double)>;
+// Sets j["outputs"][name] = [numbers] and j["bits"][name] = [bitsOf(x)].
+void addRegisterJson(nlohmann::json& j, const RegisterRows& rows, const ValueFormat& bitsOf);
+// One line per register: the name left-aligned in `width` columns, each value by `numberOf`
+// right-aligned in 15, then "  |" and the bit patterns.
+void printRegisterRows(const RegisterRows& rows, size_t width, const ValueFormat& numberOf,
+                       const ValueFormat& bitsOf);
 
 }  // namespace tetrast::cli
