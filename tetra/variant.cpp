@@ -22,6 +22,24 @@ std::vector<VariantKnobInfo> commonPtKnobs() {
     };
 }
 
+// pt/stein and pt/preint: the GeForce3 texture-shader + combiner path or fixed function.
+VariantKnobInfo combinerPathKnob() {
+    return {"path",
+            {"auto", "combiners", "fixed"},
+            "auto",
+            "fragment path: combiners = a texture-shader stage feeding the register combiners "
+            "(the GeForce3 way); fixed = the fixed-function texture environment; auto = "
+            "combiners, except fixed for float tables (no texture-shader result type exists "
+            "for them)"};
+}
+
+// How the 3D pre-integrated table is built and sized (pt/preint, pt/kraus).
+void appendLutBuildKnobs(std::vector<VariantKnobInfo>& knobs) {
+    knobs.push_back({"lut_build", {"full", "incremental"}, "full", "table construction"});
+    knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
+    knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
+}
+
 std::vector<MethodInfo> buildRegistry() {
     std::vector<MethodInfo> r;
     {
@@ -40,13 +58,7 @@ std::vector<MethodInfo> buildRegistry() {
                      commonPtKnobs()};
         m.knobs.push_back(
             {"exp_size", {}, "256", "texels per axis of the exponential texture", 2, 1024});
-        m.knobs.push_back({"path",
-                           {"auto", "combiners", "fixed"},
-                           "auto",
-                           "fragment path: combiners = a texture-shader stage feeding the register "
-                           "combiners (the GeForce3 way); fixed = the fixed-function texture "
-                           "environment; auto = combiners, except fixed for float tables (no "
-                           "texture-shader result type exists for them)"});
+        m.knobs.push_back(combinerPathKnob());
         r.push_back(m);
     }
     {
@@ -57,16 +69,8 @@ std::vector<MethodInfo> buildRegistry() {
             commonPtKnobs()};
         m.knobs.push_back({"lut", {"rgba8", "hilo16", "float"}, "rgba8", "table storage"});
         m.knobs.push_back({"lut_scale", {"uniform", "log", "exp2"}, "uniform", "length axis"});
-        m.knobs.push_back({"lut_build", {"full", "incremental"}, "full", "table construction"});
-        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
-        m.knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
-        m.knobs.push_back({"path",
-                           {"auto", "combiners", "fixed"},
-                           "auto",
-                           "fragment path: combiners = a texture-shader stage feeding the register "
-                           "combiners (the GeForce3 way); fixed = the fixed-function texture "
-                           "environment; auto = combiners, except fixed for float tables (no "
-                           "texture-shader result type exists for them)"});
+        appendLutBuildKnobs(m.knobs);
+        m.knobs.push_back(combinerPathKnob());
         r.push_back(m);
     }
     {
@@ -90,9 +94,7 @@ std::vector<MethodInfo> buildRegistry() {
                            "table storage: one RGBA8 lookup, two HILO16 lookups (R,G)+(B,A), or "
                            "RGBA32F (NEAREST where the profile cannot filter float textures)"});
         m.knobs.push_back({"lut_scale", {"uniform", "log"}, "log", "length axis (log: eq. 1)"});
-        m.knobs.push_back({"lut_build", {"full", "incremental"}, "full", "table construction"});
-        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
-        m.knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
+        appendLutBuildKnobs(m.knobs);
         m.knobs.push_back({"fb",
                            {"rgba8", "rgba16f", "rgba32f"},
                            "rgba8",
