@@ -1,6 +1,8 @@
 // Texture shader throughput: quads/s of TextureShaderProgram::run for the Weiler et al. 2002
 // Figure 8 setup (minimum-texture TEXTURE_3D, two DOT_PRODUCT_NV, DOT_PRODUCT_TEXTURE_3D into
-// a 64³ RGBA8 table), one thread, on gf3 (binary32, 8-bit weights) and exact (binary64).
+// a 64³ RGBA8 table), one thread, on gf3 (binary32, 8-bit weights) and exact (binary64), with
+// the per-draw plan resolved once (as a draw runs) and, for comparison, the one-off run form
+// that resolves per quad.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -14,7 +16,8 @@ using namespace tetrast;
 using namespace tetrast::pipeline;
 
 template <class Real>
-void figure8(benchmark::State& state, const Profile& profile, MinimumTextureLayout layout) {
+void figure8(benchmark::State& state, const Profile& profile, MinimumTextureLayout layout,
+             bool perDrawPlan) {
     const raster::Texture minTex = makeMinimumTexture(64, layout, profile.tex);
     raster::Texture table(raster::TexTarget::Tex3D, raster::TexFormat::RGBA8, 64, 64, 64);
     std::vector<uint8_t> raw(table.raw().size());
@@ -45,9 +48,17 @@ void figure8(benchmark::State& state, const Profile& profile, MinimumTextureLayo
     }
     TextureShaderQuadResult<Real> r;
     size_t i = 0;
-    for (auto _ : state) {
-        prog.run(quads[i++ & 255], tex, r);
-        benchmark::DoNotOptimize(r.tex[3].r[0]);
+    if (perDrawPlan) {  // as a draw runs it: the texture-dependent pass once
+        const TsPlan<Real> plan = prog.resolve(tex);
+        for (auto _ : state) {
+            prog.run(plan, quads[i++ & 255], r);
+            benchmark::DoNotOptimize(r.tex[3].r[0]);
+        }
+    } else {  // the one-off form: resolve() on every quad
+        for (auto _ : state) {
+            prog.run(quads[i++ & 255], tex, r);
+            benchmark::DoNotOptimize(r.tex[3].r[0]);
+        }
     }
     state.SetItemsProcessed(int64_t(state.iterations()));
     state.counters["fragments/s"] =
@@ -55,13 +66,17 @@ void figure8(benchmark::State& state, const Profile& profile, MinimumTextureLayo
 }
 
 void BM_Figure8Gf3(benchmark::State& s) {
-    figure8<float>(s, Profile::gf3(), MinimumTextureLayout::Rgba8BlueOne);
+    figure8<float>(s, Profile::gf3(), MinimumTextureLayout::Rgba8BlueOne, true);
 }
 void BM_Figure8Exact(benchmark::State& s) {
-    figure8<double>(s, Profile::exact(), MinimumTextureLayout::La8);
+    figure8<double>(s, Profile::exact(), MinimumTextureLayout::La8, true);
+}
+void BM_Figure8Gf3OneOff(benchmark::State& s) {
+    figure8<float>(s, Profile::gf3(), MinimumTextureLayout::Rgba8BlueOne, false);
 }
 BENCHMARK(BM_Figure8Gf3);
 BENCHMARK(BM_Figure8Exact);
+BENCHMARK(BM_Figure8Gf3OneOff);
 
 }  // namespace
 

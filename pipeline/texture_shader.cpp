@@ -308,8 +308,11 @@ TextureShaderProgram TextureShaderProgram::compile(const TextureShaderSetup& set
 // ---- resolve ------------------------------------------------------------------------------------
 
 template <class Real>
-TsResolution TextureShaderProgram::resolve(const TextureAccess<Real>& tex) const noexcept {
-    TsResolution r;
+TsPlan<Real> TextureShaderProgram::resolve(const TextureAccess<Real>& tex) const noexcept {
+    TsPlan<Real> plan;
+    plan.tex = tex;
+    for (auto& unit : plan.tex.units) unit.params.consumer = raster::TexConsumer::TextureShader;
+    TsResolution& r = plan.resolution;
     for (int i = 0; i < stages_; ++i) {
         const TextureShaderStage& st = setup_.stages[size_t(i)];
         const OpInfo& oi = info(st.op);
@@ -362,27 +365,31 @@ TsResolution TextureShaderProgram::resolve(const TextureAccess<Real>& tex) const
         }
         r.consistent[size_t(i)] = ok ? 1 : 0;
         r.type[size_t(i)] = type;
+        plan.alphaRgbZero[size_t(i)] =
+            ok && oi.target != Tgt::None && knobs_.alphaRgb == TsAlphaRgb::Zero &&
+            raster::baseFormat(tex.units[size_t(i)].texture->format()) == raster::BaseFormat::Alpha;
     }
-    return r;
+    return plan;
 }
 
 // ---- run ----------------------------------------------------------------------------------------
 
 template <class Real>
-void TextureShaderProgram::run(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+void TextureShaderProgram::run(const TsPlan<Real>& plan, const FragmentQuad<Real>& quad,
                                TextureShaderQuadResult<Real>& out) const noexcept {
     if (knobs_.arith == TsArith::Binary64) {
-        runT<Real, double>(quad, tex, out);
+        runT<Real, double>(plan, quad, out);
     } else {
-        runT<Real, float>(quad, tex, out);
+        runT<Real, float>(plan, quad, out);
     }
 }
 
 template <class Real, class M>
-void TextureShaderProgram::runT(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Real>& quad,
                                 TextureShaderQuadResult<Real>& out) const noexcept {
     out = TextureShaderQuadResult<Real>{};
-    const TsResolution res = resolve(tex);
+    const TsResolution& res = plan.resolution;
+    const TextureAccess<Real>& tex = plan.tex;
     // Shader results in the math type: [stage][component][lane]; dots per stage.
     M val[kMaxTextureUnits][4][4] = {};
     M dot[kMaxTextureUnits][4] = {};
@@ -399,7 +406,7 @@ void TextureShaderProgram::runT(const FragmentQuad<Real>& quad, const TextureAcc
             qc.t[k] = static_cast<Real>(t[k]);
             qc.r[k] = static_cast<Real>(r[k]);
         }
-        tex.sample(unit, qc, c, allLanes, raster::TexConsumer::TextureShader);
+        tex.sample(unit, qc, c, allLanes);  // the plan's samplers expand for texture shaders
     };
     // Dot product of the stage's (s, t, r) with the remapped previous result.
     auto dotWith = [&](int i, int k) -> M {
@@ -605,9 +612,7 @@ void TextureShaderProgram::runT(const FragmentQuad<Real>& quad, const TextureAcc
         }
         if (type == TsResultType::UnsignedRgba || type == TsResultType::SignedRgba) {
             reg = sh;
-            if (fetched && knobs_.alphaRgb == TsAlphaRgb::Zero &&
-                raster::baseFormat(tex.units[size_t(i)].texture->format()) ==
-                    raster::BaseFormat::Alpha)
+            if (plan.alphaRgbZero[size_t(i)])
                 for (int k = 0; k < 4; ++k) reg.r[k] = reg.g[k] = reg.b[k] = Real(0);
         }
         // HILO, Float, Invalid: the texture unit RGBA result is (0,0,0,0).
@@ -618,15 +623,13 @@ void TextureShaderProgram::runT(const FragmentQuad<Real>& quad, const TextureAcc
     }
 }
 
-template TsResolution TextureShaderProgram::resolve<float>(
+template TsPlan<float> TextureShaderProgram::resolve<float>(
     const TextureAccess<float>&) const noexcept;
-template TsResolution TextureShaderProgram::resolve<double>(
+template TsPlan<double> TextureShaderProgram::resolve<double>(
     const TextureAccess<double>&) const noexcept;
-template void TextureShaderProgram::run<float>(const FragmentQuad<float>&,
-                                               const TextureAccess<float>&,
+template void TextureShaderProgram::run<float>(const TsPlan<float>&, const FragmentQuad<float>&,
                                                TextureShaderQuadResult<float>&) const noexcept;
-template void TextureShaderProgram::run<double>(const FragmentQuad<double>&,
-                                                const TextureAccess<double>&,
+template void TextureShaderProgram::run<double>(const TsPlan<double>&, const FragmentQuad<double>&,
                                                 TextureShaderQuadResult<double>&) const noexcept;
 
 // ---- minimum texture ----------------------------------------------------------------------------

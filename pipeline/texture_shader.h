@@ -12,8 +12,8 @@
 //  * Consistency (§6.1): compile() checks what depends only on the setup (placement errors
 //    are GL INVALID_OPERATION → InputError; ops beyond ts.version or not emulated →
 //    UnsupportedError). Whatever depends on the bound textures (target, format, result types
-//    of previous stages, the one-depth-replace rule) is a forward pass per quad over
-//    the TextureAccess (resolve()); an inconsistent stage behaves as NONE: RGBA (0,0,0,0),
+//    of previous stages, the one-depth-replace rule) is a forward pass once per draw over
+//    the TextureAccess (resolve() → TsPlan); an inconsistent stage behaves as NONE: RGBA (0,0,0,0),
 //    result invalid, and every stage reading it is inconsistent too.
 //  * Arithmetic (ts.arith, [F]): each operation rounded in binary32 or binary64, no fused
 //    multiply-add, fixed evaluation order: dot = (s·a + t·b) + r·c; offset s' = (s + a1·ds) +
@@ -157,11 +157,25 @@ struct TextureShaderQuadResult {
     Real depth[4]{};
 };
 
-// The per-draw, texture-dependent part of consistency (resolve()).
+// The texture-dependent part of consistency (§6.1) for one set of bound textures.
 struct TsResolution {
     std::array<uint8_t, kMaxTextureUnits> consistent{};
     std::array<TsResultType, kMaxTextureUnits> type{};
     int depthStage = -1;  // the consistent depth-replace stage, if any
+};
+
+// The per-draw plan of a program (TextureShaderProgram::resolve): everything that depends on
+// the bound textures but not on the fragment, worked out once per draw instead of per quad —
+// the consistency pass, and each unit's sampler already set for the texture-shader consumer
+// (ALPHA → (1,1,1,A), HILO/DSDT → their typed components; TextureAccess's consumer form
+// would otherwise copy the sampler on every fetch). Plain data; a draw shares one plan
+// across threads (run() only reads it).
+template <class Real>
+struct TsPlan {
+    TsResolution resolution;
+    TextureAccess<Real> tex;  // the draw's units, consumer = TexConsumer::TextureShader
+    // Unit i fetches an ALPHA texture and ts.alpha_rgb = zero: its TEXTUREi RGB is 0.
+    std::array<uint8_t, kMaxTextureUnits> alphaRgbZero{};
 };
 
 class TextureShaderProgram {
@@ -181,18 +195,28 @@ class TextureShaderProgram {
     VaryingSpec inputs() const { return inputs_; }
     bool writesDepth() const { return writesDepth_; }
 
-    // Consistency and result types of every stage for the bound textures.
+    // The per-draw plan for the bound textures: call once per draw (the textures and their
+    // samplers are fixed for it), then run(plan, quad, out) for every quad.
     template <class Real>
-    TsResolution resolve(const TextureAccess<Real>& tex) const noexcept;
+    TsPlan<Real> resolve(const TextureAccess<Real>& tex) const noexcept;
 
-    // Runs one quad. const, thread safe, no allocation. Real = float or double.
+    // Runs one quad with a plan from resolve(). const, thread safe, no allocation.
+    // Real = float or double.
+    template <class Real>
+    void run(const TsPlan<Real>& plan, const FragmentQuad<Real>& quad,
+             TextureShaderQuadResult<Real>& out) const noexcept;
+
+    // One-off form: resolve(tex) then run — the same result, with the per-draw work redone on
+    // every call (for single fragments such as `tetrast eval texshader`, and tests).
     template <class Real>
     void run(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
-             TextureShaderQuadResult<Real>& out) const noexcept;
+             TextureShaderQuadResult<Real>& out) const noexcept {
+        run(resolve(tex), quad, out);
+    }
 
   private:
     template <class Real, class M>
-    void runT(const FragmentQuad<Real>& quad, const TextureAccess<Real>& tex,
+    void runT(const TsPlan<Real>& plan, const FragmentQuad<Real>& quad,
               TextureShaderQuadResult<Real>& out) const noexcept;
 
     TextureShaderSetup setup_{};

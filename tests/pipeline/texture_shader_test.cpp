@@ -365,6 +365,52 @@ TEST(TextureShader, InconsistentStagesBehaveAsNone) {
     EXPECT_EQ(r.consistent[1], 0);  // a 3D texture does not complete TEXTURE_2D
 }
 
+// The per-draw plan (resolve once, run many quads) gives exactly the one-off results, and its
+// inconsistent stages stay NONE on every quad: unit 0 TEXTURE_2D with a 3D texture bound,
+// unit 1 DEPENDENT_AR reading it, unit 2 a consistent TEXTURE_2D, unit 3 PASS_THROUGH.
+TEST(TextureShader, PlanResolvedOncePerDrawMatchesOneOffRuns) {
+    Rig<float> rig;
+    rig.bind(0, raster::Texture(TexTarget::Tex3D, TexFormat::RGBA8, 2, 2, 2));
+    rig.bind(1, codedTexture2D(8, 8));
+    rig.bind(2, codedTexture2D(8, 8));
+    const TextureShaderSetup s =
+        ops({TsOp::Texture2D, TsOp::DependentArTexture2D, TsOp::Texture2D, TsOp::PassThrough});
+    const auto prog = TextureShaderProgram::compile(s, rig.profile);
+    const TsPlan<float> plan = prog.resolve(rig.tex);
+    EXPECT_EQ(plan.resolution.consistent, (std::array<uint8_t, kMaxTextureUnits>{0, 0, 1, 1}));
+    EXPECT_EQ(plan.resolution.type[2], TsResultType::UnsignedRgba);
+    for (int u = 0; u < 3; ++u)  // bound for the combiners; the plan samples for the shader
+        EXPECT_EQ(plan.tex.units[size_t(u)].params.consumer, raster::TexConsumer::TextureShader);
+    for (int q = 0; q < 3; ++q) {
+        for (int k = 0; k < 4; ++k) {
+            const int i = (q + k) % 8, j = (3 * q + k) % 8;
+            rig.coords(0, k, {0.5, 0.5, 0.5, 1.0});
+            rig.coords(2, k, {(i + 0.5) / 8.0, (j + 0.5) / 8.0, 0.0, 1.0});
+            rig.coords(3, k, {0.1 * q, 0.2, 1.5, -1.0});
+        }
+        TextureShaderQuadResult<float> viaPlan, oneOff;
+        prog.run(plan, rig.quad, viaPlan);
+        prog.run(rig.quad, rig.tex, oneOff);
+        for (int u = 0; u < kMaxTextureUnits; ++u) {
+            EXPECT_EQ(viaPlan.consistent[size_t(u)], oneOff.consistent[size_t(u)]);
+            EXPECT_EQ(viaPlan.type[size_t(u)], oneOff.type[size_t(u)]);
+            for (int k = 0; k < 4; ++k) {
+                EXPECT_EQ(lane(viaPlan.tex[size_t(u)], k), lane(oneOff.tex[size_t(u)], k));
+                EXPECT_EQ(lane(viaPlan.shader[size_t(u)], k), lane(oneOff.shader[size_t(u)], k));
+            }
+        }
+        EXPECT_EQ(viaPlan.kill, oneOff.kill);
+        for (int k = 0; k < 4; ++k) {
+            expectTexel(viaPlan.tex[0], k, {0.f, 0.f, 0.f, 0.f});  // inconsistent: NONE
+            expectTexel(viaPlan.tex[1], k, {0.f, 0.f, 0.f, 0.f});  // reads an inconsistent stage
+            expectTexel(viaPlan.tex[2], k, codedTexel((q + k) % 8, (3 * q + k) % 8));
+            expectTexel(viaPlan.tex[3], k, {float(0.1 * q), 0.2f, 1.f, 0.f});
+        }
+        EXPECT_EQ(viaPlan.type[0], TsResultType::Invalid);
+        EXPECT_EQ(viaPlan.type[1], TsResultType::Invalid);
+    }
+}
+
 // §6.3.10: placement errors (GL INVALID_OPERATION) and the GL defaults.
 TEST(TextureShader, PlacementErrorsAndDefaults) {
     const Profile p = Profile::gf3();
