@@ -77,6 +77,21 @@ enum class FpArith {
     Binary64,  // `exact` profile
 };
 
+// The knob spelling of a register format (fp.arith): "binary32", "fp24", "binary16", "binary64".
+constexpr const char* fpArithName(FpArith a) {
+    switch (a) {
+        case FpArith::Binary32:
+            return "binary32";
+        case FpArith::Fp24:
+            return "fp24";
+        case FpArith::Binary16:
+            return "binary16";
+        case FpArith::Binary64:
+            return "binary64";
+    }
+    return "?";
+}
+
 // Resource limits of ARB_fragment_program (MAX_PROGRAM_*_ARB).  Defaults are the spec's
 // minimums (issue 14 of ARB_fragment_program.txt); a profile may raise them.
 struct FpLimits {

@@ -81,19 +81,6 @@ std::string formatBits(double v, FpArith a) {
     return "?";
 }
 
-const char* arithName(FpArith a) {
-    switch (a) {
-        case FpArith::Binary32:
-            return "binary32";
-        case FpArith::Fp24:
-            return "fp24";
-        case FpArith::Binary16:
-            return "binary16";
-        case FpArith::Binary64:
-            return "binary64";
-    }
-    return "?";
-}
 
 std::shared_ptr<raster::Texture> loadTexture(const std::string& path,
                                              const raster::TextureKnobs& knobs, bool& isFloat) {
@@ -166,7 +153,7 @@ void runEvalFp(const EvalFpOptions& o) {
         json j;
         addRegisterJson(j, rows, bitsOf);
         j["profile"] = profile.name;
-        j["arith"] = arithName(arith);
+        j["arith"] = fpArithName(arith);
         j["instructions"] = d.aluInstructions + d.texInstructions;
         j["indirections"] = d.indirections;
         j["killed"] = r.killed;
@@ -177,7 +164,7 @@ void runEvalFp(const EvalFpOptions& o) {
         "%s: %d instructions (%d ALU, %d texture, %d indirections), profile %s, "
         "registers %s\n",
         o.file.c_str(), d.aluInstructions + d.texInstructions, d.aluInstructions, d.texInstructions,
-        d.indirections, profile.name.c_str(), arithName(arith));
+        d.indirections, profile.name.c_str(), fpArithName(arith));
     printRegisterRows(
         rows, 13,
         [arith](double x) {

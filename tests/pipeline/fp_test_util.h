@@ -20,19 +20,6 @@ using Vec4 = std::array<double, 4>;
 inline const FpArith kAllArith[] = {FpArith::Binary32, FpArith::Fp24, FpArith::Binary16,
                                     FpArith::Binary64};
 
-inline const char* arithName(FpArith a) {
-    switch (a) {
-        case FpArith::Binary32:
-            return "binary32";
-        case FpArith::Fp24:
-            return "fp24";
-        case FpArith::Binary16:
-            return "binary16";
-        case FpArith::Binary64:
-            return "binary64";
-    }
-    return "?";
-}
 
 // Round-to-nearest-even into the register format (binary32 and fp24 without denormals).
 inline double quantize(FpArith a, double x) {

@@ -159,7 +159,7 @@ TEST(FragmentProgram, EveryAluInstructionMatchesTheScalarModelAtEveryPrecision) 
     for (FpArith a : kAllArith) {
         for (const OpCase& op : opCases()) {
             for (bool saturate : {false, true}) {
-                SCOPED_TRACE(std::string(op.name) + (saturate ? "_SAT " : " ") + arithName(a));
+                SCOPED_TRACE(std::string(op.name) + (saturate ? "_SAT " : " ") + fpArithName(a));
                 const FragmentProgramStage stage = makeStage(programFor(op, saturate), a);
                 const LaneRun r = runLanes(stage, in[0], in[1], in[2]);
                 int bad = 0;
@@ -202,7 +202,7 @@ Vec4 one(const FragmentProgramStage& s, Vec4 a, Vec4 b = {}, Vec4 c = {}) {
 
 TEST(FragmentProgram, SpecialValuesOfTheNvFragmentProgramTable) {
     for (FpArith a : kAllArith) {
-        SCOPED_TRACE(arithName(a));
+        SCOPED_TRACE(fpArithName(a));
         auto run = [&](const char* op, double x, double y = 0) {
             const bool binary = std::string(op) == "POW";
             const std::string src = std::string("!!ARBfp1.0\n") + op +
@@ -354,7 +354,7 @@ TEST(FragmentProgram, Fp24RoundingOverWholeBinades) {
 
 TEST(FragmentProgram, SwizzleSwzXpdScsLitAndMasks) {
     for (FpArith a : kAllArith) {
-        SCOPED_TRACE(arithName(a));
+        SCOPED_TRACE(fpArithName(a));
         const auto swz = makeStage(
             "!!ARBfp1.0\nSWZ result.color, fragment.texcoord[0], -w, 1, x, -0;\nEND\n", a);
         const Vec4 s = one(swz, {2, 8, 9, 3});
@@ -530,7 +530,7 @@ TEST(FragmentProgramDevice, AlphaDitheringKeepsTheMeanOfAFlatQuad) {
     ss.minFilter = ss.magFilter = raster::TexFilter::Nearest;
     for (FpArith arith : {FpArith::Binary32, FpArith::Binary64}) {
         for (const double a : {0.3, 0.5 / 255.0, 0.1234567, 0.77, 200.5 / 255.0}) {
-            SCOPED_TRACE(std::string(arithName(arith)) + " a=" + std::to_string(a));
+            SCOPED_TRACE(std::string(fpArithName(arith)) + " a=" + std::to_string(a));
             Profile p = Profile::nv3x();
             p.fp.arith = arith;
             Device dev(p);
