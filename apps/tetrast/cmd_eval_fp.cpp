@@ -81,7 +81,6 @@ std::string formatBits(double v, FpArith a) {
     return "?";
 }
 
-
 std::shared_ptr<raster::Texture> loadTexture(const std::string& path,
                                              const raster::TextureKnobs& knobs, bool& isFloat) {
     const Image img = readImage(path);
