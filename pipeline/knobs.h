@@ -107,6 +107,11 @@ struct FpLimits {
 };
 
 struct FragmentKnobs {
+    // fp.available: the profile's GPU exposes ARB_fragment_program (false on gf3: NV2x has
+    // texture shaders and register combiners only). Read by the algorithms that need it
+    // (vicp/fragment refuses to run without it); the emulated stage itself runs on any
+    // profile, so programs can still be studied under the gf3 numerics.
+    bool available = true;
     FpArith arith = FpArith::Binary32;    // fp.arith
     FpArith fastest = FpArith::Binary32;  // fp.fastest: programs with ARB_precision_hint_fastest
     FpLimits limits;                      // fp.max_*

@@ -22,12 +22,14 @@ Profile Profile::gf3() {
     p.ts = TextureShaderKnobs{};  // 4 stages, NV_texture_shader2, binary32
     // NV2x: 8 general combiners [?], 9-bit k/255 rounded to nearest on register writes [R].
     p.combiner = CombinerKnobs{};
+    p.fp.available = false;  // no ARB_fragment_program on NV2x
     return p;
 }
 
 Profile Profile::nv3x() {
     Profile p = gf3();
     p.name = "nv3x";
+    p.fp.available = true;
     p.ts.version = 3;  // NV_texture_shader3 (NV25 and later)
     p.raster.subpixelBits = 8;
     p.tex.floatLinear = false;                      // NV_float_buffer: float textures NEAREST
@@ -189,6 +191,10 @@ std::vector<Knob> buildKnobs() {
         "vp.explog", "EXP.z/LOG.z/LIT power: accurate or perturbed to the 2^-11 bound",
         {{"accurate", VpExpLog::Accurate}, {"spec_worst", VpExpLog::SpecWorst}},
         [](Profile& p) -> VpExpLog& { return p.vp.explog; }));
+    k.push_back(boolKnob("fp.available",
+                         "ARB_fragment_program exposed (algorithms that need it refuse to run "
+                         "without it; the stage itself runs on any profile)",
+                         [](Profile& p) -> bool& { return p.fp.available; }));
     k.push_back(enumKnob<FpArith>(
         "fp.arith", "ARB_fragment_program register format (results rounded to nearest)", kFpArith,
         [](Profile& p) -> FpArith& { return p.fp.arith; }));

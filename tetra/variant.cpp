@@ -148,6 +148,29 @@ std::vector<MethodInfo> buildRegistry() {
             {"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
         r.push_back(m);
     }
+    {
+        MethodInfo m{
+            "vicp", "fragment",
+            "Weiler, Kraus & Ertl 2002 §8: the same view-independent vertex arrays, the exit "
+            "search per fragment in an ARB fragment program (three ray parameters from "
+            "interpolated plane data, the positive minimum taken exactly): no edge artifact, "
+            "orthographic and perspective cameras; needs ARB_fragment_program (profile nv3x, "
+            "nv40 or exact)",
+            commonPtKnobs()};
+        m.knobs.push_back({"layout",
+                           {"float", "short"},
+                           "float",
+                           "vertex arrays: 15 floats per vertex (Table 1) or shorts where "
+                           "possible (Table 2)"});
+        m.knobs.push_back({"debug",
+                           {"none", "thickness"},
+                           "none",
+                           "thickness: l / (longest edge of the mesh) as grey, summed over cells"});
+        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
+        m.knobs.push_back(
+            {"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
+        r.push_back(m);
+    }
     return r;
 }
 

@@ -53,6 +53,11 @@ void vicpProgramState(const VicpVertexData& data, const VicpProgramParams& p,
         params.set(24 + 2 * int(i), {L.x, L.y, L.z, 0.0});
         params.set(25 + 2 * int(i), {p.lights[i].diffuse, 0.0, 0.0, 0.0});
     }
+    if (p.perspective)
+        params.set(13, {p.eye.x, p.eye.y, p.eye.z, 1.0});
+    else
+        params.set(13, {-p.viewDir.x, -p.viewDir.y, -p.viewDir.z, 0.0});
+    params.set(14, {-kVicpRatioClamp, kVicpRatioClamp, 0.0, 0.0});
     params.set(18, {1, 0, 0, 0});
     params.set(19, {0, 1, 0, 0});
     params.set(20, {0, 0, 1, 0});
@@ -61,11 +66,17 @@ void vicpProgramState(const VicpVertexData& data, const VicpProgramParams& p,
     params.set(23, {0, 1, 0, 0});
 }
 
-std::string vicpProgramSource(int lights) {
+namespace {
+const char* vertexProgramName(VicpForm form) {
+    return form == VicpForm::Gf3 ? "vicp_gf3.vp" : "vicp_fragment.vp";
+}
+}  // namespace
+
+std::string vicpProgramSource(int lights, VicpForm form) {
     if (lights < 0 || lights > kVicpMaxLights)
         throw InputError(fmt::format("vicp: {} lights, at most {} fit the 128-instruction program",
                                      lights, kVicpMaxLights));
-    std::string text(programText("vicp_gf3.vp"));
+    std::string text(programText(vertexProgramName(form)));
     if (lights == 0) return text;
     std::string block =
         "DP3 R7.z, v[COL0], v[COL0];\n"
@@ -80,22 +91,36 @@ std::string vicpProgramSource(int lights) {
             "DP3 R11.y, R6, c[{0}];\nMAX R11.y, R11.y, c[5].x;\nMAD R10.xyz, R11.y, c[{1}].x, "
             "R10;\n",
             24 + 2 * i, 25 + 2 * i);
-    const std::string marker = "# @lights";
-    const size_t at = text.find(marker);
+    // the marker line (not a mention of it in a comment)
+    const size_t at = text.find("\n# @lights");
     TETRAST_CHECK(at != std::string::npos);
-    return text.insert(at, block);
+    return text.insert(at + 1, block);
 }
 
-const pipeline::VertexProgram& vicpVertexProgram(int lights) {
+const pipeline::VertexProgram& vicpVertexProgram(int lights, VicpForm form) {
     static std::mutex mu;
-    static std::map<int, std::unique_ptr<pipeline::VertexProgram>> progs;
-    const std::string src = vicpProgramSource(lights);
+    static std::map<std::pair<int, VicpForm>, std::unique_ptr<pipeline::VertexProgram>> progs;
+    const std::string src = vicpProgramSource(lights, form);
     std::lock_guard<std::mutex> lock(mu);
-    auto& p = progs[lights];
+    auto& p = progs[{lights, form}];
     if (!p)
         p = std::make_unique<pipeline::VertexProgram>(
-            pipeline::VertexProgram::assemble(src, "vicp_gf3.vp"));
+            pipeline::VertexProgram::assemble(src, vertexProgramName(form)));
     return *p;
+}
+
+std::string vicpFragmentProgramSource(bool perspective, std::string_view model) {
+    const bool known = model == "emission" || model == "absorption" || model == "mip" ||
+                       model == "emission_absorption" || model == "isosurface" ||
+                       model == "thickness";
+    if (!known) throw InputError(fmt::format("vicp/fragment: no program for model '{}'", model));
+    const char* table = model == "thickness"                                      ? "none"
+                        : model == "absorption" || model == "emission_absorption" ? "3d"
+                                                                                  : "2d";
+    return selectProgramText(programText("vicp_fragment.fp"), "vicp_fragment.fp",
+                             {{"proj", perspective ? "perspective" : "orthographic"},
+                              {"model", std::string(model)},
+                              {"table", table}});
 }
 
 void requireOrthographic(const Camera& camera, const char* what) {

@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/camera.h"
@@ -34,7 +35,17 @@ struct VicpProgramParams {
     std::vector<DirectionalLight> lights;
     double big = 4.0;     // entering / unbounded ray parameters become big·q (> 1 after /q)
     bool edgeFix = true;  // §4.3
+    // The eye of the per-fragment form (vicp_fragment.vp c[13]): (eye, 1) when perspective,
+    // else the point at infinity (-viewDir, 0).
+    bool perspective = false;
 };
+
+// The two forms of the algorithm: the GeForce3 vertex program (vicp_gf3.vp, orthographic)
+// and the vertex half of the per-fragment form (vicp_fragment.vp, their §8).
+enum class VicpForm { Gf3, Fragment };
+
+// The ratio clamp R of vicp_fragment.vp (c[14] = (-R, R, 0, 0)).
+inline constexpr double kVicpRatioClamp = 1099511627776.0;  // 2^40
 
 // The parameter registers c[] and matrices the program reads for `data`'s layout: the short
 // layout's decode scales are folded into the scalar/gradient coefficients. MVP is tracked
@@ -44,12 +55,18 @@ void vicpProgramState(const VicpVertexData& data, const VicpProgramParams& p,
 
 inline constexpr int kVicpMaxLights = 16;  // 62 + 7 + 3·16 = 117 ≤ 128 instructions
 
-// vicp_gf3.vp, with `lights` directional lights (0: the text as it is; n > 0: the normal and
-// three instructions per light inserted at its `# @lights` line), assembled once per count.
-// More than kVicpMaxLights: InputError.
-const pipeline::VertexProgram& vicpVertexProgram(int lights = 0);
-// The program text vicpVertexProgram(lights) assembles.
-std::string vicpProgramSource(int lights);
+// vicp_gf3.vp (or vicp_fragment.vp), with `lights` directional lights (0: the text as it is;
+// n > 0: the normal and three instructions per light inserted at its `# @lights` line),
+// assembled once per (form, count). More than kVicpMaxLights: InputError.
+const pipeline::VertexProgram& vicpVertexProgram(int lights = 0, VicpForm form = VicpForm::Gf3);
+// The program text vicpVertexProgram(lights, form) assembles.
+std::string vicpProgramSource(int lights, VicpForm form = VicpForm::Gf3);
+
+// vicp_fragment.fp cut to a variant (selectProgramText): `perspective` picks proj, `model` is
+// emission | absorption | mip | emission_absorption | isosurface | thickness, and the table
+// target follows from it (3D for absorption and emission_absorption, none for thickness, else
+// 2D).
+std::string vicpFragmentProgramSource(bool perspective, std::string_view model);
 
 // InputError unless the camera is orthographic: the per-vertex ray parameters of the GeForce3
 // form are linear over a face only under orthographic projection (their §4).

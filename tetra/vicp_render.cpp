@@ -22,6 +22,13 @@
 //                         test, unsorted (§5.2);
 //      depth cueing       the per-vertex cue in the primary colour multiplies the colour;
 //      debug=thickness    stage 0 only: l/qMax as grey, summed over cells (additive).
+// and in the per-fragment form of their §8 (vicp/fragment, profiles with ARB_fragment_program):
+//  * the same vertex arrays, culling, tables and blending per model, drawn through
+//    tetra/programs/vicp_fragment.vp (per vertex the ratio r = N(v)/N(eye) of its opposite
+//    face's plane, placed as in Fig. 6, plus the eye vector and the gradient term) and
+//    tetra/programs/vicp_fragment.fp (the three ray parameters per fragment, their positive
+//    minimum taken exactly, s_b, the table lookup and the model's output colour); no
+//    minimum texture, no edge fix, orthographic and perspective cameras.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -29,6 +36,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "pipeline/fragment_program.h"
 #include "pipeline/nv_fragment.h"
 #include "pipeline/texture_shader.h"
 #include "pipeline/vertex_program.h"
@@ -156,111 +164,146 @@ std::vector<float> isoTable(const OpticalParams& optics, const TableLayout& L) {
     return t;
 }
 
-}  // namespace
+raster::SamplerState tableSampler(bool nearest) {
+    raster::SamplerState smp;
+    smp.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
+                raster::WrapMode::ClampToEdge};
+    smp.minFilter = smp.magFilter =
+        nearest ? raster::TexFilter::Nearest : raster::TexFilter::Linear;
+    return smp;
+}
 
-Image renderVicp(const RenderRequest& rq, RenderStats& st) {
-    const TetMesh& mesh = *rq.mesh;
+// What a vicp draw shares between the two forms: the model's checks, the cells, the vertex
+// arrays, the table and the vertex program parameters.
+struct VicpDraw {
+    std::string name;  // "vicp/gf3", "vicp/fragment"
+    bool gf3 = true;
+    bool thickness = false, iso = false, table3D = false;
+    OpticalModel model = OpticalModel::Emission;
+    PreparedCells cells;
+    std::shared_ptr<const VicpVertexData> data;
+    TableLayout L;
+    std::shared_ptr<const PreintTable> table;   // null for iso and thickness
+    std::shared_ptr<raster::Texture> tableTex;  // null for thickness
+    VicpProgramParams pp;
+};
+
+void checkRequest(const RenderRequest& rq, VicpDraw& d) {
     const Variant& var = rq.variant;
-    if (var.method() != "gf3")
-        throw InputError(fmt::format("vicp/{} is not implemented yet", var.method()));
-    requireOrthographic(rq.camera, "vicp/gf3");
-    const bool thickness = var.get("debug") == "thickness";
-    const OpticalModel model = rq.optics.model;
+    d.name = "vicp/" + var.method();
+    if (var.method() != "gf3" && var.method() != "fragment")
+        throw InputError(fmt::format("{} is not implemented", d.name));
+    d.gf3 = var.method() == "gf3";
+    if (d.gf3)
+        requireOrthographic(rq.camera, "vicp/gf3");
+    else if (!rq.profile.fp.available)
+        throw InputError(fmt::format(
+            "vicp/fragment needs ARB_fragment_program, which profile '{}' does not expose "
+            "(fp.available=false): use profile nv3x (or nv40, exact)",
+            rq.profile.name));
+    d.thickness = var.get("debug") == "thickness";
+    d.model = rq.optics.model;
+    const char* name = d.name.c_str();
     if (rq.optics.lighting)
-        throw InputError("vicp/gf3: volume lighting is not available (their §5 has none)");
-    const bool iso = model == OpticalModel::Isosurface && !thickness;
-    if (iso && rq.optics.isovalues.empty())
-        throw InputError("vicp/gf3 isosurface: no isovalues given");
-    if (model == OpticalModel::Absorption && rq.optics.depthCue)
         throw InputError(
-            "vicp/gf3: depth cueing of the absorption model would scale the optical depth, which "
-            "a per-vertex intensity cannot do; remove depth_cue or pick another model");
-    if (model == OpticalModel::Mip && !thickness &&
+            fmt::format("{}: volume lighting is not available (their §5 has none)", name));
+    d.iso = d.model == OpticalModel::Isosurface && !d.thickness;
+    if (d.iso && rq.optics.isovalues.empty())
+        throw InputError(fmt::format("{} isosurface: no isovalues given", name));
+    if (d.model == OpticalModel::Absorption && rq.optics.depthCue)
+        throw InputError(fmt::format(
+            "{}: depth cueing of the absorption model would scale the optical depth, which a "
+            "per-vertex intensity cannot do; remove depth_cue or pick another model",
+            name));
+    if (d.model == OpticalModel::Mip && !d.thickness &&
         (rq.background[0] != 0 || rq.background[1] != 0 || rq.background[2] != 0 ||
          rq.background[3] != 0))
-        throw InputError("vicp/gf3 mip: the MAX blend equation needs a black background (§5.1)");
-    const bool orderIndependent = thickness || iso || isOrderIndependent(model);
-    if (!orderIndependent && var.get("sort") == "none")
         throw InputError(
-            "vicp/gf3: emission_absorption needs a visibility order (sort=auto, mpvo, ...); "
-            "unsorted rendering is for emission, absorption and mip");
+            fmt::format("{} mip: the MAX blend equation needs a black background (§5.1)", name));
+    if (!(d.thickness || d.iso || isOrderIndependent(d.model)) && var.get("sort") == "none")
+        throw InputError(fmt::format(
+            "{}: emission_absorption needs a visibility order (sort=auto, mpvo, ...); unsorted "
+            "rendering is for emission, absorption and mip",
+            name));
+    d.table3D = !d.thickness && (d.model == OpticalModel::Absorption ||
+                                 d.model == OpticalModel::EmissionAbsorption);
+}
 
-    const PreparedCells cells = prepareCells(rq, orderIndependent, st);
-    auto t0 = Clock::now();
-    const VicpLayout layout = parseVicpLayout(var.get("layout"));
-    const std::shared_ptr<const VicpVertexData> data = cachedVicpVertexData(mesh, layout);
-    st.prepareSeconds += since(t0);
+// The pre-integrated table (iso: their Fig. 10 table; thickness: none) as an RGBA8 texture.
+void buildTables(const RenderRequest& rq, VicpDraw& d) {
+    const Variant& var = rq.variant;
+    TableLayout& L = d.L;
+    L.nFront = L.nBack = var.getInt("lut_size");
+    L.nLength = var.getInt("lut_length");
+    L.sMin = d.cells.sMin;
+    L.sMax = d.cells.sMax;
+    L.lMax = d.cells.lMax;
+    L.storage = TableStorage::Rgba8;
+    const raster::TextureKnobs& knobs = rq.profile.tex;
+    if (d.iso) {
+        d.tableTex = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D,
+                                                       raster::TexFormat::RGBA8, L.nFront, L.nBack);
+        d.tableTex->uploadFloat(isoTable(rq.optics, L), knobs);
+    } else if (!d.thickness) {
+        d.table = cachedTable(rq.tf, rq.optics, L, {});
+        const int nl = d.table3D ? L.nLength : 1;
+        d.tableTex = std::make_shared<raster::Texture>(
+            d.table3D ? raster::TexTarget::Tex3D : raster::TexTarget::Tex2D,
+            raster::TexFormat::RGBA8, L.nFront, L.nBack, nl);
+        std::vector<float> texels(d.table->rgba.size());
+        for (size_t i = 0; i < texels.size(); ++i)
+            texels[i] = static_cast<float>(d.table->rgba[i] / d.table->scale[i % 4]);
+        d.tableTex->uploadFloat(texels, knobs);
+    }
+}
 
-    // ---- tables --------------------------------------------------------------------------
-    t0 = Clock::now();
+// The vertex program parameters both forms read (vicp_program.h), before the form's own.
+void baseProgramParams(const RenderRequest& rq, VicpDraw& d) {
+    VicpProgramParams& pp = d.pp;
+    pp.mvp = rq.camera.viewProjection();
+    pp.viewDir = rq.camera.viewDir();
+    pp.eye = rq.camera.eye;
+    pp.perspective = rq.camera.projection == Projection::Perspective;
+    pp.depthCue = d.thickness ? std::nullopt : rq.optics.depthCue;
+    const TableLayout& L = d.L;
+    const double c0 = L.sCoord(L.sMin, L.nFront), c1 = L.sCoord(L.sMax, L.nFront);
+    pp.sAlpha = (c1 - c0) / (L.sMax - L.sMin);
+    pp.sBeta = c0 - pp.sAlpha * L.sMin;
+    const double l0 = L.lengthCoord(0.0), l1 = L.lengthCoord(L.lMax);
+    pp.lKappa = (l1 - l0) / L.lMax;
+    pp.lBeta = l0;
+    if (d.iso) {  // shade = ambient + lights, sent halved (colours clamp to 1), ×2 later
+        pp.colorOffset = rq.optics.isoAmbient;
+        pp.colorScale = 0.5;
+        pp.lights = rq.optics.lights;
+    }
+}
+
+// vicp/gf3's fragment path: the minimum texture on unit 0, the Fig. 8 texture shaders, the
+// table on unit 2 (2D) or 3 (3D), the register combiners.
+void bindGf3Path(const RenderRequest& rq, VicpDraw& d, pipeline::Device& dev) {
+    const Variant& var = rq.variant;
     const pipeline::Profile& prof = rq.profile;
+    const OpticalModel model = d.model;
+    const bool thickness = d.thickness, iso = d.iso, table3D = d.table3D;
     const std::string minFmt = var.get("min_format");
     const pipeline::MinimumTextureLayout minLayout =
         minFmt == "la8"        ? pipeline::MinimumTextureLayout::La8
         : minFmt == "rgba8"    ? pipeline::MinimumTextureLayout::Rgba8BlueOne
         : prof.ts.version >= 3 ? pipeline::MinimumTextureLayout::La8
                                : pipeline::MinimumTextureLayout::Rgba8BlueOne;
-    const auto minTex = minimumTexture(var.getInt("min_tex"), minLayout, prof.tex);
-    TableLayout L;
-    L.nFront = L.nBack = var.getInt("lut_size");
-    L.nLength = var.getInt("lut_length");
-    L.sMin = cells.sMin;
-    L.sMax = cells.sMax;
-    L.lMax = cells.lMax;
-    L.storage = TableStorage::Rgba8;
-    const bool table3D =
-        model == OpticalModel::Absorption || model == OpticalModel::EmissionAbsorption;
-    std::shared_ptr<const PreintTable> table;
-    std::shared_ptr<raster::Texture> tableTex;
-    if (iso) {
-        tableTex = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D,
-                                                     raster::TexFormat::RGBA8, L.nFront, L.nBack);
-        tableTex->uploadFloat(isoTable(rq.optics, L), prof.tex);
-    } else if (!thickness) {
-        table = cachedTable(rq.tf, rq.optics, L, {});
-        const int nl = table3D ? L.nLength : 1;
-        tableTex = std::make_shared<raster::Texture>(
-            table3D ? raster::TexTarget::Tex3D : raster::TexTarget::Tex2D, raster::TexFormat::RGBA8,
-            L.nFront, L.nBack, nl);
-        std::vector<float> texels(table->rgba.size());
-        for (size_t i = 0; i < texels.size(); ++i)
-            texels[i] = static_cast<float>(table->rgba[i] / table->scale[i % 4]);
-        tableTex->uploadFloat(texels, prof.tex);
-    }
-    st.tablesSeconds = since(t0);
+    dev.bindTexture(0, minimumTexture(var.getInt("min_tex"), minLayout, prof.tex),
+                    pipeline::minimumTextureSampler());
 
-    // ---- program parameters ----------------------------------------------------------------
-    t0 = Clock::now();
-    VicpProgramParams pp;
-    pp.mvp = rq.camera.viewProjection();
-    pp.viewDir = rq.camera.viewDir();
-    pp.eye = rq.camera.eye;
+    VicpProgramParams& pp = d.pp;
     pp.edgeFix = var.get("edge_fix") == "on";
     pp.big = var.getNumber("big");
-    pp.depthCue = thickness ? std::nullopt : rq.optics.depthCue;
-    {
-        const double c0 = L.sCoord(L.sMin, L.nFront), c1 = L.sCoord(L.sMax, L.nFront);
-        pp.sAlpha = (c1 - c0) / (L.sMax - L.sMin);
-        pp.sBeta = c0 - pp.sAlpha * L.sMin;
-        const double l0 = L.lengthCoord(0.0), l1 = L.lengthCoord(L.lMax);
-        pp.lKappa = (l1 - l0) / L.lMax;
-        pp.lBeta = l0;
-    }
-    if (iso) {  // shade = ambient + lights, sent halved (colours clamp to 1), ×2 in the combiners
-        pp.colorOffset = rq.optics.isoAmbient;
-        pp.colorScale = 0.5;
-        pp.lights = rq.optics.lights;
-    }
-    const bool lengthFromPrimary = thickness || model == OpticalModel::Emission;
-    if (lengthFromPrimary) {  // PRIMARY = q / qMax turns stage 0's l/q into l/qMax
-        pp.emissionScale = 1.0 / cells.lMax;
+    if (thickness || model == OpticalModel::Emission) {
+        // PRIMARY = q / qMax turns stage 0's l/q into l/qMax
+        pp.emissionScale = 1.0 / d.cells.lMax;
         pp.colorOffset = 0.0;
     }
-    pipeline::VpParameterState params;
-    pipeline::VpMatrixState matrices;
-    vicpProgramState(*data, pp, params, matrices);
 
-    // ---- fragment path: texture shaders + register combiners ---------------------------------
     pipeline::NvFragmentSetup fs;
     pipeline::TextureShaderSetup ts = pipeline::weilerFigure8Setup(minLayout);
     const int tableUnit = table3D ? 3 : 2;
@@ -299,7 +342,7 @@ Image renderVicp(const RenderRequest& rq, RenderStats& st) {
                  alphaIn(CombReg::Zero));
         mulStage(rc, 2, rgbIn(CombReg::Spare0), rgbIn(CombReg::Primary), alphaIn(CombReg::Zero),
                  alphaIn(CombReg::Zero));
-        for (int c = 0; c < 3; ++c) k[size_t(c)] = table->scale[size_t(c)] * cells.lMax;
+        for (int c = 0; c < 3; ++c) k[size_t(c)] = d.table->scale[size_t(c)] * d.cells.lMax;
         scaleStages(rc, 3, k);
     } else if (iso) {
         mulStage(rc, 0, rgbIn(TT), rgbIn(CombReg::Primary), alphaIn(TT), one(CombUsage::Alpha),
@@ -311,12 +354,54 @@ Image renderVicp(const RenderRequest& rq, RenderStats& st) {
     } else {  // mip, emission_absorption: the table's RGBA (× cue), colour scale
         mulStage(rc, 0, rgbIn(TT), cue ? rgbIn(CombReg::Primary) : one(CombUsage::Rgb), alphaIn(TT),
                  one(CombUsage::Alpha));
-        for (int c = 0; c < 3; ++c) k[size_t(c)] = table->scale[size_t(c)];
+        for (int c = 0; c < 3; ++c) k[size_t(c)] = d.table->scale[size_t(c)];
         scaleStages(rc, 1, k);
     }
     finalSpare0(rc);
+    if (d.tableTex) dev.bindTexture(tableUnit, d.tableTex, tableSampler(iso));
+    dev.setFragmentStage(std::make_shared<pipeline::NvFragmentStage>(fs, prof));
+}
 
-    // ---- device -------------------------------------------------------------------------------
+// vicp/fragment's fragment path (their §8): vicp_fragment.fp with the table on unit 0.
+void bindFragmentPath(const RenderRequest& rq, const VicpDraw& d, pipeline::Device& dev) {
+    const std::string model = d.thickness ? "thickness" : std::string(toString(d.model));
+    pipeline::FragmentProgram fprog =
+        pipeline::FragmentProgram::assemble(vicpFragmentProgramSource(d.pp.perspective, model),
+                                            "vicp_fragment.fp", rq.profile.fp.limits);
+    fprog.setLocal(0, {d.pp.lKappa, d.pp.lBeta, 0.0, 0.0});
+    pipeline::VpVec4 scale{1.0, 1.0, 1.0, 1.0};
+    if (d.thickness)
+        scale = {1.0 / d.cells.lMax, 1.0 / d.cells.lMax, 1.0 / d.cells.lMax, 1.0};
+    else if (d.iso)
+        scale = {2.0, 2.0, 2.0, 1.0};
+    else if (d.table)
+        for (size_t c = 0; c < 3; ++c) scale[c] = d.table->scale[c];
+    fprog.setLocal(1, scale);
+    if (d.tableTex) dev.bindTexture(0, d.tableTex, tableSampler(d.iso));
+    dev.setFragmentStage(std::make_shared<pipeline::FragmentProgramStage>(
+        fprog, pipeline::FpEnvironment(), rq.profile.fp));
+}
+
+}  // namespace
+
+Image renderVicp(const RenderRequest& rq, RenderStats& st) {
+    const TetMesh& mesh = *rq.mesh;
+    const Variant& var = rq.variant;
+    VicpDraw d;
+    checkRequest(rq, d);
+    d.cells = prepareCells(rq, d.thickness || d.iso || isOrderIndependent(d.model), st);
+    auto t0 = Clock::now();
+    d.data = cachedVicpVertexData(mesh, parseVicpLayout(var.get("layout")));
+    st.prepareSeconds += since(t0);
+
+    t0 = Clock::now();
+    buildTables(rq, d);
+    st.tablesSeconds = since(t0);
+
+    // ---- device: state both forms share, then the form's fragment path --------------------
+    t0 = Clock::now();
+    const pipeline::Profile& prof = rq.profile;
+    baseProgramParams(rq, d);
     pipeline::Device dev(prof);
     dev.resize(rq.camera.width, rq.camera.height);
     dev.clear({rq.background[0], rq.background[1], rq.background[2], rq.background[3]});
@@ -324,49 +409,49 @@ Image renderVicp(const RenderRequest& rq, RenderStats& st) {
     dev.setFrontFace(raster::FrontFace::Ccw);
     raster::BlendState blend;
     blend.enabled = true;
-    if (thickness || model == OpticalModel::Emission) {
+    if (d.thickness || d.model == OpticalModel::Emission) {
         blend.srcRgb = blend.srcAlpha = raster::BlendFactor::One;
         blend.dstRgb = blend.dstAlpha = raster::BlendFactor::One;
-    } else if (model == OpticalModel::Mip) {
+    } else if (d.model == OpticalModel::Mip) {
         blend.equationRgb = blend.equationAlpha = raster::BlendEquation::Max;
         blend.srcRgb = blend.srcAlpha = blend.dstRgb = blend.dstAlpha = raster::BlendFactor::One;
     } else {
         blend.srcRgb = blend.srcAlpha = raster::BlendFactor::One;
         blend.dstRgb = blend.dstAlpha = raster::BlendFactor::OneMinusSrcAlpha;
     }
-    if (iso) {  // opaque: alpha test + depth test instead of blending
+    if (d.iso) {  // opaque: alpha test + depth test instead of blending
         blend.enabled = false;
         dev.setAlphaTest({true, raster::CompareFunc::Greater, 0.5f});
         dev.setDepthTest({true, raster::CompareFunc::Less, true});
     }
     dev.setBlend(blend);
-    dev.bindTexture(0, minTex, pipeline::minimumTextureSampler());
-    if (tableTex) {
-        raster::SamplerState smp;
-        smp.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
-                    raster::WrapMode::ClampToEdge};
-        smp.minFilter = smp.magFilter =
-            iso ? raster::TexFilter::Nearest : raster::TexFilter::Linear;
-        dev.bindTexture(tableUnit, tableTex, smp);
-    }
-    dev.setVertexStage(std::make_shared<pipeline::VertexProgramStage>(
-        pipeline::VpRoutine(vicpVertexProgram(static_cast<int>(pp.lights.size())), params, matrices,
-                            prof.vp),
-        prof.ff.transform));
-    dev.setFragmentStage(std::make_shared<pipeline::NvFragmentStage>(fs, prof));
+    if (d.gf3)
+        bindGf3Path(rq, d, dev);
+    else
+        bindFragmentPath(rq, d, dev);
 
+    pipeline::VpParameterState params;
+    pipeline::VpMatrixState matrices;
+    vicpProgramState(*d.data, d.pp, params, matrices);
+    dev.setVertexStage(std::make_shared<pipeline::VertexProgramStage>(
+        pipeline::VpRoutine(vicpVertexProgram(static_cast<int>(d.pp.lights.size()),
+                                              d.gf3 ? VicpForm::Gf3 : VicpForm::Fragment),
+                            params, matrices, prof.vp),
+        prof.ff.transform));
+
+    const VicpVertexData& data = *d.data;
     pipeline::VertexArrays va;
-    va.count = data->tetCount * kVicpVerticesPerTet;
-    va.set(pipeline::kAttribPosition, data->pos.data(), 4);
-    va.set(pipeline::kAttribTex0, data->tex.data(), 4);
-    va.set(pipeline::kAttribColor0, data->col.data(), 4);
-    va.set(pipeline::kAttribNormal, data->nrm.data(), 3);
+    va.count = data.tetCount * kVicpVerticesPerTet;
+    va.set(pipeline::kAttribPosition, data.pos.data(), 4);
+    va.set(pipeline::kAttribTex0, data.tex.data(), 4);
+    va.set(pipeline::kAttribColor0, data.col.data(), 4);
+    va.set(pipeline::kAttribNormal, data.nrm.data(), 3);
     std::vector<uint32_t> indices;
-    indices.reserve(cells.drawList.size() * kVicpVerticesPerTet);
-    for (uint32_t t : cells.drawList)
+    indices.reserve(d.cells.drawList.size() * kVicpVerticesPerTet);
+    for (uint32_t t : d.cells.drawList)
         for (uint32_t i = 0; i < kVicpVerticesPerTet; ++i)
             indices.push_back(t * kVicpVerticesPerTet + i);
-    st.tetsDrawn = cells.drawList.size();
+    st.tetsDrawn = d.cells.drawList.size();
     st.draw = dev.draw(va, indices);
     Image img = dev.readBack();
     st.drawSeconds = since(t0);

@@ -35,6 +35,8 @@ TEST(Profile, PresetsFollowTheSemanticsTable) {
     EXPECT_EQ(ex.fb.depth, raster::DepthFormat::Float64);
     EXPECT_EQ(ex.tex.weightBits, 0);
     EXPECT_EQ(g.tex.weightBits, 8);
+    EXPECT_FALSE(g.fp.available);  // NV2x: no ARB_fragment_program
+    EXPECT_TRUE(n3.fp.available && n4.fp.available && ex.fp.available);
     // Signed decode convention is the same in every profile (pipeline-semantics §0).
     EXPECT_EQ(g.tex.signedDecode, ex.tex.signedDecode);
     for (const auto& name : Profile::presetNames()) EXPECT_EQ(Profile::preset(name).name, name);

@@ -12,57 +12,12 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "reference/metrics.h"
-#include "reference/renderer.h"
-#include "tetra/fields.h"
-#include "tetra/render.h"
-#include "tetra/structured.h"
+#include "vicp_fixture.h"
 
 namespace tetrast::tetra {
 namespace {
 
-struct Case {
-    TetMesh mesh;
-    MeshTopology topo;
-    Camera camera;
-    TransferFunction tf;
-    OpticalParams optics;
-};
-
-Case orbitalGrid(uint32_t n) {
-    Case c;
-    c.mesh = makeGrid({n, n, n}, {-1, -1, -1}, {1, 1, 1}, 5);
-    AnalyticField f;
-    f.kind = AnalyticField::Kind::Orbital;
-    applyField(c.mesh, f, "orbital");
-    c.topo = buildTopology(c.mesh);
-    c.camera.projection = Projection::Orthographic;
-    c.camera.eye = {2.5, 1.8, 3.5};
-    c.camera.target = {0, 0, 0};
-    c.camera.orthoHeight = 3.6;
-    c.camera.width = c.camera.height = 64;
-    return c;
-}
-
-Image renderVicpCase(const Case& c, const pipeline::Profile& prof,
-                     std::vector<std::string> knobs = {}, RenderStats* st = nullptr) {
-    RenderRequest rq;
-    rq.mesh = &c.mesh;
-    rq.topo = &c.topo;
-    rq.camera = c.camera;
-    rq.tf = c.tf;
-    rq.optics = c.optics;
-    rq.variant = Variant::make("vicp", "gf3");
-    for (const auto& k : knobs) rq.variant.setAssignment(k);
-    rq.profile = prof;
-    return render(rq, st);
-}
-
-Image referenceOf(const Case& c) {
-    reference::RenderOptions opt;
-    opt.progress = false;
-    reference::Renderer r(c.mesh, c.tf, c.optics, opt);
-    return r.render(c.camera, {0, 0, 0, 0}).image;
-}
+using namespace vicptest;
 
 TEST(VicpRender, PerspectiveCameraIsAClearError) {
     Case c = orbitalGrid(3);
@@ -77,28 +32,6 @@ TEST(VicpRender, PerspectiveCameraIsAClearError) {
     }
 }
 
-// Cyrus–Beck thickness of the ray through one tet.
-double chord(const TetMesh& m, const Ray& r) {
-    double t0 = -1e300, t1 = 1e300;
-    for (size_t f = 0; f < 4; ++f) {
-        const auto& fv = kTetFace[f];
-        const glm::dvec3 a = m.position(m.tets[0][size_t(fv[0])]);
-        const glm::dvec3 n = glm::cross(m.position(m.tets[0][size_t(fv[1])]) - a,
-                                        m.position(m.tets[0][size_t(fv[2])]) - a);
-        const double num = glm::dot(n, a - r.origin), den = glm::dot(n, r.dir);
-        if (den == 0.0) {
-            if (num < 0.0) return 0.0;
-            continue;
-        }
-        const double t = num / den;
-        if (den < 0.0)
-            t0 = std::max(t0, t);
-        else
-            t1 = std::min(t1, t);
-    }
-    return std::max(0.0, t1 - t0);
-}
-
 // Their Figure 7: each cell of a grid rendered alone as a thickness image (l / longest edge).
 // A "seam" pixel is one well inside the projection (true thickness > q/4) that shows less
 // than half of it. Without the edge fix the seams line every edge between two front faces;
@@ -108,47 +41,15 @@ TEST(VicpRender, EdgeFixRemovesTheFigure7Seams) {
     long seams[2] = {0, 0};
     long inside = 0;
     for (size_t t = 0; t < grid.mesh.tetCount(); ++t) {
-        Case c;
-        for (uint32_t v : grid.mesh.tets[t]) c.mesh.addVertex(grid.mesh.position(v));
-        c.mesh.tets.push_back({0, 1, 2, 3});
-        c.mesh.setField("s", {0.0, 0.3, 0.6, 1.0});
-        c.topo = buildTopology(c.mesh);
-        double q = 0;
-        glm::dvec3 ctr(0.0);
-        for (uint32_t a = 0; a < 4; ++a) {
-            ctr += 0.25 * c.mesh.position(a);
-            for (uint32_t b = a + 1; b < 4; ++b)
-                q = std::max(q, glm::length(c.mesh.position(a) - c.mesh.position(b)));
-        }
-        c.camera.projection = Projection::Orthographic;
-        c.camera.target = ctr;
-        c.camera.eye = ctr + glm::dvec3(0.9, 0.55, 1.3 + 0.1 * double(t % 3));
-        c.camera.orthoHeight = 3.0 * q;  // q ≈ 16 px: cells of the size their Fig. 7 shows
-        c.camera.width = c.camera.height = 48;
-        c.tf = TransferFunction({{0.0, 1, 1, 1, 1.0}});
-        c.optics.model = OpticalModel::Emission;
+        const SingleTet one = singleTet(grid.mesh, t, Projection::Orthographic);
         for (int fix = 0; fix < 2; ++fix) {
             const Image img =
-                renderVicpCase(c, pipeline::Profile::gf3(),
+                renderVicpCase(one.c, pipeline::Profile::gf3(),
                                {"debug=thickness", fix ? "edge_fix=on" : "edge_fix=off"});
-            for (int y = 0; y < img.height(); ++y)
-                for (int x = 0; x < img.width(); ++x) {
-                    const double truth = chord(c.mesh, c.camera.ray(x + 0.5, y + 0.5));
-                    // Well inside and smooth over the pixel: the corners' thickness too is
-                    // > q/4 and within q/4 of the centre's (this leaves out pixels next to
-                    // the silhouette, where 4-bit vertex snapping moves sliver faces).
-                    double lo = truth, hi = truth;
-                    for (const double dx : {0.0, 1.0})
-                        for (const double dy : {0.0, 1.0}) {
-                            const double v = chord(c.mesh, c.camera.ray(x + dx, y + dy));
-                            lo = std::min(lo, v);
-                            hi = std::max(hi, v);
-                        }
-                    if (lo <= 0.25 * q || hi - lo > 0.25 * q) continue;
-                    inside += fix;
-                    const double got = double(img.at(x, y)[0]) * q;
-                    if (got < 0.5 * truth) ++seams[fix];
-                }
+            forInteriorPixels(one, [&](int x, int y, double truth) {
+                inside += fix;
+                if (double(img.at(x, y)[0]) * one.q < 0.5 * truth) ++seams[fix];
+            });
         }
     }
     const double perTet = double(seams[1]) / double(grid.mesh.tetCount());
@@ -160,13 +61,6 @@ TEST(VicpRender, EdgeFixRemovesTheFigure7Seams) {
     EXPECT_LE(perTet, 1.0);
 }
 
-TransferFunction orbitalTf() {
-    return TransferFunction({{0.0, 0.0, 0.0, 0.0, 0.0},
-                             {0.05, 0.1, 0.2, 1.0, 0.5},
-                             {0.4, 0.2, 1.0, 0.4, 4.0},
-                             {1.0, 1.0, 0.9, 0.2, 8.0}});
-}
-
 struct ModelCase {
     const char* name;
     OpticalModel model;
@@ -174,15 +68,6 @@ struct ModelCase {
     double maxAbs, rmse, over4;  // tolerances, see the comment at the test
     reference::Channels channels = reference::Channels::Rgba;
 };
-
-// The 8-bit framebuffer holds [0, 1]: the reference clamped the same way.
-Image clamp01(Image img) {
-    for (int y = 0; y < img.height(); ++y)
-        for (int x = 0; x < img.width(); ++x)
-            for (int c = 0; c < 4; ++c)
-                img.pixel(x, y)[c] = std::clamp(img.pixel(x, y)[c], 0.f, 1.f);
-    return img;
-}
 
 // Every optical model of their §5 on a generated orbital field (6³ grid, 625 tets, 64²),
 // on the gf3 profile against the Embree reference. What the GeForce3 path quantises: l/q in

@@ -68,12 +68,13 @@ Closed closedForm(const TetMesh& m) {
 // Runs the program on the 12 vertices of tet 0; out[vertex][output] .
 std::vector<std::array<VpVec4, pipeline::kVpOutputs>> runProgram(const VicpVertexData& d,
                                                                  const VicpProgramParams& pp,
-                                                                 const pipeline::Profile& prof) {
+                                                                 const pipeline::Profile& prof,
+                                                                 VicpForm form = VicpForm::Gf3) {
     const int lights = static_cast<int>(pp.lights.size());
     pipeline::VpParameterState params;
     pipeline::VpMatrixState matrices;
     vicpProgramState(d, pp, params, matrices);
-    pipeline::VpRoutine r(vicpVertexProgram(lights), params, matrices, prof.vp);
+    pipeline::VpRoutine r(vicpVertexProgram(lights, form), params, matrices, prof.vp);
     std::vector<std::array<VpVec4, pipeline::kVpOutputs>> out;
     for (size_t i = 0; i < kVicpVerticesPerTet; ++i) {
         std::array<VpVec4, pipeline::kVpAttribs> at{};
@@ -316,21 +317,23 @@ TEST(VicpProgram, FlatShadingWithSeveralLights) {
             pp.colorOffset = 0.2;
             pp.colorScale = 0.5;
             pp.lights = {{{0.0, 0.0, 1.0}, 0.7}, {{1.0, 1.0, 0.0}, 0.5}, {{-1.0, 0.2, 0.3}, 0.4}};
-            const auto out = runProgram(d, pp, pipeline::Profile::gf3());
-            glm::dvec3 n = glm::normalize(C.g);
-            if (glm::dot(n, pp.viewDir) > 0.0) n = -n;
-            double shade = pp.colorOffset;
-            int lit = 0;
-            for (const auto& l : pp.lights) {
-                const double c = glm::dot(n, glm::normalize(l.direction));
-                lit += c > 0.0;
-                shade += l.diffuse * std::max(0.0, c);
+            for (const VicpForm form : {VicpForm::Gf3, VicpForm::Fragment}) {
+                const auto out = runProgram(d, pp, pipeline::Profile::gf3(), form);
+                glm::dvec3 n = glm::normalize(C.g);
+                if (glm::dot(n, pp.viewDir) > 0.0) n = -n;
+                double shade = pp.colorOffset;
+                int lit = 0;
+                for (const auto& l : pp.lights) {
+                    const double c = glm::dot(n, glm::normalize(l.direction));
+                    lit += c > 0.0;
+                    shade += l.diffuse * std::max(0.0, c);
+                }
+                litTotal += form == VicpForm::Gf3 ? lit : 0;
+                for (size_t i = 0; i < 12; ++i)
+                    for (size_t e = 0; e < 3; ++e)
+                        near(out[i][pipeline::kOutCOL0][e], 0.5 * shade,
+                             layout == VicpLayout::Float ? 2e-6 : 2e-4, "COL0 lit", i);
             }
-            litTotal += lit;
-            for (size_t i = 0; i < 12; ++i)
-                for (size_t e = 0; e < 3; ++e)
-                    near(out[i][pipeline::kOutCOL0][e], 0.5 * shade,
-                         layout == VicpLayout::Float ? 2e-6 : 2e-4, "COL0 lit", i);
         }
     }
     // Lit and unlit (MAX-clamped) light terms both occurred: 3 lights × 2 views × 2 layouts.
@@ -338,6 +341,60 @@ TEST(VicpProgram, FlatShadingWithSeveralLights) {
     EXPECT_LT(litTotal, 12);
     EXPECT_THROW(vicpProgramSource(kVicpMaxLights + 1), InputError);
     EXPECT_NO_THROW(vicpVertexProgram(kVicpMaxLights));  // fits in 128 instructions
+    EXPECT_NO_THROW(vicpVertexProgram(kVicpMaxLights, VicpForm::Fragment));
+}
+
+// vicp_fragment.vp (their §8, vicp/fragment): per vertex the plane ratio r = N(v)/N(E) of
+// its opposite face in its component k (0 in the others), the scalar's table coordinate, the
+// eye vector P and the gradient term, vs the closed form; then the fragment program's formula
+// on points of each face (the interpolated ratios are the barycentric combination, exact for
+// perspective-correct interpolation of an attribute affine in object space): t = |P|·r/(1−r)
+// (orthographic: t = r) reaches the plane of every other face along the eye ray.
+TEST(VicpProgram, FragmentFormRatiosAndRayParameters) {
+    const TetMesh m = oneTet();
+    const Closed C = closedForm(m);
+    const VicpVertexData d = buildVicpVertexData(m, VicpLayout::Float);
+    for (const bool persp : {false, true}) {
+        VicpProgramParams pp = paramsFor({0.3, -0.4, -1.0});
+        pp.perspective = persp;
+        const auto out = runProgram(d, pp, pipeline::Profile::exact(), VicpForm::Fragment);
+        const glm::dvec4 E = persp ? glm::dvec4(pp.eye, 1.0) : glm::dvec4(-pp.viewDir, 0.0);
+        auto N = [&](size_t f, const glm::dvec4& p) {
+            return C.a[f] * p.w - glm::dot(C.n[f], glm::dvec3(p));
+        };
+        int exits = 0;
+        for (size_t j = 0; j < 4; ++j) {
+            std::array<double, 3> r{};
+            for (size_t k = 0; k < 3; ++k) {
+                const size_t i = j * 3 + k, a = size_t(kTetFace[j][k]);
+                const auto& o = out[i];
+                r[k] = N(a, glm::dvec4(C.p[a], 1.0)) / N(a, E);
+                for (size_t e = 0; e < 3; ++e)
+                    near(o[pipeline::kOutTEX0][e], e == k ? r[k] : 0.0, 2e-6, "TEX0 ratio", i);
+                near(o[pipeline::kOutTEX0][3], C.s[a] * pp.sAlpha + pp.sBeta, 2e-6, "TEX0.w", i);
+                const glm::dvec3 P = persp ? C.p[a] - pp.eye : pp.viewDir;
+                for (int e = 0; e < 3; ++e)
+                    near(o[pipeline::kOutTEX1][size_t(e)], P[e], 2e-6, "TEX1 eye vector", i);
+                near(o[pipeline::kOutTEX1][3], glm::dot(C.g, P) * pp.sAlpha, 2e-6, "TEX1.w", i);
+            }
+            for (const glm::dvec3 b : {glm::dvec3(1.0 / 3, 1.0 / 3, 1.0 / 3),
+                                       glm::dvec3(0.6, 0.3, 0.1), glm::dvec3(0.05, 0.15, 0.8)}) {
+                glm::dvec3 x(0.0);
+                for (int k = 0; k < 3; ++k) x += b[k] * C.p[size_t(kTetFace[j][size_t(k)])];
+                const glm::dvec3 P = persp ? x - pp.eye : pp.viewDir;
+                const double L = glm::length(P);
+                for (int k = 0; k < 3; ++k) {
+                    const size_t a = size_t(kTetFace[j][size_t(k)]);
+                    const double ri = b[k] * r[size_t(k)];
+                    const double t = persp ? L * ri / (1.0 - ri) : ri;
+                    EXPECT_NEAR(N(a, glm::dvec4(x + t * P / L, 1.0)), 0.0, 1e-12)
+                        << "face " << j << " plane " << a;
+                    exits += t > 0.0;
+                }
+            }
+        }
+        EXPECT_GT(exits, 0);
+    }
 }
 
 TEST(VicpProgram, PerspectiveIsRejected) {
