@@ -40,6 +40,23 @@ void appendLutBuildKnobs(std::vector<VariantKnobInfo>& knobs) {
     knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
 }
 
+// The knobs both vicp forms read (tetra/vicp_render.cpp): vertex layout, the thickness
+// image, the table sizes.
+void appendVicpKnobs(std::vector<VariantKnobInfo>& knobs) {
+    knobs.push_back({"layout",
+                     {"float", "short"},
+                     "float",
+                     "vertex arrays: 15 floats per vertex (Table 1) or shorts where possible "
+                     "(Table 2)"});
+    knobs.push_back({"debug",
+                     {"none", "thickness"},
+                     "none",
+                     "thickness: l / (longest edge of the drawn cells) as grey, summed over cells "
+                     "(Fig. 7)"});
+    knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
+    knobs.push_back({"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
+}
+
 std::vector<MethodInfo> buildRegistry() {
     std::vector<MethodInfo> r;
     {
@@ -115,11 +132,7 @@ std::vector<MethodInfo> buildRegistry() {
             "(orthographic only), minimum texture + Fig. 8 texture shaders + register "
             "combiners; emission / absorption / mip unsorted, emission_absorption sorted",
             commonPtKnobs()};
-        m.knobs.push_back({"layout",
-                           {"float", "short"},
-                           "float",
-                           "vertex arrays: 15 floats per vertex (Table 1) or shorts where "
-                           "possible (Table 2)"});
+        // the GeForce3 form's own knobs first, then those both forms share
         m.knobs.push_back({"edge_fix",
                            {"on", "off"},
                            "on",
@@ -139,13 +152,7 @@ std::vector<MethodInfo> buildRegistry() {
                            "auto",
                            "minimum texel: LA8 (the paper; needs ts.version 3 for the constant) "
                            "or RGBA8 (min, min, 1, 1); auto = la8 when ts.version >= 3"});
-        m.knobs.push_back({"debug",
-                           {"none", "thickness"},
-                           "none",
-                           "thickness: l / (longest edge) as grey, summed over cells (Fig. 7)"});
-        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
-        m.knobs.push_back(
-            {"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
+        appendVicpKnobs(m.knobs);
         r.push_back(m);
     }
     {
@@ -157,18 +164,7 @@ std::vector<MethodInfo> buildRegistry() {
             "orthographic and perspective cameras; needs ARB_fragment_program (profile nv3x, "
             "nv40 or exact)",
             commonPtKnobs()};
-        m.knobs.push_back({"layout",
-                           {"float", "short"},
-                           "float",
-                           "vertex arrays: 15 floats per vertex (Table 1) or shorts where "
-                           "possible (Table 2)"});
-        m.knobs.push_back({"debug",
-                           {"none", "thickness"},
-                           "none",
-                           "thickness: l / (longest edge of the mesh) as grey, summed over cells"});
-        m.knobs.push_back({"lut_size", {}, "256", "texels per scalar axis", 2, 1024});
-        m.knobs.push_back(
-            {"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
+        appendVicpKnobs(m.knobs);
         r.push_back(m);
     }
     return r;
