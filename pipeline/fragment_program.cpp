@@ -93,6 +93,143 @@ inline double* lanePtr(double* base, int reg, int comp) {
     return base + (size_t(reg) * 4 + size_t(comp)) * kLanes;
 }
 
+// ---- the compiled routine -------------------------------------------------------------
+// The program decoded once more, at stage construction, into what each instruction really
+// needs: the components its write mask (or its opcode) consumes from each source, constants
+// with their negation folded in, and whether the destination aliases a source.  It executes
+// the same binary64 operations on the same operands in the same order as `step`, and rounds
+// each result once into the register format as `step` does — only the work whose result is
+// never written (masked-out components, four copies of a scalar result, fetches of unused
+// source components, copies of unnegated register operands) is left out.  Opcodes outside
+// the three shapes below (DST XPD LIT SCS TEX TXP TXB KIL) run `step` itself.
+enum class CShape : uint8_t { Step, CompWise, Scalar, Dot };
+
+struct COperand {
+    // Per component: the lane array (file Temp/Attrib, index, component) or a constant.
+    uint8_t isConst[4] = {0, 0, 0, 0};
+    uint8_t neg[4] = {0, 0, 0, 0};
+    uint8_t comp[4] = {0, 0, 0, 0};
+    double value[4] = {0, 0, 0, 0};  // constants, negation applied
+    VpFile file = VpFile::None;
+    uint16_t index = 0;
+};
+
+struct CInstruction {
+    CShape shape = CShape::Step;
+    FpOpcode op = FpOpcode::MOV;
+    uint8_t saturate = 0;
+    uint8_t mask = 0;     // components written
+    uint8_t hazard = 0;   // CompWise: the destination register is also a source
+    uint8_t dstTemp = 0;  // destination file Temp (else Output)
+    uint16_t dstIndex = 0;
+    uint8_t srcCount = 0;
+    COperand src[3];
+};
+
+}  // namespace
+
+struct FpCompiledProgram {
+    std::vector<CInstruction> code;
+    std::vector<uint8_t> attribComps;  // per attribute: components any instruction reads
+};
+
+namespace {
+
+CShape shapeOf(FpOpcode op) {
+    switch (op) {
+        case FpOpcode::MOV:
+        case FpOpcode::SWZ:
+        case FpOpcode::ABS:
+        case FpOpcode::ADD:
+        case FpOpcode::SUB:
+        case FpOpcode::MUL:
+        case FpOpcode::MAD:
+        case FpOpcode::LRP:
+        case FpOpcode::CMP:
+        case FpOpcode::MIN:
+        case FpOpcode::MAX:
+        case FpOpcode::SLT:
+        case FpOpcode::SGE:
+        case FpOpcode::FLR:
+        case FpOpcode::FRC:
+            return CShape::CompWise;
+        case FpOpcode::RCP:
+        case FpOpcode::RSQ:
+        case FpOpcode::EX2:
+        case FpOpcode::LG2:
+        case FpOpcode::POW:
+        case FpOpcode::SIN:
+        case FpOpcode::COS:
+            return CShape::Scalar;
+        case FpOpcode::DP3:
+        case FpOpcode::DP4:
+        case FpOpcode::DPH:
+            return CShape::Dot;
+        default:
+            return CShape::Step;
+    }
+}
+
+// Source components instruction `ins` of shape `sh` reads from source i.
+uint8_t componentsRead(const FpInstruction& ins, CShape sh, int i) {
+    switch (sh) {
+        case CShape::CompWise:
+            return ins.dst.mask;
+        case CShape::Scalar:
+            return 0x1;
+        case CShape::Dot:
+            if (ins.op == FpOpcode::DP4 || (ins.op == FpOpcode::DPH && i == 1)) return 0xF;
+            return 0x7;
+        case CShape::Step:
+            break;
+    }
+    return 0xF;
+}
+
+std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentProgram& d,
+                                                        const std::vector<double>& table) {
+    auto cp = std::make_shared<FpCompiledProgram>();
+    cp->attribComps.assign(kFpAttribs, 0);
+    for (const FpInstruction& ins : d.code) {
+        CInstruction ci;
+        ci.shape = shapeOf(ins.op);
+        ci.op = ins.op;
+        ci.saturate = ins.saturate;
+        ci.mask = ins.dst.mask;
+        ci.dstTemp = ins.dst.file == VpFile::Temp ? 1 : 0;
+        ci.dstIndex = ins.dst.index;
+        ci.srcCount = ins.srcCount;
+        for (int i = 0; i < ins.srcCount; ++i) {
+            const VpSrc& s = ins.src[i];
+            COperand& o = ci.src[i];
+            o.file = s.file;
+            o.index = s.index;
+            const uint8_t need = componentsRead(ins, ci.shape, i);
+            for (int c = 0; c < 4; ++c) {
+                const uint8_t sel = s.swizzle[c];
+                const bool neg = ((s.negate >> c) & 1) != 0;
+                o.neg[c] = neg ? 1 : 0;
+                if (sel == kSelZero || sel == kSelOne || s.file == VpFile::Param) {
+                    const double v = sel == kSelZero  ? 0.0
+                                     : sel == kSelOne ? 1.0
+                                                      : table[size_t(s.index) * 4 + sel];
+                    o.isConst[c] = 1;
+                    o.value[c] = neg ? -v : v;
+                } else {
+                    o.comp[c] = sel;
+                    if (s.file == VpFile::Attrib && (need >> c & 1))
+                        cp->attribComps[s.index] |= uint8_t(1u << sel);
+                }
+            }
+            if (s.file == VpFile::Attrib && ci.shape == CShape::Step)
+                cp->attribComps[s.index] = 0xF;
+            if (ci.dstTemp && s.file == VpFile::Temp && s.index == ins.dst.index) ci.hazard = 1;
+        }
+        cp->code.push_back(ci);
+    }
+    return cp;
+}
+
 template <class Real, FpArith A>
 struct Interp {
     const DecodedFragmentProgram& prog;
@@ -180,11 +317,11 @@ struct Interp {
         }
     }
 
-    uint64_t execute() const {
-        double s[3][4][kLanes];
-        double res[4][kLanes];
-        uint64_t kill = 0;
-        for (const FpInstruction& ins : prog.code) {
+    // One instruction the generic way: every source fetched in full (swizzle, negation),
+    // all four result components computed, then rounded and written under the mask.
+    void step(const FpInstruction& ins, double s[3][4][kLanes], double res[4][kLanes],
+              uint64_t& kill) const {
+        {
             for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], s[i]);
             uint8_t mask = ins.dst.mask;
             auto each = [&](auto f) {
@@ -323,7 +460,7 @@ struct Interp {
                         if (s[0][0][l] < 0.0 || s[0][1][l] < 0.0 || s[0][2][l] < 0.0 ||
                             s[0][3][l] < 0.0)
                             kill |= uint64_t{1} << l;
-                    continue;
+                    return;
             }
             double* dstBase = ins.dst.file == VpFile::Temp ? r.temp : r.out;
             for (int c = 0; c < 4; ++c) {
@@ -336,14 +473,177 @@ struct Interp {
                 }
             }
         }
+    }
+
+    // Component c of a compiled operand as a lane array: the register's own lanes when it
+    // is read as is, else `buf` filled with the constant or the negated lanes.
+    const double* view(const COperand& o, int c, double* buf) const {
+        if (o.isConst[c]) {
+            std::fill_n(buf, n, o.value[c]);
+            return buf;
+        }
+        const double* p = lanePtr(o.file == VpFile::Temp ? r.temp : r.attrib, o.index, o.comp[c]);
+        if (!o.neg[c]) return p;
+        for (int l = 0; l < n; ++l) buf[l] = -p[l];
+        return buf;
+    }
+
+    template <class F>
+    static void lanes(int n, double* d, bool sat, F f) {
+        if (sat) {
+            for (int l = 0; l < n; ++l) d[l] = saturate(roundTo<A>(f(l)));
+        } else {
+            for (int l = 0; l < n; ++l) d[l] = roundTo<A>(f(l));
+        }
+    }
+
+    // One component of a component-wise opcode: d[l] = round(op(a[l], b[l], c[l])).
+    void compWise(FpOpcode op, bool sat, double* d, const double* a, const double* b,
+                  const double* c) const {
+        switch (op) {
+            case FpOpcode::MOV:
+            case FpOpcode::SWZ:
+                return lanes(n, d, sat, [&](int l) { return a[l]; });
+            case FpOpcode::ABS:
+                return lanes(n, d, sat, [&](int l) { return absBits(a[l]); });
+            case FpOpcode::ADD:
+                return lanes(n, d, sat, [&](int l) { return a[l] + b[l]; });
+            case FpOpcode::SUB:
+                return lanes(n, d, sat, [&](int l) { return a[l] - b[l]; });
+            case FpOpcode::MUL:
+                return lanes(n, d, sat, [&](int l) { return a[l] * b[l]; });
+            case FpOpcode::MAD:
+                return lanes(n, d, sat, [&](int l) { return a[l] * b[l] + c[l]; });
+            case FpOpcode::LRP:
+                return lanes(n, d, sat, [&](int l) { return a[l] * b[l] + (1.0 - a[l]) * c[l]; });
+            case FpOpcode::CMP:
+                return lanes(n, d, sat, [&](int l) { return a[l] < 0.0 ? b[l] : c[l]; });
+            case FpOpcode::MIN:
+                return lanes(n, d, sat, [&](int l) { return a[l] > b[l] ? b[l] : a[l]; });
+            case FpOpcode::MAX:
+                return lanes(n, d, sat, [&](int l) { return a[l] > b[l] ? a[l] : b[l]; });
+            case FpOpcode::SLT:
+                return lanes(n, d, sat, [&](int l) { return a[l] < b[l] ? 1.0 : 0.0; });
+            case FpOpcode::SGE:
+                return lanes(n, d, sat, [&](int l) { return a[l] >= b[l] ? 1.0 : 0.0; });
+            case FpOpcode::FLR:
+                return lanes(n, d, sat, [&](int l) { return floorF64(a[l]); });
+            case FpOpcode::FRC:
+                return lanes(n, d, sat, [&](int l) { return a[l] - floorF64(a[l]); });
+            default:
+                return;
+        }
+    }
+
+    // The scalar result of a Scalar- or Dot-shaped opcode, rounded (and saturated) once.
+    void scalarOp(const CInstruction& ci, double* d, double buf[3][4][kLanes]) const {
+        if (ci.shape == CShape::Dot) {
+            const int nc = ci.op == FpOpcode::DP4 ? 4 : 3;
+            const double* a[4];
+            const double* b[4];
+            for (int c = 0; c < nc; ++c) {
+                a[c] = view(ci.src[0], c, buf[0][c]);
+                b[c] = view(ci.src[1], c, buf[1][c]);
+            }
+            if (ci.op == FpOpcode::DPH) {
+                const double* bw = view(ci.src[1], 3, buf[1][3]);
+                return lanes(n, d, ci.saturate, [&](int l) {
+                    double acc = a[0][l] * b[0][l];
+                    acc = acc + a[1][l] * b[1][l];
+                    acc = acc + a[2][l] * b[2][l];
+                    return acc + bw[l];
+                });
+            }
+            if (nc == 4)
+                return lanes(n, d, ci.saturate, [&](int l) {
+                    double acc = a[0][l] * b[0][l];
+                    acc = acc + a[1][l] * b[1][l];
+                    acc = acc + a[2][l] * b[2][l];
+                    return acc + a[3][l] * b[3][l];
+                });
+            return lanes(n, d, ci.saturate, [&](int l) {
+                double acc = a[0][l] * b[0][l];
+                acc = acc + a[1][l] * b[1][l];
+                return acc + a[2][l] * b[2][l];
+            });
+        }
+        const double* x = view(ci.src[0], 0, buf[0][0]);
+        switch (ci.op) {
+            case FpOpcode::RCP:
+                return lanes(n, d, ci.saturate, [&](int l) { return fpRcp(x[l]); });
+            case FpOpcode::RSQ:
+                return lanes(n, d, ci.saturate, [&](int l) { return fpRsq(x[l]); });
+            case FpOpcode::EX2:
+                return lanes(n, d, ci.saturate, [&](int l) { return fpEx2(x[l]); });
+            case FpOpcode::LG2:
+                return lanes(n, d, ci.saturate, [&](int l) { return fpLg2(x[l]); });
+            case FpOpcode::POW: {
+                const double* y = view(ci.src[1], 0, buf[1][0]);
+                return lanes(n, d, ci.saturate, [&](int l) { return fpPow(x[l], y[l]); });
+            }
+            case FpOpcode::SIN:
+                return lanes(n, d, ci.saturate, [&](int l) { return fpSin(x[l]); });
+            case FpOpcode::COS:
+                return lanes(n, d, ci.saturate, [&](int l) { return fpCos(x[l]); });
+            default:
+                return;
+        }
+    }
+
+    uint64_t executeCompiled(const FpCompiledProgram& cp) const {
+        double s[3][4][kLanes];
+        double res[4][kLanes];
+        uint64_t kill = 0;
+        for (size_t i = 0; i < cp.code.size(); ++i) {
+            const CInstruction& ci = cp.code[i];
+            if (ci.shape == CShape::Step) {
+                step(prog.code[i], s, res, kill);
+                continue;
+            }
+            double* dstBase = ci.dstTemp ? r.temp : r.out;
+            if (ci.shape == CShape::CompWise) {
+                for (int c = 0; c < 4; ++c) {
+                    if (((ci.mask >> c) & 1) == 0) continue;
+                    const double* a = view(ci.src[0], c, s[0][c]);
+                    const double* b = ci.srcCount > 1 ? view(ci.src[1], c, s[1][c]) : nullptr;
+                    const double* cc = ci.srcCount > 2 ? view(ci.src[2], c, s[2][c]) : nullptr;
+                    // A destination that is also a source is written after every component
+                    // has been read (as `step` does).
+                    double* d = ci.hazard ? res[c] : lanePtr(dstBase, ci.dstIndex, c);
+                    compWise(ci.op, ci.saturate != 0, d, a, b, cc);
+                }
+                if (ci.hazard)
+                    for (int c = 0; c < 4; ++c)
+                        if ((ci.mask >> c) & 1)
+                            std::memcpy(lanePtr(dstBase, ci.dstIndex, c), res[c],
+                                        sizeof(double) * size_t(n));
+                continue;
+            }
+            // Scalar and Dot: one rounded value, replicated into the written components.
+            scalarOp(ci, res[0], s);
+            for (int c = 0; c < 4; ++c)
+                if ((ci.mask >> c) & 1)
+                    std::memcpy(lanePtr(dstBase, ci.dstIndex, c), res[0],
+                                sizeof(double) * size_t(n));
+        }
+        return kill;
+    }
+
+    uint64_t execute() const {
+        double s[3][4][kLanes];
+        double res[4][kLanes];
+        uint64_t kill = 0;
+        for (const FpInstruction& ins : prog.code) step(ins, s, res, kill);
         return kill;
     }
 };
 
+// compiled == nullptr: the generic interpreter (`step` per instruction, every attribute
+// component loaded); else the compiled routine.
 template <class Real, FpArith A>
-void runBatch(const DecodedFragmentProgram& prog, const std::vector<double>& table,
-              std::span<const FragmentQuad<Real>> quads, const TextureAccess<Real>& tex,
-              std::span<FragmentResult<Real>> results) {
+void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compiled,
+              const std::vector<double>& table, std::span<const FragmentQuad<Real>> quads,
+              const TextureAccess<Real>& tex, std::span<FragmentResult<Real>> results) {
     Scratch& r = tScratch;
     r.ensure(prog.tempsUsed);
     for (size_t q0 = 0; q0 < quads.size(); q0 += kQuadBatch) {
@@ -351,7 +651,9 @@ void runBatch(const DecodedFragmentProgram& prog, const std::vector<double>& tab
         const int n = static_cast<int>(nq * 4);
         for (int a = 0; a < kFpAttribs; ++a) {
             if (((prog.attribsRead >> a) & 1) == 0) continue;
+            const uint8_t comps = compiled ? compiled->attribComps[size_t(a)] : 0xF;
             for (int c = 0; c < 4; ++c) {
+                if (((comps >> c) & 1) == 0) continue;
                 double* d = lanePtr(r.attrib, a, c);
                 for (size_t q = 0; q < nq; ++q) {
                     const FragmentQuad<Real>& fq = quads[q0 + q];
@@ -372,7 +674,7 @@ void runBatch(const DecodedFragmentProgram& prog, const std::vector<double>& tab
                     dz[q * 4 + size_t(k)] = static_cast<double>(quads[q0 + q].pos[2][k]);
         }
         const Interp<Real, A> in{prog, table, tex, r, n};
-        const uint64_t kill = in.execute();
+        const uint64_t kill = compiled ? in.executeCompiled(*compiled) : in.execute();
         for (size_t q = 0; q < nq; ++q) {
             FragmentResult<Real>& res = results[q0 + q];
             Real* col[4] = {res.color.r, res.color.g, res.color.b, res.color.a};
@@ -426,6 +728,7 @@ FragmentProgramStage::FragmentProgramStage(const FragmentProgram& program, const
         }
         for (size_t c = 0; c < 4; ++c) table_[i * 4 + c] = roundAny(arith_, v[c]);
     }
+    compiled_ = compileProgram(d, table_);
 }
 
 FragmentProgramStage::~FragmentProgramStage() = default;
@@ -442,15 +745,17 @@ template <class Real>
 void FragmentProgramStage::runT(std::span<const FragmentQuad<Real>> quads,
                                 const TextureAccess<Real>& tex,
                                 std::span<FragmentResult<Real>> results) const {
+    // The device's generic routine (fast paths off) runs the generic interpreter too.
+    const FpCompiledProgram* cp = tex.generic ? nullptr : compiled_.get();
     switch (arith_) {
         case FpArith::Binary32:
-            return runBatch<Real, FpArith::Binary32>(*decoded_, table_, quads, tex, results);
+            return runBatch<Real, FpArith::Binary32>(*decoded_, cp, table_, quads, tex, results);
         case FpArith::Fp24:
-            return runBatch<Real, FpArith::Fp24>(*decoded_, table_, quads, tex, results);
+            return runBatch<Real, FpArith::Fp24>(*decoded_, cp, table_, quads, tex, results);
         case FpArith::Binary16:
-            return runBatch<Real, FpArith::Binary16>(*decoded_, table_, quads, tex, results);
+            return runBatch<Real, FpArith::Binary16>(*decoded_, cp, table_, quads, tex, results);
         case FpArith::Binary64:
-            return runBatch<Real, FpArith::Binary64>(*decoded_, table_, quads, tex, results);
+            return runBatch<Real, FpArith::Binary64>(*decoded_, cp, table_, quads, tex, results);
     }
 }
 

@@ -169,10 +169,15 @@ class FpEnvironment {
     std::vector<VpVec4> env_;
 };
 
+struct FpCompiledProgram;  // fragment_program.cpp: the program decoded for the fast routine
+
 // Everything one fragment-program draw binds: parameters resolved and rounded into the
 // register format.  Construction resolves state.* bindings from `matrices` and
 // `stateVectors` (UnsupportedError naming a binding the caller did not supply).
 // The stage is const and thread safe; run() allocates nothing after a thread's first call.
+// run() uses a compiled routine (the program decoded once more into the components each
+// instruction really reads and writes) unless `tex.generic` is set (the device's generic
+// routine), in which case it runs the generic interpreter; both give identical bits.
 class FragmentProgramStage final : public FragmentStage {
   public:
     FragmentProgramStage(const FragmentProgram& program, const FpEnvironment& env,
@@ -201,6 +206,7 @@ class FragmentProgramStage final : public FragmentStage {
     std::shared_ptr<const DecodedFragmentProgram> decoded_;
     FpArith arith_;
     std::vector<double> table_;
+    std::shared_ptr<const FpCompiledProgram> compiled_;
 };
 
 // One fragment through a program (the CLI's `eval fp` and tests): attributes by index

@@ -363,6 +363,58 @@ TEST(RenderKraus, ImagesAreIdenticalForAnyThreadCount) {
     EXPECT_TRUE(std::equal(a.data().begin(), a.data().end(), b.data().begin()));
 }
 
+// Alpha dithering (§4.2, Fig. 9) where it matters: a white background seen through a faint
+// absorbing medium whose per-fragment opacities are all below 0.5/255.  The 8-bit blend
+// then receives A_s = round(255a) = 0 for every fragment and the background is never
+// attenuated (the whole 1 − T is lost); with dithering A_s = 1 with probability 255a, and each
+// such fragment takes one step of 1/255 off a destination that is still ≥ 128/255, so the
+// attenuation is kept in expectation (to a relative error of about 1 − d ≈ 1 − T, since the
+// exact step would be d/255).  This is also why dithering does not help on a dark background
+// with emissive cells (the first attempt on a 10³ grid, 0.0051 vs 0.0050): there the error is
+// the rounding of the premultiplied colour, which dithering alpha leaves alone, and the
+// attenuated destination d·a is below half a step anyway.
+TEST(RenderKraus, AlphaDitheringKeepsFaintAttenuationOnAnEightBitBuffer) {
+    // tau 0.02 at the centre of a 16^3 grid (cells 0.125 wide): a ≤ 0.02 · 0.125·√3 ≈ 0.0043
+    // per fragment in the thickest pieces, below 0.5/255 in most; the ray through the centre
+    // loses about 3 %.
+    Case c = grid(TransferFunction({{0.0, 0, 0, 0, 0.02}, {1.8, 0, 0, 0, 0.006}}), 16, true,
+                  {2.5, 1.8, 3.5}, 40);
+    c.camera.width = c.camera.height = 40;
+    OpticalParams optics;
+    optics.model = OpticalModel::Absorption;
+    const Rgba white{1, 1, 1, 1};
+    reference::RenderOptions opt;
+    opt.progress = false;
+    reference::Renderer ref(c.mesh, c.tf, optics, opt);
+    const Image refImg = ref.render(c.camera, white).image;
+    auto err = [&](const char* dither) {
+        RenderRequest rq;
+        rq.mesh = &c.mesh;
+        rq.topo = &c.topo;
+        rq.camera = c.camera;
+        rq.tf = c.tf;
+        rq.optics = optics;
+        rq.background = white;
+        rq.variant = krausVariant({{"dither", dither}, {"fb", "rgba8"}, {"lut_size", "64"}});
+        rq.profile = pipeline::Profile::preset("nv40");
+        return reference::compareImages(render(rq), refImg);
+    };
+    const auto plain = err("none"), dithered = err("alpha");
+    std::printf(
+        "faint absorption on white, rgba8: plain mean %.5f rmse %.5f; dither=alpha mean %.5f "
+        "rmse %.5f (factors %.2f, %.2f)\n",
+        plain.meanAbs, plain.rmse, dithered.meanAbs, dithered.rmse,
+        plain.meanAbs / dithered.meanAbs, plain.rmse / dithered.rmse);
+    // Measured (deterministic: fixed noise texture, identical on any thread count): mean abs
+    // 0.00654 → 0.00233 (2.81×), RMSE 0.01199 → 0.00470 (2.55×).  The bounds keep about 20 %
+    // headroom for legitimate changes elsewhere (rasterization, table, noise layout); losing
+    // the effect (factor ≈ 1, as on the dark emissive grid) fails them.
+    EXPECT_GT(plain.meanAbs, 2.2 * dithered.meanAbs);
+    EXPECT_GT(plain.rmse, 2.0 * dithered.rmse);
+    // And the plain error is the lost attenuation, not noise: at least 1/510 on average.
+    EXPECT_GT(plain.meanAbs, 1.0 / 510);
+}
+
 TEST(RenderKraus, BadCombinationsAreClearErrors) {
     const Case c = grid(smoothTf(), 3, true, {2.5, 1.8, 3.5}, 40);
     EXPECT_THROW(

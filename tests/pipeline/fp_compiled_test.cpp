@@ -1,0 +1,249 @@
+// The compiled fragment-program routine (the default) against the generic interpreter (run
+// when TextureAccess::generic is set, as the device's generic routine does): random
+// programs over every opcode, swizzle, negation, write mask and _SAT, with aliased
+// destinations, constants, locals, texture lookups and KIL, on random inputs with special
+// values, at every register format and for both quad real types — bit for bit.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fp_test_util.h"
+#include "raster/texture.h"
+
+namespace tetrast::pipeline {
+namespace {
+
+using namespace fptest;
+
+// Random `!!ARBfp1.0` programs.  At most one fragment attribute and one parameter per
+// instruction (the shape the kraus and dithering programs have), scalar sources for the
+// scalar opcodes, at most three texture lookups (the indirection limit stays far away).
+struct ProgramGen {
+    std::mt19937_64 rng;
+    explicit ProgramGen(uint64_t seed) : rng(seed) {}
+    int pick(int n) { return static_cast<int>(rng() % uint64_t(n)); }
+    bool coin(int percent) { return pick(100) < percent; }
+
+    std::string swizzle(bool scalar) {
+        static const char* kComp = "xyzw";
+        if (scalar) return std::string(".") + kComp[pick(4)];
+        switch (pick(4)) {
+            case 0:
+                return "";
+            case 1:
+                return std::string(".") + kComp[pick(4)];
+            default: {
+                std::string s = ".";
+                for (int i = 0; i < 4; ++i) s += kComp[pick(4)];
+                return s;
+            }
+        }
+    }
+    std::string mask() {
+        if (coin(35)) return "";
+        static const char* kMasks[] = {".x",  ".y",  ".z",   ".w",   ".xy",  ".xz", ".yw",
+                                       ".zw", ".xw", ".xyz", ".xyw", ".yzw", ".xzw"};
+        return kMasks[pick(13)];
+    }
+    // A source operand; `attr` / `param` say whether this instruction already used one.
+    std::string source(bool scalar, bool& attr, bool& param) {
+        std::string name;
+        const int kind = pick(10);
+        if (kind < 6 || (attr && param)) {
+            name = fmt::format("t{}", pick(5));
+        } else if ((kind < 8 && !attr) || param) {
+            static const char* kAttr[] = {"fragment.texcoord[0]", "fragment.texcoord[1]",
+                                          "fragment.texcoord[2]", "fragment.color",
+                                          "fragment.position"};
+            name = kAttr[pick(5)];
+            attr = true;
+        } else {
+            static const char* kParam[] = {"c0", "c1", "loc", "{0.5, -2, 3, 0.25}", "{-0.0}"};
+            name = kParam[pick(5)];
+            param = true;
+        }
+        return fmt::format("{}{}{}", coin(25) ? "-" : "", name, swizzle(scalar));
+    }
+    std::string dest() {
+        if (coin(12)) return fmt::format("result.color{}", mask());
+        return fmt::format("t{}", pick(5)) + mask();
+    }
+
+    std::string program(bool textures) {
+        std::string p =
+            "!!ARBfp1.0\nTEMP t0, t1, t2, t3, t4;\nPARAM c0 = {1.5, -0.75, 1e-30, 65536};\n"
+            "PARAM c1 = {0, -1, 3.25, 1e20};\nPARAM loc = program.local[2];\n";
+        static const char* kVec1[] = {"MOV", "ABS", "FLR", "FRC"};
+        static const char* kVec2[] = {"ADD", "SUB", "MUL", "MIN", "MAX", "SLT",
+                                      "SGE", "DP3", "DP4", "DPH", "DST", "XPD"};
+        static const char* kVec3[] = {"MAD", "LRP", "CMP"};
+        static const char* kScalar1[] = {"RCP", "RSQ", "EX2", "LG2", "SIN", "COS", "SCS"};
+        int texLeft = textures ? 3 : 0;
+        const int count = 8 + pick(20);
+        // Seed the temporaries from the inputs so that later instructions see real values.
+        p += "MOV t0, fragment.texcoord[0];\nMOV t1, fragment.texcoord[1];\n"
+             "MUL t2, fragment.texcoord[2], c0;\n";
+        for (int i = 0; i < count; ++i) {
+            bool attr = false, param = false;
+            const std::string sat = coin(20) ? "_SAT" : "";
+            const int kind = pick(textures ? 9 : 8);
+            std::string line;
+            if (kind == 0) {
+                line = std::string(kVec1[pick(4)]) + sat + " " + dest() + ", " +
+                       source(false, attr, param);
+            } else if (kind <= 2) {
+                line = std::string(kVec2[pick(12)]) + sat + " " + dest() + ", " +
+                       source(false, attr, param) + ", " + source(false, attr, param);
+            } else if (kind == 3) {
+                line = std::string(kVec3[pick(3)]) + sat + " " + dest() + ", " +
+                       source(false, attr, param) + ", " + source(false, attr, param) + ", " +
+                       source(false, attr, param);
+            } else if (kind == 4) {
+                const char* op = kScalar1[pick(7)];
+                std::string d = dest();
+                if (std::string(op) == "SCS") d = fmt::format("t{}", pick(5)) + ".xy";
+                line = std::string(op) + sat + " " + d + ", " + source(true, attr, param);
+            } else if (kind == 5) {
+                line = std::string("POW") + sat + " " + dest() + ", " + source(true, attr, param) +
+                       ", " + source(true, attr, param);
+            } else if (kind == 6) {
+                static const char* kSel[] = {"x", "y", "z", "w", "0", "1"};
+                std::string s = fmt::format("SWZ{} {}, t{}", sat, dest(), pick(5));
+                for (int c = 0; c < 4; ++c)
+                    s += std::string(", ") + (coin(30) ? "-" : "") + kSel[pick(6)];
+                line = s;
+            } else if (kind == 7) {
+                line = std::string("LIT") + sat + " " + dest() + ", " + source(false, attr, param);
+            } else if (texLeft > 0) {
+                --texLeft;
+                static const char* kTex[] = {"TEX", "TXP", "TXB"};
+                const bool threeD = coin(50);
+                line = std::string(kTex[pick(3)]) + sat + " " + dest() + ", " +
+                       source(false, attr, param) +
+                       (threeD ? ", texture[1], 3D" : ", texture[0], 2D");
+            } else {
+                line = "KIL " + source(false, attr, param);
+            }
+            p += line + ";\n";
+        }
+        p += fmt::format("MOV result.color, t{};\n", pick(5));
+        if (coin(30)) p += fmt::format("MOV result.depth.z, t{}.y;\n", pick(5));
+        p += "END\n";
+        return p;
+    }
+};
+
+double randomValue(std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    switch (rng() % 24) {
+        case 0:
+            return 0.0;
+        case 1:
+            return -0.0;
+        case 2:
+            return 1.0 / 0.0;
+        case 3:
+            return -1.0 / 0.0;
+        case 4:
+            return 0.0 / 0.0;
+        case 5:
+            return 1e-40;
+        case 6:
+            return u(rng) * 1e6;
+        default:
+            return u(rng);
+    }
+}
+
+template <class Real>
+void compareOnRandomInputs(const FragmentProgramStage& stage, const TextureAccess<Real>& texIn,
+                           std::mt19937_64& rng, const std::string& src) {
+    // Batches of 1..kQuadBatch quads, as the device forms them.
+    for (int rep = 0; rep < 4; ++rep) {
+        const size_t nq = 1 + rng() % size_t(kQuadBatch);
+        std::vector<FragmentQuad<Real>> quads(nq);
+        for (FragmentQuad<Real>& q : quads) {
+            q.mask = 0xF;
+            for (int k = 0; k < 4; ++k) {
+                for (int c = 0; c < 4; ++c) {
+                    q.pos[c][k] = static_cast<Real>(c < 2 ? double(rng() % 64) + 0.5
+                                                          : std::abs(randomValue(rng)) * 0.5);
+                    for (int g = 0; g < kVaryingGroups; ++g)
+                        q.v[g][c][k] = static_cast<Real>(randomValue(rng));
+                }
+            }
+        }
+        std::vector<FragmentResult<Real>> a(nq), b(nq);
+        TextureAccess<Real> tex = texIn;
+        tex.generic = true;
+        stage.run(std::span<const FragmentQuad<Real>>(quads), tex,
+                  std::span<FragmentResult<Real>>(a));
+        tex.generic = false;
+        stage.run(std::span<const FragmentQuad<Real>>(quads), tex,
+                  std::span<FragmentResult<Real>>(b));
+        for (size_t q = 0; q < nq; ++q) {
+            ASSERT_EQ(a[q].kill, b[q].kill) << src;
+            for (int k = 0; k < 4; ++k) {
+                const Real* ca[4] = {a[q].color.r, a[q].color.g, a[q].color.b, a[q].color.a};
+                const Real* cb[4] = {b[q].color.r, b[q].color.g, b[q].color.b, b[q].color.a};
+                for (int c = 0; c < 4; ++c)
+                    ASSERT_TRUE(sameValue(double(ca[c][k]), double(cb[c][k])))
+                        << src << "quad " << q << " lane " << k << " comp " << c << ": generic "
+                        << double(ca[c][k]) << " compiled " << double(cb[c][k]);
+                if (stage.writesDepth()) {
+                    ASSERT_TRUE(sameValue(double(a[q].depth[k]), double(b[q].depth[k]))) << src;
+                }
+            }
+        }
+    }
+}
+
+TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnRandomPrograms) {
+    raster::Texture t2(raster::TexTarget::Tex2D, raster::TexFormat::RGBA8, 8, 4);
+    raster::Texture t3(raster::TexTarget::Tex3D, raster::TexFormat::HILO16, 4, 4, 4);
+    {
+        std::mt19937_64 r(7);
+        std::vector<float> v2(8 * 4 * 4), v3(4 * 4 * 4 * 2);
+        for (float& x : v2) x = float(r() % 256) / 255.0f;
+        for (float& x : v3) x = float(r() % 65536) / 65535.0f;
+        t2.uploadFloat(v2);
+        t3.uploadFloat(v3);
+    }
+    raster::SamplerState ss;
+    ss.minFilter = raster::TexFilter::Nearest;  // TXB picks between the two
+    ss.magFilter = raster::TexFilter::Linear;
+    ss.wrap = {raster::WrapMode::Repeat, raster::WrapMode::ClampToEdge,
+               raster::WrapMode::ClampToEdge};
+    TextureAccess<float> texF;
+    TextureAccess<double> texD;
+    texF.units[0] = {&t2, raster::deriveSampler(t2, ss, {})};
+    texF.units[1] = {&t3, raster::deriveSampler(t3, ss, {})};
+    texD.units[0] = {&t2, texF.units[0].params};
+    texD.units[1] = {&t3, texF.units[1].params};
+
+    ProgramGen gen(2026);
+    std::mt19937_64 rng(11);
+    int assembled = 0;
+    for (int p = 0; p < 300; ++p) {
+        const std::string src = gen.program(p % 3 != 0);
+        for (FpArith a : kAllArith) {
+            FpEnvironment env;
+            FpLimits big{4096, 4096, 4096, 4096, 32, 1024, 12, 512, 512};
+            FragmentProgram prog = FragmentProgram::assemble(src, "random.fp", big);
+            prog.setLocal(2, {0.125, -3.5, 1e-8, 2.0});
+            const FragmentProgramStage stage(prog, env, knobs(a));
+            SCOPED_TRACE(fpArithName(a));
+            compareOnRandomInputs<float>(stage, texF, rng, src);
+            compareOnRandomInputs<double>(stage, texD, rng, src);
+            if (HasFatalFailure()) return;
+        }
+        ++assembled;
+    }
+    EXPECT_EQ(assembled, 300);
+}
+
+}  // namespace
+}  // namespace tetrast::pipeline
