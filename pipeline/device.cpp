@@ -7,12 +7,14 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "pipeline/device_internal.h"
 #include "raster/clip.h"
 #include "raster/interpolate.h"
 
 namespace tetrast::pipeline {
 
 using raster::Rect;
+using namespace device_detail;
 
 // ---- statistics ------------------------------------------------------------------------------
 
@@ -80,51 +82,6 @@ struct FragmentKey {
 bool sameKey(const FragmentKey& a, const FragmentKey& b) {
     return std::memcmp(&a, &b, sizeof(FragmentKey)) == 0;
 }
-
-struct TileStats {
-    uint64_t fragments = 0, killedStage = 0, killedAlpha = 0, killedDepth = 0, written = 0;
-};
-
-// A triangle ready for traversal: setup plus per-vertex interpolation data in setup order.
-template <class Real>
-struct RasterTri {
-    raster::TriangleSetup s;
-    Real rArea;
-    Real z[3], iw[3];
-    uint32_t attrOffset;  // of 3 × nslots × 4 Reals in its chunk's attribute arena
-    const Real* attr;     // resolved once the arena no longer grows
-};
-
-template <class Real>
-struct DrawContext {
-    raster::Framebuffer* fb = nullptr;
-    int bits = 8;
-    int nslots = 0;
-    int slotGroup[kVaryingGroups] = {};
-    uint8_t slotLinear[kVaryingGroups] = {};
-    uint8_t slotProjective[kVaryingGroups] = {};
-    uint8_t slotQuant[kVaryingGroups] = {};  // colour bits (0 = none)
-    raster::FixRound colorTie = raster::FixRound::NearestHalfUp;
-    const FragmentStage* stage = nullptr;
-    bool stageWritesDepth = false;
-    TextureAccess<Real> tex;
-    raster::AlphaTestParams alpha{};
-    raster::DepthTestParams depth{};
-    raster::ColorWriteParams cw{};
-    raster::ColorWriteFn<Real> write = nullptr;
-    bool inlineOver8 = false;  // RGBA8, ONE/ONE_MINUS_SRC_ALPHA, ADD, exact, half up, no dither
-};
-
-template <class Real>
-using TileFn = void (*)(const DrawContext<Real>&, const RasterTri<Real>&, const Rect&, TileStats&);
-
-struct Routine {
-    const char* name = "";
-    TileFn<float> f32 = nullptr;
-    TileFn<double> f64 = nullptr;
-};
-
-inline uint64_t pop(uint32_t m) { return static_cast<uint64_t>(std::popcount(m)); }
 
 // ---- the generic routine: the specification ---------------------------------------------
 
@@ -308,6 +265,20 @@ void fastTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const Re
         });
 }
 
+// RGBA8, ONE/ONE_MINUS_SRC_ALPHA for both, ADD, full colour mask, no dither, exact blender,
+// half up: raster::blend8OneInvSrcAlpha (writeOver8 and the fused routines).
+bool isOver8(raster::ColorFormat format, uint8_t blend, raster::BlendEquation eqRgb,
+             raster::BlendEquation eqAlpha, raster::BlendFactor srcRgb,
+             raster::BlendFactor srcAlpha, raster::BlendFactor dstRgb, raster::BlendFactor dstAlpha,
+             uint8_t colorMask, uint8_t dither, raster::BlendArith8 arith8, raster::FixRound tie) {
+    return format == raster::ColorFormat::RGBA8 && blend && eqRgb == raster::BlendEquation::Add &&
+           eqAlpha == raster::BlendEquation::Add && srcRgb == raster::BlendFactor::One &&
+           srcAlpha == raster::BlendFactor::One &&
+           dstRgb == raster::BlendFactor::OneMinusSrcAlpha &&
+           dstAlpha == raster::BlendFactor::OneMinusSrcAlpha && colorMask == 0xF && !dither &&
+           arith8 == raster::BlendArith8::Exact && tie == raster::FixRound::NearestHalfUp;
+}
+
 Routine chooseRoutine(const FragmentKey& k, bool fastPaths) {
     Routine generic{"generic", &genericTile<float>, &genericTile<double>};
     if (!fastPaths || k.real != 0 || k.programmable || k.alphaEnabled || k.depthEnabled ||
@@ -316,16 +287,29 @@ Routine chooseRoutine(const FragmentKey& k, bool fastPaths) {
     const uint16_t col0 = varyingBit(Varying::Col0), tex0 = varyingBit(Varying::Tex0);
     for (int u = 1; u < kMaxTextureUnits; ++u)
         if (k.unit[u].enabled) return generic;
+    // The fused SSE2 routines also need the RGBA8 "over" write (DrawContext::inlineOver8).
+    const bool over8 = isOver8(k.cwFormat, k.blend, k.eqRgb, k.eqAlpha, k.srcRgb, k.srcAlpha,
+                               k.dstRgb, k.dstAlpha, k.colorMask, k.dither, k.arith8, k.cwTie);
+    auto with = [&](Routine r, FusedKind kind, const char* fusedName) {
+        if (over8) {
+            r.f32Fused = fusedOver8Routine(kind);
+            r.fusedName = fusedName;
+        }
+        return r;
+    };
     if (k.groups == col0 && !k.unit[0].enabled)
-        return Routine{"fast:col0", &fastTile<false>, nullptr};
+        return with(Routine{"fast:col0", &fastTile<false>, nullptr}, FusedKind::Col0,
+                    "fused:col0>over8");
     if (k.groups == (col0 | tex0) && k.projective == tex0 && k.unit[0].enabled &&
         k.unit[0].env == TexEnvMode::Modulate && k.unit[0].base == raster::BaseFormat::Rgba &&
         k.unit[0].trilinearRgba8)
-        return Routine{"fast:col0*tex3d_rgba8", &fastTile<true>, nullptr};
+        return with(Routine{"fast:col0*tex3d_rgba8", &fastTile<true>, nullptr},
+                    FusedKind::Col0TimesTex3d, "fused:col0*tex3d_rgba8>over8");
     if (k.groups == (col0 | tex0) && k.projective == tex0 && k.unit[0].enabled &&
         k.unit[0].env == TexEnvMode::Replace && k.unit[0].base == raster::BaseFormat::Rgba &&
         k.unit[0].trilinearRgba8)
-        return Routine{"fast:replace(tex3d_rgba8)", &fastTile<true, true>, nullptr};
+        return with(Routine{"fast:replace(tex3d_rgba8)", &fastTile<true, true>, nullptr},
+                    FusedKind::ReplaceTex3d, "fused:replace(tex3d_rgba8)>over8");
     return generic;
 }
 
@@ -808,7 +792,9 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
         }
         chosen = *hit;
     }
-    lastRoutine_ = chosen.name;
+    const bool useFused =
+        !f64 && chosen.f32Fused && in.rs.subpixelBits <= device_detail::kFusedMaxSubpixelBits;
+    lastRoutine_ = useFused ? chosen.fusedName : chosen.name;
 
     auto setupCtx = [&](auto& ctx) {
         ctx.fb = &fb_;
@@ -846,13 +832,10 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
     ctx.write =
         fastPaths_ ? raster::chooseColorWrite<float>(cw) : &raster::writeColorQuadGeneric<float>;
     ctx.inlineOver8 =
-        fastPaths_ && cw.format == raster::ColorFormat::RGBA8 && cw.blend &&
-        cw.eqRgb == raster::BlendEquation::Add && cw.eqAlpha == raster::BlendEquation::Add &&
-        cw.srcRgb == raster::BlendFactor::One && cw.srcAlpha == raster::BlendFactor::One &&
-        cw.dstRgb == raster::BlendFactor::OneMinusSrcAlpha &&
-        cw.dstAlpha == raster::BlendFactor::OneMinusSrcAlpha && cw.colorMask == 0xF && !cw.dither &&
-        cw.arith8 == raster::BlendArith8::Exact && cw.tie == raster::FixRound::NearestHalfUp;
-    return drawT<float>(in, ctx, chosen.f32, va, current_, indices, fb_, impl_->scratchF);
+        fastPaths_ && isOver8(cw.format, cw.blend, cw.eqRgb, cw.eqAlpha, cw.srcRgb, cw.srcAlpha,
+                              cw.dstRgb, cw.dstAlpha, cw.colorMask, cw.dither, cw.arith8, cw.tie);
+    return drawT<float>(in, ctx, useFused ? chosen.f32Fused : chosen.f32, va, current_, indices,
+                        fb_, impl_->scratchF);
 }
 
 }  // namespace tetrast::pipeline

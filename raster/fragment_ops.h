@@ -198,5 +198,13 @@ inline int blend8OneInvSrcAlpha(int s, int d, int as) noexcept {
     const int v = s + ((x + (x >> 8)) >> 8);
     return v > 255 ? 255 : v;
 }
+// MODULATE of two 8-bit codes, round(a·b/255) half up as (t + (t >> 8)) >> 8, t = a·b + 128.
+// It equals the binary32 texture-environment product re-encoded for an RGBA8 write,
+// encodeUnorm8(decodeUnorm8(a) · decodeUnorm8(b)), for every pair (exhaustive test in
+// tests/raster/fragment_ops_test.cpp): fused device routines keep colours as codes.
+inline int modulate8(int a, int b) noexcept {
+    const int t = a * b + 128;
+    return (t + (t >> 8)) >> 8;
+}
 
 }  // namespace tetrast::raster

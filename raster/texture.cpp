@@ -8,6 +8,10 @@
 #include <string>
 #include <type_traits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "core/error.h"
 
 namespace tetrast::raster {
@@ -797,8 +801,139 @@ inline void edgeAxes(const float s[4], int32_t n, int bits, int32_t i0[4], int32
     }
 }
 
-void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
-                          const QuadCoords<float>& coords, QuadColor<float>& out) noexcept {
+#if defined(__SSE2__)
+namespace {
+
+// The CLAMP_TO_EDGE trilinear sum of sampleTrilinearRgba8Codes with SSE2, one lane at a time,
+// the four components of a lane in one register; the same integers as the SWAR loop:
+//  * axes: edgeAxes in 4-wide float/int32 arithmetic (the same operations, lane for lane);
+//  * x: the two taps i0, i1 are adjacent (or, at the upper edge, equal with weight 0 on i1):
+//    load the pair (i0', i0'+1) with i0' = min(i0, n−2) as 8 bytes, moving the weight to
+//    the tap that holds texel i0 (i0 = n−1 forces α = 0, so the pair (n−2, n−1) with
+//    weights (0, 2^b) gives the same c·2^b). Products c·w ≤ 255·2^8 fit 16 bits, and so do
+//    their sums X ≤ 255·2^b (weights sum to 2^b);
+//  * y: Y = X0·wy0 + X1·wy1 < 2^24 as 16×16→32 products (pmullw/pmulhuw);
+//  * z: S = Y0·wz0 + Y1·wz1 ≤ 255·2^(3b) < 2^32 with pmuludq, then (S + 2^(3b−1)) >> 3b.
+// Needs width ≥ 2 (the pair load); heights/depths of 1 are handled by row strides of 0.
+struct EdgeAxesSse {
+    __m128i i0, i1, a;
+};
+
+inline EdgeAxesSse edgeAxesSse(const float* s, int32_t n, int bits) noexcept {
+    const __m128 nn = _mm_set1_ps(static_cast<float>(n));
+    const __m128 lo = _mm_set1_ps(0.5f), hi = _mm_set1_ps(static_cast<float>(n) - 0.5f);
+    __m128 u = _mm_mul_ps(_mm_loadu_ps(s), nn);
+    u = _mm_max_ps(u, lo);  // NaN → lo (MAXPS returns the second operand on NaN)
+    u = _mm_min_ps(u, hi);
+    const __m128 y = _mm_mul_ps(_mm_sub_ps(u, lo), _mm_set1_ps(static_cast<float>(1 << bits)));
+    const __m128i fl = _mm_cvttps_epi32(y);
+    const __m128i up = _mm_castps_si128(_mm_cmpge_ps(_mm_sub_ps(y, _mm_cvtepi32_ps(fl)), lo));
+    const __m128i tq = _mm_sub_epi32(fl, up);  // up = −1 where rounding up
+    EdgeAxesSse r;
+    r.i0 = _mm_srl_epi32(tq, _mm_cvtsi32_si128(bits));
+    r.a = _mm_and_si128(tq, _mm_set1_epi32((1 << bits) - 1));
+    const __m128i notLast =
+        _mm_cmplt_epi32(_mm_add_epi32(r.i0, _mm_set1_epi32(1)), _mm_set1_epi32(n));
+    r.i1 = _mm_sub_epi32(r.i0, notLast);
+    return r;
+}
+
+template <int L>
+inline __m128i laneBroadcast(__m128i v) noexcept {
+    return _mm_shuffle_epi32(v, _MM_SHUFFLE(L, L, L, L));
+}
+
+// [w0 ×4, w1 ×4] as uint16 from a lane of the packed (w0 | w1 << 16) vector.
+template <int L>
+inline __m128i pairWeights(__m128i packed) noexcept {
+    const __m128i v = laneBroadcast<L>(packed);  // w0 w1 w0 w1 ...
+    return _mm_shufflehi_epi16(_mm_shufflelo_epi16(v, _MM_SHUFFLE(0, 0, 0, 0)),
+                               _MM_SHUFFLE(1, 1, 1, 1));
+}
+
+struct EdgeLaneInputs {
+    __m128i wx, wy;            // packed (w0 | w1 << 16) per lane
+    __m128i wz0, wz1;          // 32-bit per lane
+    const uint8_t* row[4][4];  // lane → rows (j, k) = (0,0), (1,0), (0,1), (1,1)
+};
+
+template <int L>
+inline __m128i trilinearLaneSse(const EdgeLaneInputs& in, __m128i shiftCount,
+                                __m128i half) noexcept {
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i wx = pairWeights<L>(in.wx), wy = pairWeights<L>(in.wy);
+    __m128i m[4];
+    for (int r = 0; r < 4; ++r)
+        m[r] = _mm_mullo_epi16(
+            _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(in.row[L][r])),
+                              zero),
+            wx);
+    __m128i y[2];
+    for (int k = 0; k < 2; ++k) {
+        const __m128i a = m[2 * k], b = m[2 * k + 1];
+        const __m128i x = _mm_add_epi16(_mm_unpacklo_epi64(a, b), _mm_unpackhi_epi64(a, b));
+        const __m128i plo = _mm_mullo_epi16(x, wy), phi = _mm_mulhi_epu16(x, wy);
+        y[k] = _mm_add_epi32(_mm_unpacklo_epi16(plo, phi), _mm_unpackhi_epi16(plo, phi));
+    }
+    const __m128i wz0 = laneBroadcast<L>(in.wz0), wz1 = laneBroadcast<L>(in.wz1);
+    const __m128i s02 = _mm_add_epi64(_mm_mul_epu32(y[0], wz0), _mm_mul_epu32(y[1], wz1));
+    const __m128i s13 = _mm_add_epi64(_mm_mul_epu32(_mm_srli_epi64(y[0], 32), wz0),
+                                      _mm_mul_epu32(_mm_srli_epi64(y[1], 32), wz1));
+    const __m128i s = _mm_or_si128(s02, _mm_slli_epi64(s13, 32));  // every sum < 2^32
+    return _mm_srl_epi32(_mm_add_epi32(s, half), shiftCount);
+}
+
+void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
+                      uint32_t out[4], uint32_t mask) noexcept {
+    const int b = p.weightBits;
+    const EdgeAxesSse ax = edgeAxesSse(coords.s, p.size[0], b);
+    const EdgeAxesSse ay = edgeAxesSse(coords.t, p.size[1], b);
+    const EdgeAxesSse az = edgeAxesSse(coords.r, p.size[2], b);
+    const __m128i one = _mm_set1_epi32(1 << b);
+    // x: the pair base min(i0, n−2) and the weight of its second texel.
+    const __m128i atLast = _mm_cmpeq_epi32(ax.i0, _mm_set1_epi32(p.size[0] - 1));
+    const __m128i x0 = _mm_add_epi32(ax.i0, atLast);
+    const __m128i wx1 = _mm_or_si128(_mm_andnot_si128(atLast, ax.a), _mm_and_si128(atLast, one));
+    EdgeLaneInputs in;
+    in.wx = _mm_or_si128(_mm_sub_epi32(one, wx1), _mm_slli_epi32(wx1, 16));
+    in.wy = _mm_or_si128(_mm_sub_epi32(one, ay.a), _mm_slli_epi32(ay.a, 16));
+    in.wz0 = _mm_sub_epi32(one, az.a);
+    in.wz1 = az.a;
+    alignas(16) int32_t xs[4], y0[4], y1[4], z0[4], z1[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(xs), x0);
+    _mm_store_si128(reinterpret_cast<__m128i*>(y0), ay.i0);
+    _mm_store_si128(reinterpret_cast<__m128i*>(y1), ay.i1);
+    _mm_store_si128(reinterpret_cast<__m128i*>(z0), az.i0);
+    _mm_store_si128(reinterpret_cast<__m128i*>(z1), az.i1);
+    const uint8_t* base = tex.raw().data();
+    const size_t sy = 4 * static_cast<size_t>(p.size[0]), sz = sy * static_cast<size_t>(p.size[1]);
+    for (int l = 0; l < 4; ++l) {
+        const uint8_t* px = base + static_cast<size_t>(xs[l]) * 4;
+        const size_t oy[2] = {static_cast<size_t>(y0[l]) * sy, static_cast<size_t>(y1[l]) * sy};
+        const size_t oz[2] = {static_cast<size_t>(z0[l]) * sz, static_cast<size_t>(z1[l]) * sz};
+        in.row[l][0] = px + oz[0] + oy[0];
+        in.row[l][1] = px + oz[0] + oy[1];
+        in.row[l][2] = px + oz[1] + oy[0];
+        in.row[l][3] = px + oz[1] + oy[1];
+    }
+    const __m128i shiftCount = _mm_cvtsi32_si128(3 * b);
+    const __m128i half = _mm_set1_epi32(1 << (3 * b - 1));
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i l0 = (mask & 1u) ? trilinearLaneSse<0>(in, shiftCount, half) : zero;
+    const __m128i l1 = (mask & 2u) ? trilinearLaneSse<1>(in, shiftCount, half) : zero;
+    const __m128i l2 = (mask & 4u) ? trilinearLaneSse<2>(in, shiftCount, half) : zero;
+    const __m128i l3 = (mask & 8u) ? trilinearLaneSse<3>(in, shiftCount, half) : zero;
+    const __m128i packed =
+        _mm_packus_epi16(_mm_packs_epi32(l0, l1), _mm_packs_epi32(l2, l3));  // codes ≤ 255
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), packed);
+}
+
+}  // namespace
+#endif
+
+void sampleTrilinearRgba8Codes(const SamplerParams& p, const Texture& tex,
+                               const QuadCoords<float>& coords, uint32_t out[4],
+                               uint32_t mask) noexcept {
     // The exact sum Σ (wx·wy·wz)·code of the generic routine, evaluated as nested integer
     // lerps (x, then y, then z) without intermediate rounding: the same integer, fewer
     // multiplies. One half-up rounding at the end, as in sampleGeneric.
@@ -812,15 +947,31 @@ void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
     const uint8_t* base = tex.raw().data();
     const size_t sx = 4, sy = 4 * static_cast<size_t>(p.size[0]),
                  sz = sy * static_cast<size_t>(p.size[1]);
+    const uint64_t lo32 = 0xFFFFFFFFu;
+    auto pack = [&](uint64_t rb, uint64_t ga) {
+        const auto r = static_cast<uint32_t>(((rb & lo32) + half) >> shift);
+        const auto bl = static_cast<uint32_t>(((rb >> 32) + half) >> shift);
+        const auto g = static_cast<uint32_t>(((ga & lo32) + half) >> shift);
+        const auto a = static_cast<uint32_t>(((ga >> 32) + half) >> shift);
+        return r | (g << 8) | (bl << 16) | (a << 24);
+    };
     if (p.wrap[0] == WrapMode::ClampToEdge && p.wrap[1] == WrapMode::ClampToEdge &&
         p.wrap[2] == WrapMode::ClampToEdge) {
         // The common volume-rendering case: no border texels, no wrap branches.
+#if defined(__SSE2__)
+        if (p.size[0] >= 2) {
+            trilinearEdgeSse(p, tex, coords, out, mask);
+            return;
+        }
+#endif
         int32_t ix0[4], ix1[4], iy0[4], iy1[4], iz0[4], iz1[4];
         uint32_t ax[4], ay[4], az[4];
         edgeAxes(coords.s, p.size[0], b, ix0, ix1, ax);
         edgeAxes(coords.t, p.size[1], b, iy0, iy1, ay);
         edgeAxes(coords.r, p.size[2], b, iz0, iz1, az);
         for (int l = 0; l < 4; ++l) {
+            out[l] = 0;
+            if (!(mask & (1u << l))) continue;
             const int32_t ix[2] = {ix0[l], ix1[l]}, iy[2] = {iy0[l], iy1[l]},
                           iz[2] = {iz0[l], iz1[l]};
             const uint64_t wx1 = ax[l], wy1 = ay[l], wz1 = az[l];
@@ -840,17 +991,13 @@ void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
                 zrb[k] = yrb[0] * wy0 + yrb[1] * wy1;
                 zga[k] = yga[0] * wy0 + yga[1] * wy1;
             }
-            const uint64_t rb = zrb[0] * wz0 + zrb[1] * wz1;
-            const uint64_t ga = zga[0] * wz0 + zga[1] * wz1;
-            const uint64_t lo = 0xFFFFFFFFu;
-            out.r[l] = kUnorm8.v[((rb & lo) + half) >> shift];
-            out.b[l] = kUnorm8.v[((rb >> 32) + half) >> shift];
-            out.g[l] = kUnorm8.v[((ga & lo) + half) >> shift];
-            out.a[l] = kUnorm8.v[((ga >> 32) + half) >> shift];
+            out[l] = pack(zrb[0] * wz0 + zrb[1] * wz1, zga[0] * wz0 + zga[1] * wz1);
         }
         return;
     }
     for (int l = 0; l < 4; ++l) {
+        out[l] = 0;
+        if (!(mask & (1u << l))) continue;
         const LinearAxis<float> ax = linearAxis(coords.s[l], p.size[0], p.wrap[0], false, b);
         const LinearAxis<float> ay = linearAxis(coords.t[l], p.size[1], p.wrap[1], false, b);
         const LinearAxis<float> az = linearAxis(coords.r[l], p.size[2], p.wrap[2], false, b);
@@ -877,13 +1024,19 @@ void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
             zrb[k] = yrb[0] * wy0 + yrb[1] * wy1;
             zga[k] = yga[0] * wy0 + yga[1] * wy1;
         }
-        const uint64_t rb = zrb[0] * wz0 + zrb[1] * wz1;
-        const uint64_t ga = zga[0] * wz0 + zga[1] * wz1;
-        const uint64_t lo = 0xFFFFFFFFu;
-        out.r[l] = kUnorm8.v[((rb & lo) + half) >> shift];
-        out.b[l] = kUnorm8.v[((rb >> 32) + half) >> shift];
-        out.g[l] = kUnorm8.v[((ga & lo) + half) >> shift];
-        out.a[l] = kUnorm8.v[((ga >> 32) + half) >> shift];
+        out[l] = pack(zrb[0] * wz0 + zrb[1] * wz1, zga[0] * wz0 + zga[1] * wz1);
+    }
+}
+
+void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
+                          const QuadCoords<float>& coords, QuadColor<float>& out) noexcept {
+    uint32_t codes[4];
+    sampleTrilinearRgba8Codes(p, tex, coords, codes, 0xFu);
+    for (int l = 0; l < 4; ++l) {
+        out.r[l] = kUnorm8.v[codes[l] & 0xFFu];
+        out.g[l] = kUnorm8.v[(codes[l] >> 8) & 0xFFu];
+        out.b[l] = kUnorm8.v[(codes[l] >> 16) & 0xFFu];
+        out.a[l] = kUnorm8.v[codes[l] >> 24];
     }
 }
 

@@ -214,6 +214,13 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
 bool trilinearRgba8FastPathApplies(const SamplerParams& p) noexcept;
 void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
                           const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;
+// The same filter returning the RGBA8 result codes of each lane packed as
+// r | g << 8 | b << 16 | a << 24 (sampleTrilinearRgba8 decodes them as k/255). Only lanes in
+// `mask` are computed; the others are 0. CLAMP_TO_EDGE on every axis with width ≥ 2 takes an
+// SSE2 routine (same integers; see texture.cpp). Fused device routines use the codes directly.
+void sampleTrilinearRgba8Codes(const SamplerParams& p, const Texture& tex,
+                               const QuadCoords<float>& coords, uint32_t out[4],
+                               uint32_t mask = 0xF) noexcept;
 
 // Expands decoded stored components (in storage order) to RGBA for the consumer (§5.1).
 template <typename T>

@@ -271,6 +271,9 @@ RandomScene makeScene(uint32_t seed, bool textured, int tris) {
             raster::WrapMode::Repeat, raster::WrapMode::Clamp, raster::WrapMode::ClampToEdge,
             raster::WrapMode::ClampToBorder, raster::WrapMode::MirroredRepeat};
         for (auto& wm : s.sampler.wrap) wm = wraps[rng() % 5];
+        if (seed % 3 == 0)  // the volume-rendering case: the sampler's SSE2 edge routine
+            s.sampler.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
+                              raster::WrapMode::ClampToEdge};
         s.sampler.borderColor = {u(rng), u(rng), u(rng), u(rng)};
         s.env = (seed % 4 == 0) ? TexEnvMode::Replace : TexEnvMode::Modulate;
     }
@@ -314,8 +317,9 @@ void drawScene(Device& dev, const RandomScene& s, int w, int h) {
 }
 
 TEST(Device, FastPathsAreBitIdenticalToTheGenericRoutine) {
-    int fastTextured = 0, fastPlain = 0, fastReplace = 0;
-    for (uint32_t seed = 1; seed <= 24; ++seed) {
+    int fastTextured = 0, fastPlain = 0, fastReplace = 0, fused = 0;
+    constexpr int kRounds = 1;
+    for (uint32_t seed = 1; seed <= 24 * kRounds; ++seed) {
         const bool textured = seed % 2 == 0;
         const RandomScene s = makeScene(seed, textured, 150);
         Profile p = Profile::gf3();
@@ -327,15 +331,21 @@ TEST(Device, FastPathsAreBitIdenticalToTheGenericRoutine) {
         drawScene(fast, s, 150, 100);
         drawScene(generic, s, 150, 100);
         EXPECT_EQ(generic.lastRoutine(), "generic");
-        if (fast.lastRoutine() == "fast:col0*tex3d_rgba8") ++fastTextured;
-        if (fast.lastRoutine() == "fast:col0") ++fastPlain;
-        if (fast.lastRoutine() == "fast:replace(tex3d_rgba8)") ++fastReplace;
+        // The scalar fast paths and their fused SSE2 forms (RGBA8 "over" blend, subpixel bits
+        // ≤ 11) are counted by the stages they fuse.
+        const std::string& r = fast.lastRoutine();
+        if (r == "fast:col0*tex3d_rgba8" || r == "fused:col0*tex3d_rgba8>over8") ++fastTextured;
+        if (r == "fast:col0" || r == "fused:col0>over8") ++fastPlain;
+        if (r == "fast:replace(tex3d_rgba8)" || r == "fused:replace(tex3d_rgba8)>over8")
+            ++fastReplace;
+        if (r.rfind("fused:", 0) == 0) ++fused;
         EXPECT_TRUE(fast.framebuffer() == generic.framebuffer())
             << "seed " << seed << " routine " << fast.lastRoutine();
     }
-    EXPECT_EQ(fastTextured, 6);
-    EXPECT_EQ(fastReplace, 6);
-    EXPECT_EQ(fastPlain, 12);
+    EXPECT_EQ(fastTextured, 6 * kRounds);
+    EXPECT_EQ(fastReplace, 6 * kRounds);
+    EXPECT_EQ(fastPlain, 12 * kRounds);
+    EXPECT_GE(fused, 8 * kRounds);
 }
 
 TEST(Device, GenericRoutineIsUsedOutsideTheFastPathDomain) {

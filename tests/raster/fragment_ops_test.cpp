@@ -316,6 +316,24 @@ TEST(Blend, ExhaustiveCommonModesMatchIndependentModel) {
     }
 }
 
+TEST(Blend, Modulate8EqualsTheBinary32ProductReencodedForEveryPair) {
+    // The fused device routines rely on both identities (pipeline/device_fused.cpp).
+    int mismatches = 0;
+    for (int a = 0; a < 256; ++a) {
+        const float fa = decodeUnorm8(static_cast<uint8_t>(a));
+        ASSERT_EQ(encodeUnorm8(fa), a);  // encode(decode(k)) = k
+        for (int b = 0; b < 256; ++b) {
+            const float p = fa * decodeUnorm8(static_cast<uint8_t>(b));
+            if (encodeUnorm8(p) != modulate8(a, b)) ++mismatches;
+        }
+    }
+    EXPECT_EQ(mismatches, 0);
+    EXPECT_EQ(modulate8(255, 255), 255);
+    EXPECT_EQ(modulate8(128, 255), 128);
+    EXPECT_EQ(modulate8(1, 127), 0);  // 127/255 < ½
+    EXPECT_EQ(modulate8(1, 128), 1);  // 128/255 > ½
+}
+
 TEST(Blend, FastPathsAreBitIdenticalToGenericOverAllInputs) {
     const Framebuffer init = exhaustiveDestination();
     int fastPaths = 0;

@@ -1,0 +1,76 @@
+// Internal to the Device (pipeline/device*.cpp): the per-draw context and triangle records the
+// tile routines consume, and the fused SSE2 routines of device_fused.cpp. Not a public API.
+#pragma once
+
+#include <cstdint>
+
+#include "pipeline/stages.h"
+#include "raster/fragment_ops.h"
+#include "raster/framebuffer.h"
+#include "raster/rasterizer.h"
+
+namespace tetrast::pipeline::device_detail {
+
+using raster::Rect;
+
+struct TileStats {
+    uint64_t fragments = 0, killedStage = 0, killedAlpha = 0, killedDepth = 0, written = 0;
+};
+
+// A triangle ready for traversal: setup plus per-vertex interpolation data in setup order.
+template <class Real>
+struct RasterTri {
+    raster::TriangleSetup s;
+    Real rArea;
+    Real z[3], iw[3];
+    uint32_t attrOffset;  // of 3 × nslots × 4 Reals in its chunk's attribute arena
+    const Real* attr;     // resolved once the arena no longer grows
+};
+
+template <class Real>
+struct DrawContext {
+    raster::Framebuffer* fb = nullptr;
+    int bits = 8;
+    int nslots = 0;
+    int slotGroup[kVaryingGroups] = {};
+    uint8_t slotLinear[kVaryingGroups] = {};
+    uint8_t slotProjective[kVaryingGroups] = {};
+    uint8_t slotQuant[kVaryingGroups] = {};  // colour bits (0 = none)
+    raster::FixRound colorTie = raster::FixRound::NearestHalfUp;
+    const FragmentStage* stage = nullptr;
+    bool stageWritesDepth = false;
+    TextureAccess<Real> tex;
+    raster::AlphaTestParams alpha{};
+    raster::DepthTestParams depth{};
+    raster::ColorWriteParams cw{};
+    raster::ColorWriteFn<Real> write = nullptr;
+    bool inlineOver8 = false;  // RGBA8, ONE/ONE_MINUS_SRC_ALPHA, ADD, exact, half up, no dither
+};
+
+template <class Real>
+using TileFn = void (*)(const DrawContext<Real>&, const RasterTri<Real>&, const Rect&, TileStats&);
+
+struct Routine {
+    const char* name = "";
+    TileFn<float> f32 = nullptr;
+    TileFn<double> f64 = nullptr;
+    // Used instead of f32 when the draw's subpixel bits are ≤ kFusedMaxSubpixelBits.
+    TileFn<float> f32Fused = nullptr;
+    const char* fusedName = "";
+};
+
+// popcount of a 4-lane quad mask without a libgcc call (the build has no -mpopcnt).
+inline uint64_t pop(uint32_t m) {
+    return static_cast<uint64_t>((m & 1u) + ((m >> 1) & 1u) + ((m >> 2) & 1u) + ((m >> 3) & 1u));
+}
+
+// Fused binary32 routines for the fixed-function volume-rendering fragment with the RGBA8
+// ONE/ONE_MINUS_SRC_ALPHA blend (DrawContext::inlineOver8), SSE2, all four lanes of a quad in
+// one register (device_fused.cpp). Bit-identical to the generic routine; they need edge
+// functions exact in binary64, i.e. subpixel bits ≤ kFusedMaxSubpixelBits (|E| < 2^(31+2b)).
+enum class FusedKind : uint8_t { Col0, Col0TimesTex3d, ReplaceTex3d };
+inline constexpr int kFusedMaxSubpixelBits = 11;
+// nullptr when the build has no SSE2.
+TileFn<float> fusedOver8Routine(FusedKind kind);
+
+}  // namespace tetrast::pipeline::device_detail
