@@ -376,6 +376,7 @@ TEST(VicpProgram, FragmentFormRatiosAndRayParameters) {
                 for (int e = 0; e < 3; ++e)
                     near(o[pipeline::kOutTEX1][size_t(e)], P[e], 2e-6, "TEX1 eye vector", i);
                 near(o[pipeline::kOutTEX1][3], glm::dot(C.g, P) * pp.sAlpha, 2e-6, "TEX1.w", i);
+                near(o[pipeline::kOutTEX2][0], C.q, 2e-6, "TEX2.x q", i);
             }
             for (const glm::dvec3 b : {glm::dvec3(1.0 / 3, 1.0 / 3, 1.0 / 3),
                                        glm::dvec3(0.6, 0.3, 0.1), glm::dvec3(0.05, 0.15, 0.8)}) {

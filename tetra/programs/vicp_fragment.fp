@@ -5,12 +5,16 @@
 #                                                front scalar's table coordinate
 #   fragment.texcoord[1] = (P, g·P·alpha_g)      eye vector x - e (perspective) or d
 #                                                (orthographic), gradient term
+#   fragment.texcoord[2].x = q                   the tet's longest edge
 #   fragment.color       = depth cue, or the halved isosurface shade (vicp_gf3.vp's COL0)
 # Per face the ray parameter in units of |P| is kappa_i = r_i / (1 - r_i) (perspective) or
 # r_i (orthographic, |P| = 1); faces with kappa_i <= 0 are entering (or hold the fragment,
 # kappa = 0 on a shared edge, where the GeForce3 form has its Fig. 7 seam) and are replaced
 # by K; the exit is the smallest of the rest, taken exactly with MIN. No positive candidate
-# (a ray grazing a silhouette vertex) gives l = 0. Then l = kappa·|P|, and in table
+# (a ray grazing a silhouette vertex) gives l = 0. kappa is clamped to q/|P|: no chord of
+# the tet is longer than its longest edge q, and a face seen almost edge on (N(E) ~ 0, its
+# ratio ill-conditioned in fp32) could otherwise give a far too long one at a sliver
+# fragment. Then l = kappa·|P|, and in table
 # coordinates s_b = s_f + (g·P·alpha_g)·kappa (their eq. 1 with d = P/|P|).
 # The #if/#endif lines select the variant (tetra::selectProgramText); to the assembler they
 # are comments:
@@ -51,10 +55,13 @@ CMP m.x, m.y, m.x, k.y;
 #if proj=perspective
 DP3 m.z, fragment.texcoord[1], fragment.texcoord[1];
 RSQ m.w, m.z;
+MUL m.y, fragment.texcoord[2].x, m.w;
+MIN m.x, m.x, m.y;
 MUL m.z, m.z, m.w;
 MUL c.w, m.x, m.z;
 #endif
 #if proj=orthographic
+MIN m.x, m.x, fragment.texcoord[2].x;
 MOV c.w, m.x;
 #endif
 MOV c.x, r.w;
