@@ -1,5 +1,6 @@
 // Their Table 1 / Table 2 analogue (Weiler, Kraus & Ertl 2002 §7; issue 10): tets/s of
-// vicp/gf3, unsorted emission, orthographic, on Blunt Fin (scenes/bluntfin.json, 187,395 tets)
+// vicp/gf3 (profile gf3) and of the per-fragment form vicp/fragment (their §8, profile nv3x),
+// unsorted emission, orthographic, on Blunt Fin (scenes/bluntfin.json, 187,395 tets)
 // and a generated orbital field of 148,955 tets (32³ grid split 5, as theirs), 1 and 2 threads,
 // float vs short vertex layouts. The vertex arrays are built once per mesh and cached (their
 // point): the first render warms that cache and the tables, the loop times whole frames.
@@ -7,6 +8,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <string_view>
 
 #include "apps/scene/scene.h"
 #include "core/parallel.h"
@@ -47,7 +49,7 @@ const Loaded* dataset(int which) {
     return which == 0 ? bf.get() : orb.get();
 }
 
-void BM_Vicp(benchmark::State& st, int which, const char* layout) {
+void BM_Vicp(benchmark::State& st, int which, const char* layout, const char* method) {
     const Loaded* l = dataset(which);
     if (!l) {
         st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
@@ -60,10 +62,11 @@ void BM_Vicp(benchmark::State& st, int which, const char* layout) {
     rq.camera = l->camera;
     rq.tf = l->sc.tf;
     rq.optics = l->sc.optics;
-    rq.variant = tetra::Variant::make("vicp", "gf3");
+    rq.variant = tetra::Variant::make("vicp", method);
     rq.variant.set("layout", layout);
     rq.variant.set("cull", "off");  // every cell drawn, as their unsorted Table 1 runs
-    rq.profile = pipeline::Profile::gf3();
+    rq.profile =
+        std::string_view(method) == "gf3" ? pipeline::Profile::gf3() : pipeline::Profile::nv3x();
     tetra::RenderStats rs;
     tetra::render(rq, &rs);  // builds and caches the vertex arrays and tables
     double drawSum = 0;
@@ -79,22 +82,42 @@ void BM_Vicp(benchmark::State& st, int which, const char* layout) {
     st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / drawSum;
     setThreadCount(0);
 }
-BENCHMARK_CAPTURE(BM_Vicp, bluntfin_float, 0, "float")
+BENCHMARK_CAPTURE(BM_Vicp, bluntfin_float, 0, "float", "gf3")
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, bluntfin_short, 0, "short")
+BENCHMARK_CAPTURE(BM_Vicp, bluntfin_short, 0, "short", "gf3")
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, orbital_float, 1, "float")
+BENCHMARK_CAPTURE(BM_Vicp, orbital_float, 1, "float", "gf3")
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, orbital_short, 1, "short")
+BENCHMARK_CAPTURE(BM_Vicp, orbital_short, 1, "short", "gf3")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, bluntfin_fragment_float, 0, "float", "fragment")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, bluntfin_fragment_short, 0, "short", "fragment")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, orbital_fragment_float, 1, "float", "fragment")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Vicp, orbital_fragment_short, 1, "short", "fragment")
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
