@@ -109,6 +109,11 @@ void validateTexEnv(int unit, const TexEnvUnit& u) {
             "texture unit {}: HILO texture in the fixed-function texture environment (use a "
             "texture shader)",
             unit));
+    if (u.base == BaseFormat::DsdtMag || u.base == BaseFormat::DsdtMagIntensity)
+        TETRAST_UNSUPPORTED(fmt::format(
+            "texture unit {}: DSDT_MAG texture-offset texture in the fixed-function texture "
+            "environment (use a texture shader)",
+            unit));
     if (u.mode == TexEnvMode::Decal && u.base != BaseFormat::Rgba)
         TETRAST_UNSUPPORTED(fmt::format(
             "texture unit {}: DECAL is undefined for a non-RGB(A) base format (GL 1.5 Table 3.22)",

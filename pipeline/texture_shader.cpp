@@ -23,8 +23,8 @@ enum class Prev : uint8_t {
     UnsRgba,  // unsigned RGBA
     UnsHilo,  // unsigned HILO
     SgnHilo,  // signed HILO
-    Dsdt,     // DS/DT texture offset group (DSDT8)
-    DsdtMag,  // DS/DT/MAG offset group (never available: no DSDT_MAG formats)
+    Dsdt,     // a texture offset group (DS/DT, DS/DT/MAG or DS/DT/MAG/VIB)
+    DsdtMag,  // a texture offset group with a magnitude (DS/DT/MAG or DS/DT/MAG/VIB)
 };
 struct OpInfo {
     TsOp op;
@@ -38,8 +38,6 @@ struct OpInfo {
 };
 
 constexpr const char* kNoCube = "cube-map textures are not emulated (raster/texture.h)";
-constexpr const char* kNoMag =
-    "the DSDT_MAG texture formats whose magnitude it scales by are not emulated";
 
 constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::None, "NONE", 1, Tgt::None, Prev::None, 0, false, nullptr},
@@ -51,11 +49,11 @@ constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::CullFragment, "CULL_FRAGMENT_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
     {TsOp::OffsetTexture2D, "OFFSET_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::Dsdt, 0, true, nullptr},
     {TsOp::OffsetTexture2DScale, "OFFSET_TEXTURE_2D_SCALE_NV", 1, Tgt::T2D, Prev::DsdtMag, 0, true,
-     kNoMag},
+     nullptr},
     {TsOp::OffsetTextureRectangle, "OFFSET_TEXTURE_RECTANGLE_NV", 1, Tgt::Rect, Prev::Dsdt, 0, true,
      nullptr},
     {TsOp::OffsetTextureRectangleScale, "OFFSET_TEXTURE_RECTANGLE_SCALE_NV", 1, Tgt::Rect,
-     Prev::DsdtMag, 0, true, kNoMag},
+     Prev::DsdtMag, 0, true, nullptr},
     {TsOp::DependentArTexture2D, "DEPENDENT_AR_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::UnsRgba, 0, false,
      nullptr},
     {TsOp::DependentGbTexture2D, "DEPENDENT_GB_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::UnsRgba, 0, false,
@@ -81,11 +79,11 @@ constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::OffsetProjectiveTexture2D, "OFFSET_PROJECTIVE_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::Dsdt, 0,
      true, nullptr},
     {TsOp::OffsetProjectiveTexture2DScale, "OFFSET_PROJECTIVE_TEXTURE_2D_SCALE_NV", 3, Tgt::T2D,
-     Prev::DsdtMag, 0, true, kNoMag},
+     Prev::DsdtMag, 0, true, nullptr},
     {TsOp::OffsetProjectiveTextureRectangle, "OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_NV", 3, Tgt::Rect,
      Prev::Dsdt, 0, true, nullptr},
     {TsOp::OffsetProjectiveTextureRectangleScale, "OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_SCALE_NV", 3,
-     Tgt::Rect, Prev::DsdtMag, 0, true, kNoMag},
+     Tgt::Rect, Prev::DsdtMag, 0, true, nullptr},
     {TsOp::OffsetHiloTexture2D, "OFFSET_HILO_TEXTURE_2D_NV", 3, Tgt::T2D, Prev::SgnHilo, 0, true,
      nullptr},
     {TsOp::OffsetHiloTextureRectangle, "OFFSET_HILO_TEXTURE_RECTANGLE_NV", 3, Tgt::Rect,
@@ -114,6 +112,14 @@ bool isDepthReplace(TsOp op) {
     return op == TsOp::DotProductDepthReplace || op == TsOp::DotProductAffineDepthReplace;
 }
 bool computesDot(TsOp op) { return info(op).prev == Prev::AnyDot; }
+bool isOffsetScale(TsOp op) { return info(op).prev == Prev::DsdtMag; }
+bool isProjectiveOffset(TsOp op) {
+    return op == TsOp::OffsetProjectiveTexture2D || op == TsOp::OffsetProjectiveTexture2DScale ||
+           op == TsOp::OffsetProjectiveTextureRectangle ||
+           op == TsOp::OffsetProjectiveTextureRectangleScale ||
+           op == TsOp::OffsetHiloProjectiveTexture2D ||
+           op == TsOp::OffsetHiloProjectiveTextureRectangle;
+}
 
 bool targetMatches(Tgt t, TexTarget target) {
     switch (t) {
@@ -148,6 +154,10 @@ TsResultType fetchType(raster::TexFormat f) {
             return TsResultType::SignedHilo;
         case TexFormat::DSDT8:
             return TsResultType::Dsdt;
+        case TexFormat::DSDT8_MAG8:
+            return TsResultType::DsdtMag;
+        case TexFormat::DSDT8_MAG8_INTENSITY8:
+            return TsResultType::DsdtMagVib;
         case TexFormat::RGBA16F:
         case TexFormat::RGBA32F:
             return TsResultType::Invalid;
@@ -169,9 +179,10 @@ bool prevAccepts(Prev p, TsResultType t) {
         case Prev::SgnHilo:
             return t == TsResultType::SignedHilo;
         case Prev::Dsdt:
-            return t == TsResultType::Dsdt;
+            return t == TsResultType::Dsdt || t == TsResultType::DsdtMag ||
+                   t == TsResultType::DsdtMagVib;
         case Prev::DsdtMag:
-            return false;
+            return t == TsResultType::DsdtMag || t == TsResultType::DsdtMagVib;
     }
     return false;
 }
@@ -236,6 +247,10 @@ const char* toString(TsResultType t) {
             return "float";
         case TsResultType::Dsdt:
             return "dsdt";
+        case TsResultType::DsdtMag:
+            return "dsdt_mag";
+        case TsResultType::DsdtMagVib:
+            return "dsdt_mag_vib";
     }
     return "?";
 }
@@ -325,6 +340,8 @@ TsPlan<Real> TextureShaderProgram::resolve(const TextureAccess<Real>& tex) const
             ok = unit.texture && targetMatches(oi.target, unit.texture->target());
             if (ok) texType = fetchType(unit.texture->format());
             ok = ok && texType != TsResultType::Invalid;
+            // The _SCALE ops scale an RGB colour: their texture must be unsigned RGBA.
+            if (isOffsetScale(st.op)) ok = ok && texType == TsResultType::UnsignedRgba;
         }
         // Previous texture input: consistent, not DOT_PRODUCT_NV, of an accepted type.
         if (ok && oi.prev != Prev::None) {
@@ -449,6 +466,8 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
         if (!res.consistent[size_t(i)]) continue;  // NONE: (0,0,0,0), invalid
         raster::QuadColor<Real> texel{};
         bool fetched = false;
+        bool scaled = false;  // the _SCALE ops: TEXTUREi RGB × rgbScale
+        M rgbScale[4] = {};
         M s[4], t[4], r[4];
         switch (st.op) {
             case TsOp::None:
@@ -479,18 +498,20 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
                     }
                 break;
             case TsOp::OffsetTexture2D:
+            case TsOp::OffsetTexture2DScale:
             case TsOp::OffsetTextureRectangle:
+            case TsOp::OffsetTextureRectangleScale:
             case TsOp::OffsetProjectiveTexture2D:
+            case TsOp::OffsetProjectiveTexture2DScale:
             case TsOp::OffsetProjectiveTextureRectangle:
+            case TsOp::OffsetProjectiveTextureRectangleScale:
             case TsOp::OffsetHiloTexture2D:
             case TsOp::OffsetHiloTextureRectangle:
             case TsOp::OffsetHiloProjectiveTexture2D:
             case TsOp::OffsetHiloProjectiveTextureRectangle: {
-                // (ds, dt): a DSDT texel or a signed HILO (hi, lo), both read as (c0, c1, 0, 0).
-                const bool proj = st.op == TsOp::OffsetProjectiveTexture2D ||
-                                  st.op == TsOp::OffsetProjectiveTextureRectangle ||
-                                  st.op == TsOp::OffsetHiloProjectiveTexture2D ||
-                                  st.op == TsOp::OffsetHiloProjectiveTextureRectangle;
+                // (ds, dt): a texture offset group (ds, dt, mag, vib) or a signed HILO
+                // (hi, lo, 0, 0): components 0 and 1 either way.
+                const bool proj = isProjectiveOffset(st.op);
                 const auto& m = st.offsetMatrix;
                 const M a1 = M(m[0]), a2 = M(m[1]), a3 = M(m[2]), a4 = M(m[3]);
                 const int p = st.previous;
@@ -508,6 +529,12 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
                 }
                 fetch(i, s, t, r, texel);
                 fetched = true;
+                if (isOffsetScale(st.op)) {
+                    // RGB scale from the previous input's magnitude (component 2).
+                    const M scale = M(st.offsetScale), bias = M(st.offsetBias);
+                    for (int k = 0; k < 4; ++k) rgbScale[k] = clamp01(scale * val[p][2][k] + bias);
+                    scaled = true;
+                }
                 break;
             }
             case TsOp::DependentArTexture2D:
@@ -614,8 +641,16 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
             reg = sh;
             if (plan.alphaRgbZero[size_t(i)])
                 for (int k = 0; k < 4; ++k) reg.r[k] = reg.g[k] = reg.b[k] = Real(0);
+            if (scaled && !plan.alphaRgbZero[size_t(i)])  // (0 stays 0)
+                for (int k = 0; k < 4; ++k) {
+                    reg.r[k] = static_cast<Real>(val[i][0][k] * rgbScale[k]);
+                    reg.g[k] = static_cast<Real>(val[i][1][k] * rgbScale[k]);
+                    reg.b[k] = static_cast<Real>(val[i][2][k] * rgbScale[k]);
+                }
+        } else if (type == TsResultType::DsdtMagVib) {
+            for (int k = 0; k < 4; ++k) reg.a[k] = sh.a[k];  // (0, 0, 0, vibrance): Table 3.E
         }
-        // HILO, Float, Invalid: the texture unit RGBA result is (0,0,0,0).
+        // HILO, DS/DT(/MAG), Float, Invalid: the texture unit RGBA result is (0,0,0,0).
     }
     for (int i = 0; i < kMaxTextureUnits; ++i) {
         out.type[size_t(i)] = i < stages_ ? res.type[size_t(i)] : TsResultType::Invalid;

@@ -30,14 +30,21 @@
 //  * DOT_PRODUCT_DEPTH_REPLACE: depth = dotP/dotC; DOT_PRODUCT_AFFINE_DEPTH_REPLACE (ts3):
 //    depth = dotC; a lane whose depth is outside [min(n,f), max(n,f)] of setup.depthRange
 //    (or NaN) is killed.
-//  * Offset ops: (ds, dt) from a DSDT8 texel (OFFSET_TEXTURE_*, OFFSET_PROJECTIVE_*) or a
-//    signed HILO (OFFSET_HILO_*); the projective forms divide s, t by q before the offset.
-//  * Not emulated (UnsupportedError at compile, naming the op): cube-map ops (no cube-map
-//    textures exist in raster/texture.h) and the _SCALE offset ops (no DSDT_MAG formats):
-//    TEXTURE_CUBE_MAP, DOT_PRODUCT_TEXTURE_CUBE_MAP, DOT_PRODUCT_REFLECT_CUBE_MAP,
+//  * Offset ops: (ds, dt) from a texture offset group — a DSDT8, DSDT8_MAG8 or
+//    DSDT8_MAG8_INTENSITY8 texel (OFFSET_TEXTURE_*, OFFSET_PROJECTIVE_*) — or a signed HILO
+//    (OFFSET_HILO_*); the projective forms divide s, t by q before the offset.
+//  * The _SCALE offset ops (OFFSET_TEXTURE_2D/RECTANGLE_SCALE, ts3 OFFSET_PROJECTIVE_*_SCALE)
+//    fetch as their unscaled form, need a DS/DT/MAG previous input (DSDT8_MAG8 or
+//    DSDT8_MAG8_INTENSITY8) and an unsigned RGBA texture of their own (else inconsistent),
+//    and scale the RGB of the texture unit result by f = clamp01((scale·mag) + bias) — mag
+//    the previous input's magnitude, scale/bias the stage's OFFSET_TEXTURE_SCALE/BIAS —
+//    each of the ·, +, and the three products rounded once in ts.arith (the clamp maps NaN
+//    to 0). Alpha is not scaled; the typed shader result is the unscaled texel.
+//  * Not emulated (UnsupportedError at compile, naming the op): the cube-map ops (no
+//    cube-map textures exist in raster/texture.h): TEXTURE_CUBE_MAP,
+//    DOT_PRODUCT_TEXTURE_CUBE_MAP, DOT_PRODUCT_REFLECT_CUBE_MAP,
 //    DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP, DOT_PRODUCT_DIFFUSE_CUBE_MAP,
-//    DEPENDENT_RGB_TEXTURE_CUBE_MAP, OFFSET_TEXTURE_2D_SCALE, OFFSET_TEXTURE_RECTANGLE_SCALE,
-//    OFFSET_PROJECTIVE_TEXTURE_2D_SCALE, OFFSET_PROJECTIVE_TEXTURE_RECTANGLE_SCALE.
+//    DEPENDENT_RGB_TEXTURE_CUBE_MAP.
 //  * Float textures (RGBA16F/RGBA32F) have no texture-shader result type here: a stage
 //    fetching one is inconsistent.
 #pragma once
@@ -138,8 +145,11 @@ enum class TsResultType : uint8_t {
     SignedRgba,
     UnsignedHilo,
     SignedHilo,
-    Float,  // DOT_PRODUCT_NV
-    Dsdt,   // texture offset group (DSDT8 fetch): (ds, dt, 0, 0); (0,0,0,0) to the combiners
+    Float,       // DOT_PRODUCT_NV
+    Dsdt,        // texture offset group (DSDT8 fetch): (ds, dt, 0, 0); (0,0,0,0) to the combiners
+    DsdtMag,     // DS/DT/MAG group (DSDT8_MAG8): (ds, dt, mag, 0); (0,0,0,0) to the combiners
+    DsdtMagVib,  // DS/DT/MAG/VIB group (DSDT8_MAG8_INTENSITY8): (ds, dt, mag, vib); the
+                 // combiners get (0,0,0,vib) (Table 3.E)
 };
 const char* toString(TsResultType t);
 

@@ -40,6 +40,10 @@ const char* toString(TexFormat f) {
             return "RGBA32F";
         case TexFormat::DSDT8:
             return "DSDT8";
+        case TexFormat::DSDT8_MAG8:
+            return "DSDT8_MAG8";
+        case TexFormat::DSDT8_MAG8_INTENSITY8:
+            return "DSDT8_MAG8_INTENSITY8";
     }
     return "?";
 }
@@ -95,13 +99,20 @@ BaseFormat baseFormat(TexFormat f) noexcept {
         case TexFormat::SIGNED_HILO16:
         case TexFormat::DSDT8:  // two signed components, never a colour: as HILO
             return BaseFormat::Hilo;
+        case TexFormat::DSDT8_MAG8:
+            return BaseFormat::DsdtMag;
+        case TexFormat::DSDT8_MAG8_INTENSITY8:
+            return BaseFormat::DsdtMagIntensity;
     }
     return BaseFormat::Rgba;
 }
 int componentCount(TexFormat f) noexcept {
     switch (baseFormat(f)) {
         case BaseFormat::Rgba:
+        case BaseFormat::DsdtMagIntensity:
             return 4;
+        case BaseFormat::DsdtMag:
+            return 3;
         case BaseFormat::LuminanceAlpha:
         case BaseFormat::Hilo:
             return 2;
@@ -110,7 +121,12 @@ int componentCount(TexFormat f) noexcept {
     }
 }
 bool isSignedFormat(TexFormat f) noexcept {
-    return f == TexFormat::SIGNED_HILO16 || f == TexFormat::SIGNED_RGBA8 || f == TexFormat::DSDT8;
+    return f == TexFormat::SIGNED_HILO16 || f == TexFormat::SIGNED_RGBA8 || f == TexFormat::DSDT8 ||
+           f == TexFormat::DSDT8_MAG8 || f == TexFormat::DSDT8_MAG8_INTENSITY8;
+}
+bool isSignedComponent(TexFormat f, int c) noexcept {
+    if (f == TexFormat::DSDT8_MAG8 || f == TexFormat::DSDT8_MAG8_INTENSITY8) return c < 2;
+    return isSignedFormat(f);
 }
 bool isFloatFormat(TexFormat f) noexcept {
     return f == TexFormat::RGBA16F || f == TexFormat::RGBA32F;
@@ -192,6 +208,16 @@ void Texture::uploadFloat(std::span<const float> values, const TextureKnobs& kno
                 std::memcpy(dst, &c, 1);
                 break;
             }
+            case TexFormat::DSDT8_MAG8:
+            case TexFormat::DSDT8_MAG8_INTENSITY8:
+                if (isSignedComponent(format_, static_cast<int>(i % nc))) {
+                    const auto c = static_cast<int8_t>(encodeSnorm(
+                        static_cast<double>(v), 8, knobs.signedDecode, knobs.uploadRound));
+                    std::memcpy(dst, &c, 1);
+                } else {
+                    *dst = encodeUnorm8(v, knobs.uploadRound);
+                }
+                break;
             case TexFormat::HILO16: {
                 const uint16_t c = encodeUnorm16(v, knobs.uploadRound);
                 std::memcpy(dst, &c, 2);
@@ -320,13 +346,19 @@ SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
         case BaseFormat::Hilo:
             comp = {bc[0], bc[1], 0.f, 0.f};
             break;
+        case BaseFormat::DsdtMag:  // (ds, dt, mag) from (r, g, b)
+            comp = {bc[0], bc[1], bc[2], 0.f};
+            break;
+        case BaseFormat::DsdtMagIntensity:
+            comp = bc;
+            break;
     }
     const int bits = formatCodeBits(tex.format());
     for (size_t c = 0; c < 4; ++c) {
         const float v = comp[c] != comp[c] ? 0.f : comp[c];
         if (isFloatFormat(tex.format())) {
             p.borderFloat[c] = tex.format() == TexFormat::RGBA16F ? quantizeHalf(v) : v;
-        } else if (isSignedFormat(tex.format())) {
+        } else if (isSignedComponent(tex.format(), static_cast<int>(c))) {
             p.borderCode[c] =
                 encodeSnorm(static_cast<double>(v), bits, knobs.signedDecode, knobs.uploadRound);
         } else {
@@ -490,6 +522,10 @@ inline void loadCodes(const SamplerParams& p, const Texture& tex, int32_t x, int
         case TexFormat::DSDT8:
             for (int c = 0; c < nc; ++c) out[c] = static_cast<int8_t>(t[c]);
             break;
+        case TexFormat::DSDT8_MAG8:
+        case TexFormat::DSDT8_MAG8_INTENSITY8:  // signed ds, dt; unsigned mag, vibrance
+            for (int c = 0; c < nc; ++c) out[c] = c < 2 ? static_cast<int8_t>(t[c]) : t[c];
+            break;
         case TexFormat::HILO16:
             for (int c = 0; c < 2; ++c) {
                 uint16_t v;
@@ -538,8 +574,9 @@ inline void loadFloats(const SamplerParams& p, const Texture& tex, int32_t x, in
 struct FixedDecode {
     int64_t A, B, C;
 };
-inline FixedDecode fixedDecode(TexFormat f, SignedDecode d, int bits) noexcept {
-    if (!isSignedFormat(f)) return {1, 0, (int64_t{1} << bits) - 1};
+// Of one component: `sgn` = isSignedComponent(format, c).
+inline FixedDecode fixedDecode(bool sgn, SignedDecode d, int bits) noexcept {
+    if (!sgn) return {1, 0, (int64_t{1} << bits) - 1};
     if (d == SignedDecode::Nvidia) return {1, 0, int64_t{1} << (bits - 1)};
     return {2, 1, (int64_t{1} << bits) - 1};
 }
@@ -549,15 +586,35 @@ inline T decodeCode(const FixedDecode& fd, int64_t c) noexcept {
     return static_cast<T>(fd.A * c + fd.B) / static_cast<T>(fd.C);
 }
 
-// Code range on the result grid of `bits` bits.
-inline void codeRange(TexFormat f, int bits, int64_t& lo, int64_t& hi) noexcept {
-    if (isSignedFormat(f)) {
+// Code range on the result grid of `bits` bits (of one component, signed or not).
+inline void codeRange(bool sgn, int bits, int64_t& lo, int64_t& hi) noexcept {
+    if (sgn) {
         lo = -(int64_t{1} << (bits - 1));
         hi = (int64_t{1} << (bits - 1)) - 1;
     } else {
         lo = 0;
         hi = (int64_t{1} << bits) - 1;
     }
+}
+
+// The decode and result-grid parameters of every stored component of p's format.
+struct ComponentGrid {
+    FixedDecode fd[4];     // decode of the stored codes (componentBits bits)
+    FixedDecode rd[4];     // decode on the result grid (p.resultBits bits)
+    int64_t lo[4], hi[4];  // code range on the result grid
+};
+inline ComponentGrid componentGrid(const SamplerParams& p, int bits, int resultBits) noexcept {
+    ComponentGrid g{};
+    const auto d = static_cast<SignedDecode>(p.signedDecode);
+    for (int c = 0; c < 4; ++c) {
+        const bool sgn = isSignedComponent(p.format, c);
+        g.fd[c] = fixedDecode(sgn, d, bits);
+        if (resultBits > 0) {
+            g.rd[c] = fixedDecode(sgn, d, resultBits);
+            codeRange(sgn, resultBits, g.lo[c], g.hi[c]);
+        }
+    }
+    return g;
 }
 
 }  // namespace
@@ -588,6 +645,19 @@ std::array<T, 4> expandBaseFormat(BaseFormat base, TexConsumer consumer,
                     return {c[0], c[1], T(1), T(1)};
             }
             return c;
+        case BaseFormat::DsdtMag:
+            switch (consumer) {
+                case TexConsumer::Combiner:
+                    return {T(0), T(0), T(0), T(0)};
+                case TexConsumer::TextureShader:
+                    return {c[0], c[1], c[2], T(0)};
+                case TexConsumer::FragmentProgram:  // like HILO: the missing w reads 1
+                    return {c[0], c[1], c[2], T(1)};
+            }
+            return c;
+        case BaseFormat::DsdtMagIntensity:
+            // Table 3.E: only the vibrance reaches the combiners, as alpha.
+            return consumer == TexConsumer::Combiner ? std::array<T, 4>{T(0), T(0), T(0), c[3]} : c;
     }
     return c;
 }
@@ -612,13 +682,11 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
             loadFloats(p, tex, idx[0], idx[1], idx[2], v);
             for (int c = 0; c < 4; ++c) comps[static_cast<size_t>(c)] = v[c];
         } else {
-            const int bits = componentBits(p.format);
-            const FixedDecode fd =
-                fixedDecode(p.format, static_cast<SignedDecode>(p.signedDecode), bits);
+            const ComponentGrid g = componentGrid(p, componentBits(p.format), 0);
             int32_t codes[4];
             loadCodes(p, tex, idx[0], idx[1], idx[2], codes);
             for (int c = 0; c < nc; ++c)
-                comps[static_cast<size_t>(c)] = decodeCode<T>(fd, codes[c]);
+                comps[static_cast<size_t>(c)] = decodeCode<T>(g.fd[c], codes[c]);
         }
         return expandBaseFormat(baseFormat(p.format), p.consumer, comps);
     }
@@ -637,10 +705,8 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
 
     if (isFloat || b == 0) {
         // Weighted sum in T, taps in order i fastest, weight (wi·wj)·wk.
-        const int bits = componentBits(p.format);
-        const FixedDecode fd =
-            isFloat ? FixedDecode{1, 0, 1}
-                    : fixedDecode(p.format, static_cast<SignedDecode>(p.signedDecode), bits);
+        const ComponentGrid g =
+            isFloat ? ComponentGrid{} : componentGrid(p, componentBits(p.format), p.resultBits);
         T acc[4] = {T(0), T(0), T(0), T(0)};
         for (int k = 0; k < nz; ++k) {
             const T wk = nz == 1 ? T(1) : (k ? ax[2].alpha : T(1) - ax[2].alpha);
@@ -658,7 +724,7 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
                     } else {
                         int32_t codes[4];
                         loadCodes(p, tex, ix, iy, iz, codes);
-                        for (int c = 0; c < 4; ++c) v[c] = decodeCode<T>(fd, codes[c]);
+                        for (int c = 0; c < 4; ++c) v[c] = decodeCode<T>(g.fd[c], codes[c]);
                     }
                     for (int c = 0; c < nc; ++c) acc[c] = acc[c] + w * v[c];
                 }
@@ -666,17 +732,14 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
         }
         if (!isFloat && p.resultBits > 0) {
             // Round the filtered value onto the result grid (half up).
-            const FixedDecode rd =
-                fixedDecode(p.format, static_cast<SignedDecode>(p.signedDecode), p.resultBits);
-            int64_t lo, hi;
-            codeRange(p.format, p.resultBits, lo, hi);
             for (int c = 0; c < nc; ++c) {
                 // code = round((v·C' − B)/A)
+                const FixedDecode& rd = g.rd[c];
                 const double x = (static_cast<double>(acc[c]) * static_cast<double>(rd.C) -
                                   static_cast<double>(rd.B)) /
                                  static_cast<double>(rd.A);
                 int64_t code = roundToInt(x, FixRound::NearestHalfUp);
-                code = code < lo ? lo : (code > hi ? hi : code);
+                code = code < g.lo[c] ? g.lo[c] : (code > g.hi[c] ? g.hi[c] : code);
                 acc[c] = decodeCode<T>(rd, code);
             }
         }
@@ -704,20 +767,19 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
         }
     }
     const int bits = componentBits(p.format);
-    const FixedDecode fd = fixedDecode(p.format, static_cast<SignedDecode>(p.signedDecode), bits);
+    const ComponentGrid g = componentGrid(p, bits, p.resultBits);
     const Int128 W = static_cast<Int128>(1) << (dims * b);
     if (p.resultBits == 0) {
         for (int c = 0; c < nc; ++c) {
+            const FixedDecode& fd = g.fd[c];
             const auto num = static_cast<double>(fd.A * S[c] + fd.B * W);
             const auto den = static_cast<double>(fd.C * W);
             comps[static_cast<size_t>(c)] = static_cast<T>(num / den);
         }
     } else {
-        const FixedDecode rd =
-            fixedDecode(p.format, static_cast<SignedDecode>(p.signedDecode), p.resultBits);
-        int64_t lo, hi;
-        codeRange(p.format, p.resultBits, lo, hi);
         for (int c = 0; c < nc; ++c) {
+            const FixedDecode &fd = g.fd[c], &rd = g.rd[c];
+            const int64_t lo = g.lo[c], hi = g.hi[c];
             // code' = round((C'(A·S + B·W) − B·C·W) / (A·C·W)), exact. On the format's own
             // grid (C' = C) this is round(S/W) for every convention (GL: (2S+W−W)/(2W)), a
             // shift since W = 2^(dims·b).
@@ -1045,7 +1107,10 @@ namespace {
 // LINEAR on any fixed-point format with 1..8 weight bits and a result on the format's own
 // grid: the generic routine's exact sum in int64 (≤ 3·8 + 16 + 1 bits) with the texel
 // layout known at compile time. Identical to sampleGeneric (same axis code, same integer).
-template <typename Store, int NC, typename T>
+// SignMask: components stored unsigned in Store but read as signed (the DSDT_MAG formats'
+// ds, dt next to an unsigned magnitude); 0 for the uniform formats, whose Store carries the
+// sign.
+template <typename Store, int NC, unsigned SignMask = 0, typename T>
 void sampleLinearFixed(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                        QuadColor<T>& out) noexcept {
     const bool rect = p.target == TexTarget::Rectangle;
@@ -1054,9 +1119,7 @@ void sampleLinearFixed(const SamplerParams& p, const Texture& tex, const QuadCoo
     const int shift = dims * b;
     const int64_t half = (int64_t{1} << shift) >> 1;
     const int bits = componentBits(p.format);
-    const FixedDecode fd = fixedDecode(p.format, static_cast<SignedDecode>(p.signedDecode), bits);
-    int64_t lo, hi;
-    codeRange(p.format, bits, lo, hi);
+    const ComponentGrid g = componentGrid(p, bits, bits);
     const BaseFormat base = baseFormat(p.format);
     const T* cs[3] = {coords.s, coords.t, coords.r};
     const int nz = dims >= 3 ? 2 : 1, ny = dims >= 2 ? 2 : 1;
@@ -1085,7 +1148,12 @@ void sampleLinearFixed(const SamplerParams& p, const Texture& tex, const QuadCoo
                             Store v;
                             std::memcpy(&v, t + static_cast<size_t>(c) * sizeof(Store),
                                         sizeof(Store));
-                            S[c] += w * static_cast<int64_t>(v);
+                            int64_t code = static_cast<int64_t>(v);
+                            if constexpr (SignMask != 0)
+                                if ((SignMask >> c) & 1u)
+                                    code = static_cast<int64_t>(
+                                        static_cast<std::make_signed_t<Store>>(v));
+                            S[c] += w * code;
                         }
                     }
                 }
@@ -1094,8 +1162,8 @@ void sampleLinearFixed(const SamplerParams& p, const Texture& tex, const QuadCoo
         std::array<T, 4> comps{T(0), T(0), T(0), T(0)};
         for (int c = 0; c < NC; ++c) {
             int64_t code = (S[c] + half) >> shift;
-            code = code < lo ? lo : (code > hi ? hi : code);
-            comps[static_cast<size_t>(c)] = decodeCode<T>(fd, code);
+            code = code < g.lo[c] ? g.lo[c] : (code > g.hi[c] ? g.hi[c] : code);
+            comps[static_cast<size_t>(c)] = decodeCode<T>(g.fd[c], code);
         }
         const auto v = expandBaseFormat(base, p.consumer, comps);
         out.r[l] = v[0];
@@ -1128,6 +1196,12 @@ bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const Qua
             return true;
         case TexFormat::DSDT8:
             sampleLinearFixed<int8_t, 2>(p, tex, coords, out);
+            return true;
+        case TexFormat::DSDT8_MAG8:
+            sampleLinearFixed<uint8_t, 3, 0b0011u>(p, tex, coords, out);
+            return true;
+        case TexFormat::DSDT8_MAG8_INTENSITY8:
+            sampleLinearFixed<uint8_t, 4, 0b0011u>(p, tex, coords, out);
             return true;
         case TexFormat::HILO16:
             sampleLinearFixed<uint16_t, 2>(p, tex, coords, out);

@@ -45,8 +45,23 @@ enum class TexFormat : uint8_t {
     RGBA32F,        // binary32 ×4
     DSDT8,          // NV_texture_shader: signed 8-bit ds, dt (a texture-offset group; base
                     // format treated as HILO: (0,0,0,0) to combiners, (ds, dt, 0, 0) to shaders)
+    DSDT8_MAG8,     // DSDT8_MAG8_NV: signed 8-bit ds, dt, UNSIGNED 8-bit magnitude (base
+                    // DSDT_MAG_NV: (0,0,0,0) to combiners, (ds, dt, mag, 0) to shaders)
+    DSDT8_MAG8_INTENSITY8,  // DSDT8_MAG8_INTENSITY8_NV: signed ds, dt, unsigned mag and
+                            // vibrance (base DSDT_MAG_INTENSITY_NV: (0,0,0,vib) to combiners
+                            // per Table 3.E, (ds, dt, mag, vib) to shaders)
 };
-enum class BaseFormat : uint8_t { Rgba, LuminanceAlpha, Luminance, Alpha, Intensity, Hilo };
+// DsdtMag / DsdtMagIntensity: NV_texture_shader's DSDT_MAG_NV and DSDT_MAG_INTENSITY_NV.
+enum class BaseFormat : uint8_t {
+    Rgba,
+    LuminanceAlpha,
+    Luminance,
+    Alpha,
+    Intensity,
+    Hilo,
+    DsdtMag,
+    DsdtMagIntensity,
+};
 enum class WrapMode : uint8_t { Repeat, Clamp, ClampToEdge, ClampToBorder, MirroredRepeat };
 enum class TexFilter : uint8_t {
     Nearest,
@@ -69,8 +84,11 @@ const char* toString(TexFormat f);
 const char* toString(WrapMode w);
 const char* toString(TexFilter f);
 BaseFormat baseFormat(TexFormat f) noexcept;
-int componentCount(TexFormat f) noexcept;  // stored components per texel (RGBA8 4, LA8 2, ...)
-bool isSignedFormat(TexFormat f) noexcept;
+int componentCount(TexFormat f) noexcept;   // stored components per texel (RGBA8 4, LA8 2, ...)
+bool isSignedFormat(TexFormat f) noexcept;  // any stored component signed
+// Stored component c (0-based, storage order) is signed: the DSDT_MAG formats mix signed
+// ds, dt with unsigned magnitude (and vibrance); every other format is uniform.
+bool isSignedComponent(TexFormat f, int c) noexcept;
 bool isFloatFormat(TexFormat f) noexcept;
 int componentBits(TexFormat f) noexcept;  // 8, 16 or 32 (RGBA16F: 16)
 size_t texelBytes(TexFormat f) noexcept;
@@ -102,10 +120,10 @@ class Texture {
     int size(int axis) const { return size_[static_cast<size_t>(axis)]; }
     size_t texelCount() const;
 
-    // Uploads componentCount(format) floats per texel. Unsigned formats clamp to [0,1],
-    // signed to [−1,1], then round per §5.1 with knobs.uploadRound and (signed)
-    // knobs.signedDecode; RGBA16F rounds RNE; RGBA32F stores as is. NaN, or a size mismatch,
-    // throws InputError naming the texel index / the expected count.
+    // Uploads componentCount(format) floats per texel. Unsigned components clamp to [0,1],
+    // signed ones to [−1,1] (per component: isSignedComponent), then round per §5.1 with
+    // knobs.uploadRound and (signed) knobs.signedDecode; RGBA16F rounds RNE; RGBA32F stores as is.
+    // NaN, or a size mismatch, throws InputError naming the texel index / the expected count.
     void uploadFloat(std::span<const float> values, const TextureKnobs& knobs = {});
     // Raw texel bytes in the storage layout above (RGBA16F: binary16 bit patterns, host
     // endian uint16). Size mismatch throws InputError.

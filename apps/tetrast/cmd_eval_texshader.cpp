@@ -5,11 +5,15 @@
 //   --profile gf3|nv3x|nv40|exact   --set ts.version=3 (any profile knob)
 //   --tex N=SPEC[@nearest|@linear]  SPEC = an image file (2D RGBA8, file row y = texel row y),
 //        generated:min:R (Weiler minimum texture, LA8, R³) or generated:min-rgba:R (RGBA8
-//        (m, m, 1, 1)); CLAMP_TO_EDGE, LINEAR unless @nearest
+//        (m, m, 1, 1)); or one 2D texel of a texture offset format: generated:dsdt:DS,DT
+//        (DSDT8), generated:dsdt-mag:DS,DT,MAG (DSDT8_MAG8), generated:dsdt-mag-vib:
+//        DS,DT,MAG,VIB (DSDT8_MAG8_INTENSITY8), stored with the profile's upload rounding;
+//        CLAMP_TO_EDGE, LINEAR unless @nearest
 //   --coord N=s,t,r,q  (missing components default to (0, 0, 0, 1))   --json
 // The fragment's four quad lanes get the same inputs; lane 0 is reported.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -73,6 +77,29 @@ BoundTexture loadTexture(const std::string& specIn, const pipeline::Profile& pro
         const std::string rest = spec.substr(kGen.size());
         const size_t colon = rest.find(':');
         const std::string kind = rest.substr(0, colon);
+        if (kind == "dsdt" || kind == "dsdt-mag" || kind == "dsdt-mag-vib") {
+            const raster::TexFormat f = kind == "dsdt" ? raster::TexFormat::DSDT8
+                                        : kind == "dsdt-mag"
+                                            ? raster::TexFormat::DSDT8_MAG8
+                                            : raster::TexFormat::DSDT8_MAG8_INTENSITY8;
+            const int n = raster::componentCount(f);
+            const std::string values = colon == std::string::npos ? "" : rest.substr(colon + 1);
+            if (values.empty() ||
+                static_cast<int>(std::count(values.begin(), values.end(), ',')) != n - 1)
+                throw UsageError(
+                    fmt::format("--tex '{}': expected generated:{}:{} ({} comma-separated values)",
+                                specIn, kind,
+                                n == 2   ? "DS,DT"
+                                : n == 3 ? "DS,DT,MAG"
+                                         : "DS,DT,MAG,VIB",
+                                n));
+            const std::array<double, 4> v = parseVector(values, "--tex " + specIn);
+            std::vector<float> texel;
+            for (int c = 0; c < n; ++c) texel.push_back(static_cast<float>(v[size_t(c)]));
+            b.tex = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D, f, 1, 1);
+            b.tex->uploadFloat(texel, profile.tex);  // NaN: InputError naming the component
+            return b;
+        }
         const auto n =
             colon == std::string::npos ? std::nullopt : parseIndex(rest.substr(colon + 1));
         pipeline::MinimumTextureLayout layout;
@@ -81,8 +108,10 @@ BoundTexture loadTexture(const std::string& specIn, const pipeline::Profile& pro
         } else if (kind == "min-rgba") {
             layout = pipeline::MinimumTextureLayout::Rgba8BlueOne;
         } else {
-            throw UsageError(fmt::format(
-                "--tex '{}': unknown generated texture '{}' (min:R or min-rgba:R)", specIn, kind));
+            throw UsageError(
+                fmt::format("--tex '{}': unknown generated texture '{}' (min:R, min-rgba:R, "
+                            "dsdt:DS,DT, dsdt-mag:DS,DT,MAG or dsdt-mag-vib:DS,DT,MAG,VIB)",
+                            specIn, kind));
         }
         if (!n || *n < 1 || *n > 256)
             throw UsageError(fmt::format(
@@ -230,8 +259,9 @@ void addEvalTexShaderCommand(CLI::App& eval) {
     ts->add_option("--profile", o->profile, "precision profile: gf3, nv3x, nv40 or exact");
     ts->add_option("--set", o->sets, "profile knob NAME=VALUE (e.g. ts.version=3)");
     ts->add_option("--tex", o->texs,
-                   "texture of unit N: N=IMAGE_FILE, N=generated:min:R or "
-                   "N=generated:min-rgba:R, optional @nearest");
+                   "texture of unit N: N=IMAGE_FILE, N=generated:min:R, N=generated:min-rgba:R, "
+                   "N=generated:dsdt:DS,DT, N=generated:dsdt-mag:DS,DT,MAG or "
+                   "N=generated:dsdt-mag-vib:DS,DT,MAG,VIB; optional @nearest");
     ts->add_option("--coord", o->coords, "texture coordinates of unit N: N=s,t,r,q");
     ts->add_flag("--json", o->json, "print one JSON object");
     ts->callback([o] { runEvalTexShader(*o); });

@@ -88,6 +88,47 @@ TEST(EvalTexShaderCli, DepthReplaceAndCull) {
               true);
 }
 
+// OFFSET_TEXTURE_2D_SCALE with a generated DSDT8_MAG8 texel: offset (0.125, −0.25), magnitude
+// 0, scale 2, bias 0.5 → the table texel at (0.425, 0.45) with RGB × 0.5.
+TEST(EvalTexShaderCli, Offset2DScaleWithAGeneratedDsdtMagTexel) {
+    Image table(8, 8);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x)
+            table.set(x, y, {float(30 * x) / 255.f, float(30 * y) / 255.f, 7.f / 255.f, 1.f});
+    const fs::path png = tmpDir() / "scale_table.png";
+    writeImage(png, table);
+    const fs::path ts =
+        script("scale.ts", "!!TS1.0\ntexture_2d();\noffset_2d_scale(tex0, 1, 0, 0, 1, 2, 0.5);\n");
+    const std::string base = "eval texshader " + quote(ts.string()) + " --tex " +
+                             quote("1=" + png.string()) +
+                             "@nearest --coord 0=0.5,0.5 --coord "
+                             "1=0.3,0.7 --json --tex 0=";
+    const CliRun r = run(base + "generated:dsdt-mag:0.125,-0.25,0");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    const auto& st = j["stages"];
+    EXPECT_EQ(st[0]["type"], "dsdt_mag");
+    EXPECT_EQ(st[0]["shader"], nlohmann::json({0.125, -0.25, 0.0, 0.0}));
+    EXPECT_EQ(st[0]["tex"], nlohmann::json({0.0, 0.0, 0.0, 0.0}));
+    EXPECT_EQ(st[1]["op"], "OFFSET_TEXTURE_2D_SCALE_NV");
+    EXPECT_EQ(st[1]["consistent"], true);
+    const double half = double(90.f / 255.f * 0.5f);
+    EXPECT_EQ(st[1]["tex"], nlohmann::json({half, half, double(7.f / 255.f * 0.5f), 1.0}));
+    EXPECT_EQ(st[1]["shader"][0].get<double>(), double(90.f / 255.f));  // unscaled
+    // DSDT8 has no magnitude: the _SCALE stage is inconsistent (NONE).
+    const auto d = nlohmann::json::parse(run(base + "generated:dsdt:0.125,-0.25").out);
+    EXPECT_EQ(d["stages"][1]["consistent"], false);
+    EXPECT_EQ(d["stages"][1]["tex"], nlohmann::json({0.0, 0.0, 0.0, 0.0}));
+    // The vibrance reaches TEXTURE0 as alpha: 0.2 → code 51.
+    const auto v =
+        nlohmann::json::parse(run(base + "generated:dsdt-mag-vib:0.125,-0.25,0,0.2").out);
+    EXPECT_EQ(v["stages"][0]["tex"][3].get<double>(), double(51.f / 255.f));
+    EXPECT_EQ(v["stages"][1]["tex"][0].get<double>(), half);
+    const CliRun bad = run(base + "generated:dsdt-mag:0.125,-0.25");
+    EXPECT_EQ(bad.rc, 2);
+    EXPECT_NE(bad.err.find("DS,DT,MAG"), std::string::npos) << bad.err;
+}
+
 TEST(EvalTexShaderCli, ErrorsAreLocatedUnsupportedNamedAndUsageExitsTwo) {
     const fs::path bad = script("bad.ts", "!!TS1.0\ntexture_2d();\ntexture_9d();\n");
     expectInputError(run("eval texshader " + quote(bad.string())), "bad.ts:3: column 1",

@@ -10,91 +10,14 @@
 #include <vector>
 
 #include "core/error.h"
+#include "pipeline/ts_test_util.h"
 
 namespace tetrast::pipeline {
 namespace {
 
 using raster::TexFormat;
 using raster::TexTarget;
-
-raster::SamplerState nearestClamp() {
-    raster::SamplerState s;
-    s.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
-              raster::WrapMode::ClampToEdge};
-    s.minFilter = s.magFilter = raster::TexFilter::Nearest;
-    return s;
-}
-
-// A w×h RGBA8 texture (w, h ≤ 8) whose texel (i, j) has codes (30i, 30j, 7, 200).
-raster::Texture codedTexture2D(int w, int h, TexTarget target = TexTarget::Tex2D) {
-    raster::Texture t(target, TexFormat::RGBA8, w, h);
-    std::vector<uint8_t> raw;
-    for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) {
-            raw.push_back(uint8_t(30 * i));
-            raw.push_back(uint8_t(30 * j));
-            raw.push_back(7);
-            raw.push_back(200);
-        }
-    t.uploadRaw(raw);
-    return t;
-}
-std::array<float, 4> codedTexel(int i, int j) {
-    return {float(30 * i) / 255.f, float(30 * j) / 255.f, 7.f / 255.f, 200.f / 255.f};
-}
-
-template <class Real>
-struct Rig {
-    Profile profile = Profile::gf3();
-    std::vector<std::shared_ptr<raster::Texture>> keep;
-    TextureAccess<Real> tex;
-    FragmentQuad<Real> quad{};
-
-    Rig() { quad.mask = 0xF; }
-    // Binds with the Combiner consumer, as the Device does: the program must still read HILO
-    // and ALPHA as texture-shader results.
-    void bind(int u, raster::Texture t, raster::SamplerState s = nearestClamp()) {
-        auto p = std::make_shared<raster::Texture>(std::move(t));
-        keep.push_back(p);
-        tex.units[size_t(u)] = {p.get(), raster::deriveSampler(*p, s, profile.tex)};
-    }
-    void coords(int unit, std::array<double, 4> v) {
-        for (int k = 0; k < 4; ++k) coords(unit, k, v);
-    }
-    void coords(int unit, int lane, std::array<double, 4> v) {
-        for (int c = 0; c < 4; ++c) quad.v[3 + unit][c][lane] = static_cast<Real>(v[size_t(c)]);
-    }
-    TextureShaderQuadResult<Real> run(const TextureShaderSetup& s) {
-        const TextureShaderProgram p = TextureShaderProgram::compile(s, profile);
-        TextureShaderQuadResult<Real> r;
-        p.run(quad, tex, r);
-        return r;
-    }
-};
-
-template <class Real>
-std::array<Real, 4> lane(const raster::QuadColor<Real>& c, int k) {
-    return {c.r[k], c.g[k], c.b[k], c.a[k]};
-}
-// RGBA8 codes decoded in the sampling type: code/255.
-template <class Real>
-void expectCodes(const raster::QuadColor<Real>& c, int k, std::array<int, 4> codes) {
-    const auto got = lane(c, k);
-    for (size_t i = 0; i < 4; ++i)
-        EXPECT_EQ(got[i], Real(codes[i]) / Real(255)) << "component " << i << ", lane " << k;
-}
-template <class Real>
-void expectTexel(const raster::QuadColor<Real>& c, int k, std::array<float, 4> want) {
-    const auto got = lane(c, k);
-    for (size_t i = 0; i < 4; ++i) EXPECT_EQ(got[i], Real(want[i])) << "component " << i;
-}
-
-TextureShaderSetup ops(std::initializer_list<TsOp> list) {
-    TextureShaderSetup s;
-    size_t i = 0;
-    for (TsOp op : list) s.stages[i++].op = op;
-    return s;
-}
+using namespace ts_test;
 
 // §6.3.1
 TEST(TextureShader, PassThroughClampsCoordinates) {
@@ -128,8 +51,8 @@ TEST(TextureShader, CullFragmentPerLaneIeeeCompare) {
     EXPECT_EQ(r.kill, 0b1110u);
 }
 
-// §6.3.3 through the ts3 OFFSET_HILO op (the DSDT formats of OFFSET_TEXTURE_2D are not
-// emulated): s' = s + a1·ds + a3·dt, t' = t + a2·ds + a4·dt with (ds, dt) = signed (hi, lo).
+// §6.3.3 through the ts3 OFFSET_HILO op: s' = s + a1·ds + a3·dt, t' = t + a2·ds + a4·dt with (ds,
+// dt) = signed (hi, lo).
 TEST(TextureShader, OffsetHiloAppliesTheColumnMajorMatrix) {
     Rig<float> rig;
     rig.profile = Profile::nv3x();  // ts.version 3
@@ -200,17 +123,14 @@ TEST(TextureShader, OffsetTexture2DFromDsdt) {
     EXPECT_EQ(rig.run(ops({TsOp::Texture2D, TsOp::OffsetTexture2D})).consistent[1], 0);
 }
 
-// §6.3.4, §6.3.7: what is not emulated says so, naming the op.
+// What is not emulated (the cube-map ops) says so, naming the op.
 TEST(TextureShader, NotEmulatedOpsAreUnsupportedErrorsNamingThem) {
     const Profile p = Profile::nv3x();
     int refused = 0;
     for (int o = 0; o < kTsOpCount; ++o) {
         const TsOp op = static_cast<TsOp>(o);
         const std::string name = toString(op);
-        const bool cube = name.find("CUBE_MAP") != std::string::npos;
-        const bool scale =
-            name.rfind("OFFSET_", 0) == 0 && name.find("_SCALE_NV") != std::string::npos;
-        if (!cube && !scale) continue;
+        if (name.find("CUBE_MAP") == std::string::npos) continue;
         TextureShaderSetup s;
         s.stages[3].op = op;  // unit 3: no placement error for any of them
         s.stages[1].op = s.stages[2].op = TsOp::DotProduct;
@@ -222,7 +142,7 @@ TEST(TextureShader, NotEmulatedOpsAreUnsupportedErrorsNamingThem) {
             ++refused;
         }
     }
-    EXPECT_EQ(refused, 10);  // 6 cube-map ops, 4 DS/DT/MAG scale ops
+    EXPECT_EQ(refused, 6);
 }
 
 TEST(TextureShader, OpsAboveTheProfileVersionAreUnsupported) {

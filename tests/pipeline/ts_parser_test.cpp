@@ -56,6 +56,12 @@ nop();
     EXPECT_EQ(s.stages[1].offsetMatrix, (std::array<float, 4>{0.5f, -0.25f, 0.1f, 2.f}));
     EXPECT_EQ(s.stages[1].offsetScale, 4.f);
     EXPECT_EQ(s.stages[1].offsetBias, -0.5f);
+    const TextureShaderSetup rect = parseTextureShaderText(
+        "!!TS1.0 texture_2d(); offset_rectangle_scale(tex0, 1, 0, 0, 1, -2, 0.75);");
+    EXPECT_EQ(rect.stages[1].op, TsOp::OffsetTextureRectangleScale);
+    EXPECT_EQ(rect.stages[1].offsetScale, -2.f);
+    EXPECT_EQ(rect.stages[1].offsetBias, 0.75f);
+    EXPECT_NO_THROW((void)TextureShaderProgram::compile(rect, Profile::gf3()));
     EXPECT_EQ(s.stages[2].op, TsOp::DependentGbTexture2D);
     EXPECT_EQ(s.stages[2].previous, 1);
     EXPECT_EQ(s.stages[3].op, TsOp::DotProduct);
@@ -117,6 +123,14 @@ TEST(TsParser, ErrorsHaveLineColumnAndToken) {
          "offset matrix a1, a2, a3, a4"},
         {"!!TS1.0\ntexture_2d();\ndot_product_2d_1of2(expand tex0);\n", 3, 28, "tex0",
          "'(' after expand"},
+        // The _SCALE forms take the matrix, then scale and bias.
+        {"!!TS1.0\ntexture_2d();\noffset_2d_scale(tex0, 1, 0, 0, 1);\n", 3, 33, ")",
+         "',' and the offset scale"},
+        {"!!TS1.0\ntexture_2d();\noffset_rectangle_scale(tex0, 1, 0, 0, 1, 2);\n", 3, 43, ")",
+         "',' and the offset bias"},
+        {"!!TS1.0\ntexture_2d();\noffset_2d_scale(tex0, 1, 0, 0, 1, 2, x);\n", 3, 38, "x",
+         "expected a number"},
+        {"!!TS1.0\ntexture_2d();\noffset_2d(tex0, 1, 0, 0, 1, 2, 0.5);\n", 3, 27, ",", "')'"},
     };
     for (const ErrorCase& c : cases) {
         try {

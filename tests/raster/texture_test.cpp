@@ -200,6 +200,17 @@ TEST(Texture, FormatDecodeAndExpansion) {
          {0.1f, -2.f, 1e10f, 1.f},
          {static_cast<double>(0.1f), -2, static_cast<double>(1e10f), 1},
          {static_cast<double>(0.1f), -2, static_cast<double>(1e10f), 1}},
+        // Signed ds, dt (NVIDIA c/128: −1 → −128, 0.5 → 64), unsigned magnitude k/255; uploads
+        // out of range clamp per component (ds 2 → 127, mag −1 → 0).
+        {TexFormat::DSDT8_MAG8,
+         {-1.f, 0.5f, static_cast<float>(k128)},
+         {0, 0, 0, 0},
+         {-1, 0.5, k128, 0}},
+        {TexFormat::DSDT8_MAG8, {2.f, -0.25f, -1.f}, {0, 0, 0, 0}, {127.0 / 128.0, -0.25, 0, 0}},
+        {TexFormat::DSDT8_MAG8_INTENSITY8,
+         {0.25f, -1.f, static_cast<float>(k64), static_cast<float>(k128)},
+         {0, 0, 0, k128},  // Table 3.E: the vibrance only, as alpha
+         {0.25, -1, k64, k128}},
     };
     for (const auto& c : cases) {
         Texture tex(TexTarget::Tex2D, c.f, 1, 1);
@@ -217,10 +228,9 @@ TEST(Texture, FormatDecodeAndExpansion) {
     // A fragment program's view: GL's table for ALPHA (like the combiners), HILO as
     // (hi, lo, 1, 1).
     const std::vector<std::pair<Case, std::array<double, 4>>> program = {
-        {cases[3], {0, 0, 0, k64}},
-        {cases[5], {32768.0 / 65535.0, 1, 1, 1}},
-        {cases[6], {-1, 0.5, 1, 1}},
-        {cases[1], {k128, k128, k128, k64}},
+        {cases[3], {0, 0, 0, k64}},      {cases[5], {32768.0 / 65535.0, 1, 1, 1}},
+        {cases[6], {-1, 0.5, 1, 1}},     {cases[1], {k128, k128, k128, k64}},
+        {cases[10], {-1, 0.5, k128, 1}}, {cases[12], {0.25, -1, k64, k128}},
     };
     for (const auto& [c, want] : program) {
         Texture tex(TexTarget::Tex2D, c.f, 1, 1);
@@ -622,7 +632,12 @@ TEST(Texture, BilinearFixedFormatsMatchLongDoubleModel) {
                         {TexFormat::SIGNED_RGBA8, SignedDecode::Gl},
                         {TexFormat::HILO16, SignedDecode::Nvidia},
                         {TexFormat::SIGNED_HILO16, SignedDecode::Nvidia},
-                        {TexFormat::SIGNED_HILO16, SignedDecode::Gl}};
+                        {TexFormat::SIGNED_HILO16, SignedDecode::Gl},
+                        {TexFormat::DSDT8, SignedDecode::Nvidia},
+                        {TexFormat::DSDT8_MAG8, SignedDecode::Nvidia},
+                        {TexFormat::DSDT8_MAG8, SignedDecode::Gl},
+                        {TexFormat::DSDT8_MAG8_INTENSITY8, SignedDecode::Nvidia},
+                        {TexFormat::DSDT8_MAG8_INTENSITY8, SignedDecode::Gl}};
     std::mt19937_64 rng(kSeed + 2);
     std::uniform_int_distribution<int> logSize(0, 3), wrapDist(0, 4), bitsDist(1, 8);
     std::uniform_int_distribution<uint32_t> word;
@@ -643,13 +658,13 @@ TEST(Texture, BilinearFixedFormatsMatchLongDoubleModel) {
             const auto consumer = trial % 2 ? TexConsumer::TextureShader : TexConsumer::Combiner;
             const SamplerParams p = deriveSampler(tex, st, k, consumer);
             const int bits = componentBits(fm.f), nc = componentCount(fm.f);
-            const bool sgn = isSignedFormat(fm.f);
             for (int i = 0; i < 200; ++i) {
                 const float cs = coord(rng), ct = coord(rng);
                 const ModelAxis ax = modelAxis(cs, nx, st.wrap[0], k.weightBits);
                 const ModelAxis ay = modelAxis(ct, ny, st.wrap[1], k.weightBits);
                 std::array<double, 4> comps{0, 0, 0, 0};
                 for (int c = 0; c < nc; ++c) {
+                    const bool sgn = isSignedComponent(fm.f, c);  // DSDT_MAG: ds, dt only
                     long double X = 0;  // Σ w·c (unsigned, NVIDIA) or Σ w·(2c+1) (GL)
                     for (int dy = 0; dy < 2; ++dy)
                         for (int dx = 0; dx < 2; ++dx) {
@@ -722,7 +737,7 @@ TEST(Texture, BilinearFixedFormatsMatchLongDoubleModel) {
 // and every result inside its format's range.
 TEST(Texture, FuzzEveryFormatWrapAndFilterStaysInRange) {
     std::mt19937_64 rng(kSeed + 3);
-    std::uniform_int_distribution<int> fmtDist(0, 10), tgtDist(0, 3), wrapDist(0, 4), sz(1, 6),
+    std::uniform_int_distribution<int> fmtDist(0, 12), tgtDist(0, 3), wrapDist(0, 4), sz(1, 6),
         bitsDist(0, 10), rbits(0, 16), coin(0, 1);
     std::uniform_int_distribution<uint32_t> word;
     std::uniform_real_distribution<float> coord(-3.f, 4.f);
