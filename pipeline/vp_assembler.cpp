@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <initializer_list>
 #include <optional>
 
 #include "pipeline/arb_program_parser.h"
@@ -425,6 +426,22 @@ class ArbAssembler final : public arb::Parser {
         lex_.expect(';', "';' after the option");
     }
 
+    // ".word" when the token after the next '.' is one of `words`: consumes both and returns
+    // the word; otherwise consumes nothing and returns "" (the dot then starts a swizzle or a
+    // write mask). One token of look-ahead past the dot, as the fragment assembler does.
+    std::string_view acceptDotWord(std::initializer_list<std::string_view> words) {
+        if (!lex_.peek().is('.')) return {};
+        ProgramLexer ahead = lex_;
+        ahead.next();
+        for (std::string_view w : words)
+            if (ahead.peek().is(w)) {
+                lex_ = ahead;
+                lex_.next();
+                return w;
+            }
+        return {};
+    }
+
     // vertex.<binding> → generic attribute index (conventional ones alias NV's numbering).
     int attribBinding(const Token& vertexTok) override {
         (void)vertexTok;
@@ -441,15 +458,9 @@ class ArbAssembler final : public arb::Parser {
         } else if (b.text == "normal") {
             index = 2;
         } else if (b.text == "color") {
-            index = 3;
-            if (lex_.accept('.')) {
-                const Token c = lex_.expectIdentifier("primary or secondary");
-                if (c.text == "secondary") {
-                    index = 4;
-                } else if (c.text != "primary") {
-                    lex_.fail(c, "expected primary or secondary");
-                }
-            }
+            // vertex.color[.primary|.secondary]; any other word after a dot is the operand's
+            // swizzle (vertex.color.x), left for the caller.
+            index = acceptDotWord({"primary", "secondary"}) == "secondary" ? 4 : 3;
         } else if (b.text == "fogcoord") {
             index = 5;
         } else if (b.text == "texcoord") {
@@ -483,24 +494,15 @@ class ArbAssembler final : public arb::Parser {
         if (b.text == "position") {
             out = kOutHPOS;
         } else if (b.text == "color") {
+            // result.color[.front|.back][.primary|.secondary]; another word after a dot is
+            // the write mask (result.color.xyz), left for the caller.
             bool back = false, secondary = false;
-            if (lex_.accept('.')) {
-                Token c = lex_.expectIdentifier("front, back, primary or secondary");
-                if (c.text == "front" || c.text == "back") {
-                    back = c.text == "back";
-                    if (lex_.accept('.')) {
-                        c = lex_.expectIdentifier("primary or secondary");
-                        if (c.text == "secondary") {
-                            secondary = true;
-                        } else if (c.text != "primary") {
-                            lex_.fail(c, "expected primary or secondary");
-                        }
-                    }
-                } else if (c.text == "secondary") {
-                    secondary = true;
-                } else if (c.text != "primary") {
-                    lex_.fail(c, "expected front, back, primary or secondary");
-                }
+            const std::string_view side = acceptDotWord({"front", "back", "primary", "secondary"});
+            if (side == "front" || side == "back") {
+                back = side == "back";
+                secondary = acceptDotWord({"primary", "secondary"}) == "secondary";
+            } else {
+                secondary = side == "secondary";
             }
             out = back ? (secondary ? kOutBFC1 : kOutBFC0) : (secondary ? kOutCOL1 : kOutCOL0);
         } else if (b.text == "fogcoord") {

@@ -330,6 +330,47 @@ TEST(VpAssemblerArb, AcceptsTheFullBindingGrammar) {
     EXPECT_TRUE(sawLightModel);
 }
 
+// A swizzle or write mask right after vertex.color / result.color (vertex.color.x,
+// result.color.xyz) is not taken for a .primary/.secondary/.front/.back binding word.
+TEST(VpAssemblerArb, ColorBindingsTakeASwizzleOrWriteMaskAfterTheDot) {
+    const auto p = assembleVertexProgram(
+        "!!ARBvp1.0\nMOV result.position, vertex.position;\n"
+        "MOV result.color.xyz, vertex.color.x;\n"
+        "MOV result.color.back.w, vertex.color.secondary.zyxw;\n"
+        "MOV result.color.secondary.y, -vertex.color.primary.w;\n"
+        "MOV result.color.front.secondary.x, vertex.color;\nEND");
+    ASSERT_EQ(p.code.size(), 5u);
+    const VpInstruction& a = p.code[1];
+    EXPECT_EQ(a.dst.file, VpFile::Output);
+    EXPECT_EQ(a.dst.index, kOutCOL0);
+    EXPECT_EQ(a.dst.mask, 0x7);
+    EXPECT_EQ(a.src[0].file, VpFile::Attrib);
+    EXPECT_EQ(a.src[0].index, 3);  // vertex.color = vertex.attrib[3]
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(a.src[0].swizzle[c], kSelX);
+    const VpInstruction& b = p.code[2];
+    EXPECT_EQ(b.dst.index, kOutBFC0);
+    EXPECT_EQ(b.dst.mask, 0x8);
+    EXPECT_EQ(b.src[0].index, 4);  // secondary
+    EXPECT_EQ(std::vector<int>(b.src[0].swizzle, b.src[0].swizzle + 4),
+              (std::vector<int>{kSelZ, kSelY, kSelX, kSelW}));
+    const VpInstruction& c = p.code[3];
+    EXPECT_EQ(c.dst.index, kOutCOL1);
+    EXPECT_EQ(c.dst.mask, 0x2);
+    EXPECT_EQ(c.src[0].index, 3);
+    EXPECT_EQ(c.src[0].negate, 0xF);
+    EXPECT_EQ(c.src[0].swizzle[0], kSelW);
+    const VpInstruction& d = p.code[4];
+    EXPECT_EQ(d.dst.index, kOutCOL1);
+    EXPECT_EQ(d.dst.mask, 0x1);
+    EXPECT_EQ(p.attribsRead, (1u << 0) | (1u << 3) | (1u << 4));
+    // Any other word after the dot is a (bad) swizzle, located at the word.
+    const Failure f = fails("!!ARBvp1.0\nMOV result.position, vertex.color.tertiary;\nEND");
+    EXPECT_EQ(f.line, 2);
+    EXPECT_EQ(f.token, "tertiary");
+    const Failure g = fails("!!ARBvp1.0\nMOV result.color.left, vertex.color;\nEND");
+    EXPECT_EQ(g.token, "left");
+}
+
 // Mutated programs never crash the assembler: they load or fail with a located error.
 TEST(VpAssemblerFuzz, MutationsFailCleanly) {
     const std::string seeds[] = {
