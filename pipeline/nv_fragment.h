@@ -52,6 +52,19 @@ class NvFragmentStage final : public FragmentStage {
     void run(std::span<const FragmentQuad<double>> quads, const TextureAccess<double>& tex,
              std::span<FragmentResult<double>> results) const override;
 
+    // Fused combiner forms, recognised from the setup at construction (a normalised key: only
+    // what the result depends on is compared): one general stage writing TEXTURE0·ONE
+    // (pass-through) or TEXTURE0·PRIMARY (modulate) to SPARE0.rgb and TEXTURE0.a·ONE to
+    // SPARE0.a, the final combiner outputting SPARE0 (D and G; A, B, C zero), fixed arithmetic
+    // — the pt/preint and pt/stein setups. They evaluate the register codes directly
+    // (round(k_t·k_p/S) per combiner.round) instead of running the combiner program; the
+    // texture-shader stages run as usual. Bit-identical to the program
+    // (tests/pipeline/nv_fragment_test.cpp compares both on random setups and quads).
+    enum class Fused : uint8_t { None, Texture0, Texture0TimesPrimary };
+    Fused fused() const { return fused_; }
+    // Testing: false runs the combiner program even for a fused form.
+    void setFastPaths(bool on) { fastPaths_ = on; }
+
     const CombinerProgram& combiners() const { return rc_; }
     const std::optional<TextureShaderProgram>& textureShader() const { return ts_; }
 
@@ -66,6 +79,8 @@ class NvFragmentStage final : public FragmentStage {
     VaryingSpec inputs_{};
     bool writesDepth_ = false;
     uint8_t texNeeded_ = 0;  // bit u: TEXTUREu is read by the combiners
+    Fused fused_ = Fused::None;
+    bool fastPaths_ = true;
 };
 
 }  // namespace tetrast::pipeline

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <bit>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -244,6 +245,117 @@ TEST(NvFragment, CullFragmentKillsTheLanesItRejects) {
                 EXPECT_EQ(std::vector<uint8_t>(p, p + 4), (std::vector<uint8_t>{255, 128, 0, 255}))
                     << x;
         }
+}
+
+}  // namespace
+}  // namespace tetrast::pipeline
+
+namespace tetrast::pipeline {
+namespace {
+
+// The pt/preint (pass-through) and pt/stein (· PRIMARY) combiner setups, as tetra/pt_render.cpp
+// builds them.
+CombinerSetup ptCombiners(bool modulate) {
+    CombinerSetup c;
+    c.numGeneral = 1;
+    GeneralCombiner& g = c.general[0];
+    g.rgb = {};
+    g.rgb.a = in(CombReg::Texture0);
+    g.rgb.b = modulate ? in(CombReg::Primary)
+                       : CombInput{CombReg::Zero, CombMapping::UnsignedInvert, CombUsage::Rgb};
+    g.rgb.abOutput = CombReg::Spare0;
+    g.alpha = {};
+    g.alpha.a = in(CombReg::Texture0, CombUsage::Alpha);
+    g.alpha.b = {CombReg::Zero, CombMapping::UnsignedInvert, CombUsage::Alpha};
+    g.alpha.c = g.alpha.d = in(CombReg::Zero, CombUsage::Alpha);
+    g.alpha.abOutput = CombReg::Spare0;
+    c.final.a = c.final.b = c.final.c = c.final.e = c.final.f = in(CombReg::Zero);
+    c.final.d = in(CombReg::Spare0);
+    c.final.g = in(CombReg::Spare0, CombUsage::Alpha);
+    return c;
+}
+
+// Fused combiner forms vs the combiner program on random knobs, textures, coordinates and
+// colours: every output bit and kill mask equal.
+TEST(NvFragment, FusedCombinerFormsAreBitIdenticalToTheProgram) {
+    std::mt19937 rng(4242);
+    std::uniform_real_distribution<float> u(-0.25f, 1.25f), coord(-0.5f, 1.5f);
+    const raster::TexFormat formats[] = {raster::TexFormat::RGBA8, raster::TexFormat::L8,
+                                         raster::TexFormat::LA8,   raster::TexFormat::A8,
+                                         raster::TexFormat::I8,    raster::TexFormat::SIGNED_RGBA8};
+    const CombRound rounds[] = {CombRound::WriteNearest, CombRound::WriteTruncate,
+                                CombRound::ProductNearest, CombRound::ProductTruncate};
+    int fusedSeen[3] = {0, 0, 0};
+    for (int trial = 0; trial < 240; ++trial) {
+        Profile p = Profile::gf3();
+        p.combiner.bits = trial % 3 == 0 ? 9 : 2 + int(rng() % 15);
+        p.combiner.round = rounds[rng() % 4];
+        NvFragmentSetup setup;
+        setup.combiners = ptCombiners(trial % 2 == 1);
+        const int shape = int(rng() % 8);  // a few non-fused neighbours of the two forms
+        if (shape == 0) setup.combiners.general[0].rgb.scale = CombScale::Two;
+        if (shape == 1) setup.combiners.final.a = in(CombReg::Primary);
+        if (shape == 2) setup.combiners.general[0].alpha.b = in(CombReg::Primary, CombUsage::Alpha);
+        const bool is3d = rng() % 2 == 0;
+        const bool shaders = rng() % 4 != 0;  // else conventional texturing
+        if (shaders) {
+            TextureShaderSetup ts;
+            ts.stages[0].op = is3d ? TsOp::Texture3D : TsOp::Texture2D;
+            setup.textureShader = ts;
+        }
+        NvFragmentStage fast(setup, p), program(setup, p);
+        program.setFastPaths(false);
+        const auto expected = shape <= 2  ? NvFragmentStage::Fused::None
+                              : trial % 2 ? NvFragmentStage::Fused::Texture0TimesPrimary
+                                          : NvFragmentStage::Fused::Texture0;
+        ASSERT_EQ(fast.fused(), expected) << "trial " << trial;
+        ++fusedSeen[int(fast.fused())];
+
+        const raster::TexFormat fmt = formats[rng() % 6];
+        const int n = 1 + int(rng() % 5);
+        auto texture = std::make_shared<raster::Texture>(
+            is3d ? raster::TexTarget::Tex3D : raster::TexTarget::Tex2D, fmt, n, n, is3d ? n : 1);
+        std::vector<uint8_t> raw(texture->raw().size());
+        for (auto& b : raw) b = uint8_t(rng());
+        texture->uploadRaw(raw);
+        raster::SamplerState ss;
+        ss.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::Repeat,
+                   raster::WrapMode::ClampToEdge};
+        TextureAccess<float> tex;
+        tex.units[0] = {texture.get(), raster::deriveSampler(*texture, ss, p.tex)};
+
+        std::vector<FragmentQuad<float>> quads(kQuadBatch);
+        for (auto& q : quads) {
+            q.mask = 1 + uint32_t(rng() % 15);
+            for (auto& g : q.v)
+                for (auto& c : g)
+                    for (float& x : c) x = coord(rng);
+            for (auto& c : q.v[int(Varying::Col0)])
+                for (float& x : c) x = u(rng);
+            for (float& x : q.v[3][3]) x = 0.5f + coord(rng);  // q of TEX0
+            for (auto& c : q.pos)
+                for (float& x : c) x = coord(rng);
+        }
+        std::vector<FragmentResult<float>> a(kQuadBatch), b(kQuadBatch);
+        fast.run(quads, tex, a);
+        program.run(quads, tex, b);
+        for (size_t i = 0; i < quads.size(); ++i) {
+            ASSERT_EQ(a[i].kill, b[i].kill);
+            for (int l = 0; l < 4; ++l) {
+                const float fa[4] = {a[i].color.r[l], a[i].color.g[l], a[i].color.b[l],
+                                     a[i].color.a[l]};
+                const float fb[4] = {b[i].color.r[l], b[i].color.g[l], b[i].color.b[l],
+                                     b[i].color.a[l]};
+                for (int c = 0; c < 4; ++c)
+                    ASSERT_EQ(std::bit_cast<uint32_t>(fa[c]), std::bit_cast<uint32_t>(fb[c]))
+                        << "trial " << trial << " quad " << i << " lane " << l << " comp " << c
+                        << " bits " << p.combiner.bits << " format " << raster::toString(fmt);
+            }
+        }
+    }
+    EXPECT_GT(fusedSeen[1], 40);
+    EXPECT_GT(fusedSeen[2], 40);
+    EXPECT_GT(fusedSeen[0], 40);
 }
 
 }  // namespace
