@@ -131,6 +131,10 @@ struct CInstruction {
 struct FpCompiledProgram {
     std::vector<CInstruction> code;
     std::vector<uint8_t> attribComps;  // per attribute: components any instruction reads
+    // Per temporary: components some instruction reads before any instruction wrote them
+    // (they must start at 0 as in the generic interpreter; the others are always written
+    // first — the program is straight-line code).
+    std::vector<uint8_t> tempZero;
 };
 
 namespace {
@@ -190,6 +194,8 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
                                                         const std::vector<double>& table) {
     auto cp = std::make_shared<FpCompiledProgram>();
     cp->attribComps.assign(kFpAttribs, 0);
+    cp->tempZero.assign(size_t(d.tempsUsed), 0);
+    std::vector<uint8_t> written(size_t(d.tempsUsed), 0);
     for (const FpInstruction& ins : d.code) {
         CInstruction ci;
         ci.shape = shapeOf(ins.op);
@@ -223,7 +229,22 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
             }
             if (s.file == VpFile::Attrib && ci.shape == CShape::Step)
                 cp->attribComps[s.index] = 0xF;
+            if (s.file == VpFile::Temp) {
+                // `step` fetches all four swizzled components; the compiled shapes `need`.
+                const uint8_t fetched = ci.shape == CShape::Step ? 0xF : need;
+                uint8_t comps = 0;
+                for (int c = 0; c < 4; ++c)
+                    if ((fetched >> c & 1) && !o.isConst[c]) comps |= uint8_t(1u << o.comp[c]);
+                cp->tempZero[s.index] |= uint8_t(comps & ~written[s.index]);
+            }
             if (ci.dstTemp && s.file == VpFile::Temp && s.index == ins.dst.index) ci.hazard = 1;
+        }
+        if (ci.dstTemp && ins.op != FpOpcode::KIL) {
+            // Components surely written (XPD keeps w, SCS keeps z and w).
+            uint8_t m = ins.dst.mask;
+            if (ins.op == FpOpcode::XPD) m &= 0x7;
+            if (ins.op == FpOpcode::SCS) m &= 0x3;
+            written[ins.dst.index] |= m;
         }
         cp->code.push_back(ci);
     }
@@ -260,6 +281,10 @@ struct Interp {
     void texture(const FpInstruction& ins, double s[4][kLanes], double res[4][kLanes]) const {
         const auto& unit = tex.units[ins.unit];
         const bool complete = unit.texture && unit.texture->target() == ins.target;
+        // Texels expand as a fragment program sees them (HILO → (hi, lo, 1, 1);
+        // raster/texture.h), whatever consumer the device derived the unit for.
+        SamplerParams p = unit.params;
+        p.consumer = raster::TexConsumer::FragmentProgram;
         for (int q = 0; q * 4 < n; ++q) {
             const int b = q * 4;
             if (!complete) {
@@ -283,10 +308,6 @@ struct Interp {
                 qc.r[k] = static_cast<Real>(z);
             }
             QuadColor<Real> out;
-            // Texels expand as a fragment program sees them (HILO → (hi, lo, 1, 1);
-            // raster/texture.h), whatever consumer the device derived the unit for.
-            SamplerParams p = unit.params;
-            p.consumer = raster::TexConsumer::FragmentProgram;
             if (ins.op == FpOpcode::TXB && p.minLinear != p.magLinear) {
                 // λ' = log2 ρ + bias: magnify iff ρ² ≤ (2^(c − bias))², per fragment.
                 const double rho2 = quadRho2<Real>(p, qc);
@@ -305,8 +326,12 @@ struct Interp {
                     out.b[k] = v[2];
                     out.a[k] = v[3];
                 }
-            } else {
+            } else if (tex.generic) {
                 tex.sample(ins.unit, qc, out, 0xF, raster::TexConsumer::FragmentProgram);
+            } else {
+                // What tex.sample does off the generic routine, without copying the unit's
+                // sampler for every quad.
+                raster::sampleQuad<Real>(p, *unit.texture, qc, out, 0xF);
             }
             for (int k = 0; k < 4; ++k) {
                 res[0][b + k] = static_cast<double>(out.r[k]);
@@ -663,8 +688,11 @@ void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compi
                 }
             }
         }
-        for (int t = 0; t < prog.tempsUsed; ++t)
-            for (int c = 0; c < 4; ++c) std::fill_n(lanePtr(r.temp, t, c), n, 0.0);
+        for (int t = 0; t < prog.tempsUsed; ++t) {
+            const uint8_t zero = compiled ? compiled->tempZero[size_t(t)] : 0xF;
+            for (int c = 0; c < 4; ++c)
+                if ((zero >> c) & 1) std::fill_n(lanePtr(r.temp, t, c), n, 0.0);
+        }
         for (int c = 0; c < 4; ++c)
             std::fill_n(lanePtr(r.out, kFpOutColor, c), n, c == 3 ? 1.0 : 0.0);
         if (prog.writesDepth) {

@@ -61,6 +61,14 @@ std::vector<uint8_t> noiseBytes(int size) {
     return b;
 }
 
+// Per-thread arrays of the CPU split, reused across frames (renderKraus).
+struct KrausScratch {
+    std::vector<double> front, back, scal;
+    std::vector<uint8_t> count, ptClass;
+    std::vector<std::array<std::array<uint8_t, 3>, 4>> piece;
+    std::vector<uint32_t> indices;
+};
+
 }  // namespace
 
 std::shared_ptr<raster::Texture> krausNoiseTexture() {
@@ -159,14 +167,34 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
     const bool persp = rq.camera.projection == Projection::Perspective;
     const glm::dvec3 eye = rq.camera.eye, dir = rq.camera.viewDir();
     const size_t nd = drawList.size();
-    std::vector<double> front(nd * 5 * 3), back(nd * 5 * 3), scal(nd * 5 * 2);
-    std::vector<uint8_t> count(nd, 0), ptClass(nd, 0);
-    std::vector<std::array<std::array<uint8_t, 3>, 4>> piece(nd);
+    // The split's arrays (about 40 MB for Blunt Fin) are kept per thread from one frame to
+    // the next: fresh allocations of that size cost page faults and zeroing every frame.
+    // Every element the draw reads is written below (tets behind the eye get zeros).
+    thread_local KrausScratch scratch;
+    KrausScratch& buf = scratch;
+    buf.front.resize(nd * 5 * 3);
+    buf.back.resize(nd * 5 * 3);
+    buf.scal.resize(nd * 5 * 2);
+    buf.count.resize(nd);
+    buf.ptClass.resize(nd);
+    buf.piece.resize(nd);
+    std::vector<double>& front = buf.front;
+    std::vector<double>& back = buf.back;
+    std::vector<double>& scal = buf.scal;
+    std::vector<uint8_t>& count = buf.count;
+    std::vector<uint8_t>& ptClass = buf.ptClass;
+    std::vector<std::array<std::array<uint8_t, 3>, 4>>& piece = buf.piece;
     parallelFor(nd, 1024, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             std::array<glm::dvec3, 4> p;
             std::array<double, 4> sv;
-            if (!gatherTet(mesh, drawList[i], vp, p, sv)) continue;  // count stays 0: counted below
+            if (!gatherTet(mesh, drawList[i], vp, p, sv)) {
+                count[i] = 0;  // counted below; its five vertices are drawn by no index
+                std::fill_n(front.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
+                std::fill_n(back.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
+                std::fill_n(scal.begin() + std::ptrdiff_t(i * 10), 10, 0.0);
+                continue;
+            }
             const KrausSplit ks = splitTet(p, sv, vp, persp, eye, dir);
             count[i] = static_cast<uint8_t>(ks.count);
             ptClass[i] = static_cast<uint8_t>(ks.ptClass);
@@ -183,7 +211,8 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
             }
         }
     });
-    std::vector<uint32_t> indices;
+    std::vector<uint32_t>& indices = buf.indices;
+    indices.clear();
     indices.reserve(nd * 12);
     for (size_t i = 0; i < nd; ++i) {
         if (count[i] == 0) {
