@@ -369,9 +369,9 @@ TEST(RenderKraus, ImagesAreIdenticalForAnyThreadCount) {
 // attenuated (the whole 1 − T is lost); with dithering A_s = 1 with probability 255a, and each
 // such fragment takes one step of 1/255 off a destination that is still ≥ 128/255, so the
 // attenuation is kept in expectation (to a relative error of about 1 − d ≈ 1 − T, since the
-// exact step would be d/255).  This is also why dithering does not help on a dark background
-// with emissive cells (the first attempt on a 10³ grid, 0.0051 vs 0.0050): there the error is
-// the rounding of the premultiplied colour, which dithering alpha leaves alone, and the
+// exact step would be d/255).  This is most likely also why dithering does not help on a dark
+// background with emissive cells (the first attempt on a 10³ grid, 0.0051 vs 0.0050): there the
+// error is the rounding of the premultiplied colour, which dithering alpha leaves alone, and the
 // attenuated destination d·a is below half a step anyway.
 TEST(RenderKraus, AlphaDitheringKeepsFaintAttenuationOnAnEightBitBuffer) {
     // tau 0.02 at the centre of a 16^3 grid (cells 0.125 wide): a ≤ 0.02 · 0.125·√3 ≈ 0.0043
