@@ -129,6 +129,7 @@ void kahnOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera& c
     }
     out.clear();
     out.reserve(n);
+    s.cyclic.clear();
     for (uint32_t c = 0; c < n; ++c)
         if (indeg[c] == 0) out.push_back(c);
     // `out` doubles as the FIFO: emitted cells are exactly the queue prefix.
@@ -187,6 +188,9 @@ void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera&
     auto breakComponent = [&](size_t first, size_t size) {
         s.comp.assign(s.sccStack.begin() + static_cast<std::ptrdiff_t>(first), s.sccStack.end());
         for (uint32_t c : s.comp) state[c] = 3;  // in this component, not yet emitted
+        s.cyclic.insert(s.cyclic.end(), s.comp.begin(), s.comp.end());
+        if (std::all_of(s.comp.begin(), s.comp.end(), [&](uint32_t c) { return c < g.tetCount; }))
+            ++cycles.tetOnly;
         using Entry = std::pair<double, uint32_t>;
         auto later = [](const Entry& a, const Entry& b) {  // heap order: farthest, lower index
             return a.first < b.first || (a.first == b.first && a.second > b.second);

@@ -56,6 +56,8 @@ struct CycleCount {
     size_t cells = 0;       // cells in them
     size_t tets = 0;        // tets among those cells
     size_t forced = 0;      // cells emitted before all their in-component predecessors
+    size_t tetOnly = 0;     // components of tets only (cycles of the mesh itself, no
+                            // auxiliary cell involved)
 };
 
 // Reusable per-frame buffers.
@@ -63,6 +65,9 @@ struct TraversalScratch {
     std::vector<uint32_t> indegree, queue, index, low, sccStack, callCell, callPos, comp;
     std::vector<uint8_t> state;
     std::vector<double> key;
+    // Every cell of a component with more than one cell, appended by tarjanOrder (the
+    // caller clears it per frame; kahnOrder does).
+    std::vector<uint32_t> cyclic;
 };
 
 // Kahn's algorithm (FIFO seeded with in-degree-0 cells in index order); cells it cannot

@@ -92,6 +92,10 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
                              fmt::format("tet {} appears twice (first at entry {})", t, pos[t]));
         pos[t] = static_cast<int64_t>(i);
     }
+    if (!opt.cycleTets.empty() && opt.cycleTets.size() != n)
+        throw InputError(fmt::format("sort check: cycle mask has {} entries, the mesh has {} tets",
+                                     opt.cycleTets.size(), n));
+    const bool mask = !opt.cycleTets.empty();
     camera.validate("sort check camera");
 
     // The sub-grid of pixels whose centre rays are shot.
@@ -231,6 +235,15 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
             part.pairsChecked += seg.size() * (seg.size() - 1) / 2;
             part.invertedPairs += inv;
             if (inv > 0) ++part.raysWithViolations;
+            uint64_t invOut = inv;
+            if (mask && inv > 0) {
+                seq.clear();
+                for (const Segment& sg : seg)
+                    if (!opt.cycleTets[sg.tet]) seq.push_back(-pos[sg.tet]);
+                invOut = countInversions(seq, tmp, 0, seq.size());
+            }
+            part.invertedPairsOutsideCycles += invOut;
+            if (invOut > 0) ++part.raysWithViolationsOutsideCycles;
         }
         std::lock_guard lock(m);
         total.raysHit += part.raysHit;
@@ -239,6 +252,8 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
         total.raysWithViolations += part.raysWithViolations;
         total.pairsChecked += part.pairsChecked;
         total.invertedPairs += part.invertedPairs;
+        total.raysWithViolationsOutsideCycles += part.raysWithViolationsOutsideCycles;
+        total.invertedPairsOutsideCycles += part.invertedPairsOutsideCycles;
         total.tetsOnRays += part.tetsOnRays;
         total.maxTetsOnRay = std::max(total.maxTetsOnRay, part.maxTetsOnRay);
     });

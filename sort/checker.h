@@ -22,6 +22,10 @@ struct CheckOptions {
     // Segments shorter than this fraction of the bounding-box diagonal are ignored: a ray
     // grazing an edge or vertex has no meaningful order there.
     double minSegment = 1e-7;
+    // Optional (empty or one entry per tet): tets whose place came from a cycle fall-back
+    // (Sorter::cycleTetMask). Pairs of two tets outside it are counted separately: a graph
+    // order without missing links inverts none of them (see CheckResult).
+    std::span<const uint8_t> cycleTets{};
 };
 
 struct CheckResult {
@@ -33,6 +37,13 @@ struct CheckResult {
                                     // or a self-overlapping mesh)
     uint64_t pairsChecked = 0;      // pairs of tets on the same ray
     uint64_t invertedPairs = 0;     // pairs drawn front before back
+    // The same counts restricted to pairs of tets that are both outside CheckOptions::
+    // cycleTets (equal to the totals when it is empty). For a graph sort these must be 0:
+    // the ray from the back tet to the front one crosses a chain of cells joined by faces,
+    // each face an edge of the graph, so the back tet's component precedes the front one's
+    // in any topological layout; what remains is attributable to the cycle fall-back.
+    size_t raysWithViolationsOutsideCycles = 0;
+    uint64_t invertedPairsOutsideCycles = 0;
     size_t maxTetsOnRay = 0;
     size_t tetsOnRays = 0;  // total ray/tet crossings
     double seconds = 0;

@@ -18,199 +18,13 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "sort/convexify_geometry.h"
 
 namespace tetrast::sort {
 
 namespace {
 
-using Poly = std::vector<glm::dvec3>;
-
-struct Plane {
-    glm::dvec3 n;  // unit
-    double d;
-    double dist(const glm::dvec3& p) const { return glm::dot(n, p) - d; }
-};
-
-struct BoundaryTri {
-    glm::dvec3 v[3];  // outward (counter-clockwise seen from outside)
-    Plane plane;      // outward unit normal
-    uint32_t tet;
-    int face;
-    std::array<uint32_t, 3> id;  // mesh vertex ids of v
-    bool concavity = false;      // a neighbour bends behind the plane (seed §6.2)
-};
-
-struct Fragment {
-    Poly v;
-    uint32_t tri;
-};
-
-struct RegionFace {
-    Poly v;
-    int32_t plane;  // index into the plane table (container planes and cuts)
-    bool flip;      // outward normal of the region face is −n (true) or +n (false)
-};
-
-struct Region {
-    std::vector<RegionFace> faces;
-    std::vector<Fragment> frags;
-};
-
-struct Cut {
-    Plane plane;
-    // The boundary fragments lying in this cut within its node's region (only they can
-    // touch the faces that leaves have on this cut).
-    std::vector<Fragment> coplanar;
-};
-
-struct SplitMix {
-    uint64_t s;
-    uint64_t next() {
-        uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-};
-
-double polyArea(const Poly& p) {
-    if (p.size() < 3) return 0.0;
-    glm::dvec3 a(0.0);
-    for (size_t i = 1; i + 1 < p.size(); ++i) a += glm::cross(p[i] - p[0], p[i + 1] - p[0]);
-    return 0.5 * glm::length(a);
-}
-
-// Splits a convex polygon by the plane; vertices within eps count as on it. Points on the
-// plane (vertices and edge crossings) are appended to `onPlane`.
-void splitPoly(const Poly& in, const Plane& pl, double eps, Poly& pos, Poly& neg, Poly* onPlane) {
-    pos.clear();
-    neg.clear();
-    const size_t n = in.size();
-    std::vector<double> s(n);
-    for (size_t i = 0; i < n; ++i) {
-        s[i] = pl.dist(in[i]);
-        if (std::abs(s[i]) <= eps) s[i] = 0.0;
-    }
-    for (size_t i = 0; i < n; ++i) {
-        const size_t j = (i + 1) % n;
-        const glm::dvec3& a = in[i];
-        if (s[i] >= 0) pos.push_back(a);
-        if (s[i] <= 0) neg.push_back(a);
-        if (s[i] == 0 && onPlane) onPlane->push_back(a);
-        if ((s[i] > 0 && s[j] < 0) || (s[i] < 0 && s[j] > 0)) {
-            const double t = s[i] / (s[i] - s[j]);
-            const glm::dvec3 x = a + (in[j] - a) * t;
-            pos.push_back(x);
-            neg.push_back(x);
-            if (onPlane) onPlane->push_back(x);
-        }
-    }
-}
-
-// An orthonormal basis (u, w) of the plane with normal n.
-void planeBasis(const glm::dvec3& n, glm::dvec3& u, glm::dvec3& w) {
-    const glm::dvec3 a = std::abs(n.x) < 0.6 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-    u = glm::normalize(glm::cross(n, a));
-    w = glm::cross(n, u);
-}
-
-// Convex hull (counter-clockwise about n) of points lying on a plane; near-duplicates merge.
-Poly hullOnPlane(const Poly& pts, const glm::dvec3& n, double eps) {
-    if (pts.size() < 3) return {};
-    glm::dvec3 u, w;
-    planeBasis(n, u, w);
-    std::vector<std::pair<glm::dvec2, size_t>> p(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) p[i] = {{glm::dot(pts[i], u), glm::dot(pts[i], w)}, i};
-    std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-        return a.first.x < b.first.x || (a.first.x == b.first.x && a.first.y < b.first.y);
-    });
-    auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
-        return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-    };
-    std::vector<std::pair<glm::dvec2, size_t>> h(2 * p.size());
-    size_t k = 0;
-    const double tol = eps * eps;
-    for (size_t i = 0; i < p.size(); ++i) {
-        while (k >= 2 && cross(h[k - 2].first, h[k - 1].first, p[i].first) <= tol) --k;
-        h[k++] = p[i];
-    }
-    for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-        while (k >= t && cross(h[k - 2].first, h[k - 1].first, p[i].first) <= tol) --k;
-        h[k++] = p[i];
-    }
-    h.resize(k > 0 ? k - 1 : 0);
-    Poly out;
-    for (const auto& e : h) {
-        if (!out.empty() && glm::length(pts[e.second] - out.back()) <= eps) continue;
-        out.push_back(pts[e.second]);
-    }
-    while (out.size() > 1 && glm::length(out.front() - out.back()) <= eps) out.pop_back();
-    if (out.size() < 3) return {};
-    return out;
-}
-
-// Area of the intersection of two convex polygons lying (nearly) in the plane with normal n.
-double overlapArea(const Poly& a, const Poly& b, const glm::dvec3& n) {
-    glm::dvec3 u, w;
-    planeBasis(n, u, w);
-    auto proj = [&](const Poly& p) {
-        std::vector<glm::dvec2> q(p.size());
-        for (size_t i = 0; i < p.size(); ++i) q[i] = {glm::dot(p[i], u), glm::dot(p[i], w)};
-        // Counter-clockwise.
-        double area = 0;
-        for (size_t i = 0; i < q.size(); ++i) {
-            const glm::dvec2& s = q[i];
-            const glm::dvec2& t = q[(i + 1) % q.size()];
-            area += s.x * t.y - s.y * t.x;
-        }
-        if (area < 0) std::reverse(q.begin(), q.end());
-        return q;
-    };
-    std::vector<glm::dvec2> subject = proj(a);
-    const std::vector<glm::dvec2> clip = proj(b);
-    // Bounding-box rejection.
-    glm::dvec2 alo(1e300), ahi(-1e300), blo(1e300), bhi(-1e300);
-    for (const auto& p : subject) alo = glm::min(alo, p), ahi = glm::max(ahi, p);
-    for (const auto& p : clip) blo = glm::min(blo, p), bhi = glm::max(bhi, p);
-    if (alo.x >= bhi.x || blo.x >= ahi.x || alo.y >= bhi.y || blo.y >= ahi.y) return 0.0;
-    std::vector<glm::dvec2> next;
-    for (size_t i = 0; i < clip.size() && !subject.empty(); ++i) {
-        const glm::dvec2 e0 = clip[i], e1 = clip[(i + 1) % clip.size()];
-        auto side = [&](const glm::dvec2& p) {
-            return (e1.x - e0.x) * (p.y - e0.y) - (e1.y - e0.y) * (p.x - e0.x);
-        };
-        next.clear();
-        for (size_t j = 0; j < subject.size(); ++j) {
-            const glm::dvec2 p = subject[j], q = subject[(j + 1) % subject.size()];
-            const double sp = side(p), sq = side(q);
-            if (sp >= 0) next.push_back(p);
-            if ((sp >= 0) != (sq >= 0)) next.push_back(p + (q - p) * (sp / (sp - sq)));
-        }
-        subject.swap(next);
-    }
-    double area = 0;
-    for (size_t i = 0; i < subject.size(); ++i) {
-        const glm::dvec2& s = subject[i];
-        const glm::dvec2& t = subject[(i + 1) % subject.size()];
-        area += s.x * t.y - s.y * t.x;
-    }
-    return 0.5 * std::abs(area);
-}
-
-// Volume of a closed convex polyhedron given by its face polygons.
-double convexVolume(const std::vector<RegionFace>& faces) {
-    glm::dvec3 c(0.0);
-    size_t nv = 0;
-    for (const RegionFace& f : faces)
-        for (const glm::dvec3& v : f.v) c += v, ++nv;
-    if (nv == 0) return 0.0;
-    c /= static_cast<double>(nv);
-    double vol = 0;
-    for (const RegionFace& f : faces)
-        for (size_t i = 1; i + 1 < f.v.size(); ++i)
-            vol += std::abs(glm::dot(f.v[0] - c, glm::cross(f.v[i] - c, f.v[i + 1] - c))) / 6.0;
-    return vol;
-}
+using namespace cvx;
 
 // Generalised winding number of the closed boundary around p (≈1 inside, ≈0 outside).
 double windingNumber(const std::vector<BoundaryTri>& tris, const glm::dvec3& p) {
@@ -489,19 +303,7 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             work.push_back(std::move(keep));
             continue;
         }
-        onPlane.clear();
-        for (const RegionFace& f : reg.faces) {
-            splitPoly(f.v, pl, eps, pa, pb, &onPlane);
-            if (pa.size() >= 3 && polyArea(pa) > areaEps)
-                pos.faces.push_back({pa, f.plane, f.flip});
-            if (pb.size() >= 3 && polyArea(pb) > areaEps)
-                neg.faces.push_back({pb, f.plane, f.flip});
-        }
-        Poly cap = hullOnPlane(onPlane, pl.n, eps);
-        if (!cap.empty()) {
-            pos.faces.push_back({cap, cutId, true});  // positive child: outward is −n
-            neg.faces.push_back({cap, cutId, false});
-        }
+        splitConvex(reg.faces, pl, cutId, eps, areaEps, pos.faces, neg.faces);
         ++r.cuts;
         // Depth first: the negative side is processed after the positive side.
         work.push_back(std::move(neg));
@@ -522,11 +324,13 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
     struct TetLink {
         uint32_t leaf, tri;
         double area;
+        Poly poly;  // the contact polygon
     };
     struct LeafLink {
         uint32_t negLeaf, posLeaf;
         int32_t cut;
         double area;
+        Poly poly;
     };
     std::vector<TetLink> tetLinks;
     std::vector<LeafLink> leafLinks;
@@ -539,12 +343,13 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             for (const Fragment& frag : cuts[c].coplanar) {
                 const uint32_t ti = frag.tri;
                 const BoundaryTri& t = tris[ti];
-                const double area = overlapArea(face.v, frag.v, n);
+                Poly contact = overlapPoly(face.v, frag.v, n, cuts[c].plane.d);
+                const double area = polyArea(contact);
                 if (area <= areaEps) continue;
                 const glm::dvec3 faceOut = face.flip ? -n : n;
                 if (glm::dot(t.plane.n, faceOut) < 0.0) {
                     ++outsideVotes[fr.leaf];
-                    tetLinks.push_back({fr.leaf, ti, area});
+                    tetLinks.push_back({fr.leaf, ti, area, std::move(contact)});
                 } else {
                     ++insideVotes[fr.leaf];
                 }
@@ -554,10 +359,12 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             if (leaves[a.leaf][a.face].flip) continue;  // a: negative-side leaf
             for (const FaceRef& b : refs) {
                 if (!leaves[b.leaf][b.face].flip) continue;
-                const double area =
-                    overlapArea(leaves[a.leaf][a.face].v, leaves[b.leaf][b.face].v, n);
+                Poly contact = overlapPoly(leaves[a.leaf][a.face].v, leaves[b.leaf][b.face].v, n,
+                                           cuts[c].plane.d);
+                const double area = polyArea(contact);
                 if (area > areaEps)
-                    leafLinks.push_back({a.leaf, b.leaf, static_cast<int32_t>(c), area});
+                    leafLinks.push_back(
+                        {a.leaf, b.leaf, static_cast<int32_t>(c), area, std::move(contact)});
             }
         }
     }
@@ -592,6 +399,188 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         if (out) ++r.exteriorLeaves;
     }
 
+    if (options.exteriorCuts) {
+        // The seed's exterior-only cutting (sort/convexify_exterior.cpp) on the exterior
+        // leaves as atoms: the BSP above only decomposes the exterior into convex pieces.
+        std::vector<Atom> atoms;
+        std::vector<uint32_t> atomOfLeaf(leaves.size(), kNoTet);
+        for (uint32_t l = 0; l < leaves.size(); ++l)
+            if (outside[l]) {
+                atomOfLeaf[l] = static_cast<uint32_t>(atoms.size());
+                atoms.push_back({leaves[l]});
+            }
+        std::vector<TetContact> tcs;
+        for (TetLink& tl : tetLinks)
+            if (outside[tl.leaf]) tcs.push_back({atomOfLeaf[tl.leaf], tl.tri, std::move(tl.poly)});
+        std::vector<AtomContact> acs;
+        for (LeafLink& ll : leafLinks)
+            if (outside[ll.negLeaf] && outside[ll.posLeaf])
+                acs.push_back(
+                    {atomOfLeaf[ll.negLeaf], atomOfLeaf[ll.posLeaf], ll.cut, std::move(ll.poly)});
+        const ExteriorParams ep{eps, areaEps, options.cutCandidates, options.concavityCuts};
+        const ExteriorResult er = cutExterior(atoms, tcs, acs, cuts, tris, ep, rng);
+        r.exteriorCuts = er.cuts;
+        r.separations = er.separations;
+        r.atoms = er.atomsAfter;
+        r.rejectedCuts = er.rejected;
+        // Vertex sets per cell, and whether a face's outward plane supports its cell (the
+        // other faces lie between two atoms of the cell).
+        std::vector<uint32_t> cellOf = er.cellOf;
+        size_t cellCount = er.cells;
+        std::vector<std::vector<glm::dvec3>> cellVerts;
+        auto collectVerts = [&] {
+            cellVerts.assign(cellCount, {});
+            for (uint32_t a = 0; a < atoms.size(); ++a)
+                for (const RegionFace& f : atoms[a].faces)
+                    cellVerts[cellOf[a]].insert(cellVerts[cellOf[a]].end(), f.v.begin(), f.v.end());
+            for (auto& cv : cellVerts) {
+                std::sort(cv.begin(), cv.end(), [](const glm::dvec3& a, const glm::dvec3& b) {
+                    return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
+                });
+                cv.erase(std::unique(cv.begin(), cv.end()), cv.end());
+            }
+        };
+        const double supportTol = 16.0 * eps;
+        auto outwardPlane = [&](const RegionFace& f) {
+            const Plane& p = cuts[static_cast<size_t>(f.plane)].plane;
+            return f.flip ? Plane{-p.n, -p.d} : p;
+        };
+        auto supports = [&](const Plane& out, const std::vector<glm::dvec3>& cv) {
+            for (const glm::dvec3& v : cv)
+                if (out.dist(v) > supportTol) return false;
+            return true;
+        };
+        collectVerts();
+        if (options.mergeAuxCells) {
+            // A cut through S also divides parts of S that needed no cut (the seed cuts the
+            // whole sub-volume); neighbouring cells with a convex union are merged again.
+            std::vector<MergeCell> mc(cellCount);
+            std::vector<std::vector<std::pair<int32_t, bool>>> seen(cellCount);
+            for (uint32_t a = 0; a < atoms.size(); ++a) {
+                const uint32_t c = cellOf[a];
+                for (const RegionFace& f : atoms[a].faces) {
+                    const std::pair<int32_t, bool> key{f.plane, f.flip};
+                    if (std::find(seen[c].begin(), seen[c].end(), key) != seen[c].end()) continue;
+                    seen[c].push_back(key);
+                    const Plane out = outwardPlane(f);
+                    if (supports(out, cellVerts[c])) mc[c].planes.push_back(out);
+                }
+            }
+            for (uint32_t c = 0; c < cellCount; ++c) mc[c].verts = cellVerts[c];
+            std::vector<MergeLink> links;
+            for (const AtomContact& ac : acs)
+                if (!ac.poly.empty() && cellOf[ac.neg] != cellOf[ac.pos])
+                    links.push_back({cellOf[ac.neg], cellOf[ac.pos], ac.plane, polyArea(ac.poly)});
+            std::vector<uint32_t> root(cellCount);
+            std::iota(root.begin(), root.end(), 0u);
+            r.merges = mergeConvexUnions(mc, links, cuts, eps, root);
+            std::vector<uint32_t> compact(cellCount, kNoTet);
+            size_t next = 0;
+            for (uint32_t c = 0; c < cellCount; ++c) {
+                uint32_t x = c;
+                while (root[x] != x) x = root[x];
+                if (compact[x] == kNoTet) compact[x] = static_cast<uint32_t>(next++);
+                compact[c] = compact[x];
+            }
+            for (uint32_t& c : cellOf) c = compact[c];
+            cellCount = next;
+            collectVerts();
+        }
+        r.auxCells = cellCount;
+        // Centroids (volume-weighted over the atoms).
+        std::vector<glm::dvec3> weighted(cellCount, glm::dvec3(0.0));
+        std::vector<double> volume(cellCount, 0.0);
+        for (uint32_t a = 0; a < atoms.size(); ++a) {
+            const uint32_t c = cellOf[a];
+            glm::dvec3 m(0.0);
+            size_t nv = 0;
+            for (const RegionFace& f : atoms[a].faces)
+                for (const glm::dvec3& v : f.v) m += v, ++nv;
+            m /= static_cast<double>(std::max<size_t>(nv, 1));
+            const double vol = convexVolume(atoms[a].faces);
+            weighted[c] += m * vol;
+            volume[c] += vol;
+        }
+        const uint32_t base = g.cellCount;
+        for (uint32_t c = 0; c < cellCount; ++c) {
+            const std::vector<glm::dvec3>& cv = cellVerts[c];
+            glm::dvec3 mean(0.0);
+            for (const glm::dvec3& v : cv) mean += v;
+            mean /= static_cast<double>(std::max<size_t>(cv.size(), 1));
+            g.centroid.push_back(volume[c] > 0 ? weighted[c] / volume[c] : mean);
+            ++g.cellCount;
+        }
+        // The cells' faces: atom faces on planes that support the whole cell.
+        r.auxCellFaces.assign(cellCount, {});
+        std::vector<std::vector<std::pair<int32_t, bool>>> facePlanes(cellCount);
+        for (uint32_t a = 0; a < atoms.size(); ++a) {
+            const uint32_t c = cellOf[a];
+            for (const RegionFace& f : atoms[a].faces) {
+                if (!supports(outwardPlane(f), cellVerts[c])) continue;
+                r.auxCellFaces[c].push_back(f.v);
+                facePlanes[c].push_back({f.plane, f.flip});
+            }
+        }
+        size_t auxFacesTotal = 0;
+        for (auto& fp : facePlanes) {
+            std::sort(fp.begin(), fp.end());
+            auxFacesTotal += static_cast<size_t>(std::unique(fp.begin(), fp.end()) - fp.begin());
+        }
+        r.averageAuxFaces =
+            r.auxCells ? static_cast<double>(auxFacesTotal) / static_cast<double>(r.auxCells) : 0.0;
+        // Graph faces, each contact once (areas summed over the atom pieces).
+        const double minContact = options.minContactRelative * diag * diag;
+        std::vector<std::pair<std::pair<uint32_t, uint32_t>, double>> tetContacts;
+        for (const TetContact& tc : tcs)
+            if (!tc.poly.empty())
+                tetContacts.push_back({{tc.tri, base + cellOf[tc.atom]}, polyArea(tc.poly)});
+        std::sort(tetContacts.begin(), tetContacts.end());
+        for (size_t i = 0; i < tetContacts.size();) {
+            size_t j = i;
+            double area = 0;
+            for (; j < tetContacts.size() && tetContacts[j].first == tetContacts[i].first; ++j)
+                area += tetContacts[j].second;
+            const auto [tri, aux] = tetContacts[i].first;
+            i = j;
+            if (area < minContact) {
+                ++r.droppedContacts;
+                continue;
+            }
+            const BoundaryTri& t = tris[tri];
+            const glm::dvec4 p = outwardFacePlane(mesh, t.tet, t.face);
+            g.addFace(t.tet, aux, glm::dvec3(p), p.w);
+            ++r.auxTetFaces;
+            ++r.auxFaces;
+        }
+        std::vector<std::pair<std::array<uint32_t, 3>, double>> auxContacts;
+        for (const AtomContact& ac : acs) {
+            if (ac.poly.empty()) continue;
+            const uint32_t a = cellOf[ac.neg], b = cellOf[ac.pos];
+            if (a == b) continue;
+            auxContacts.push_back(
+                {{base + a, base + b, static_cast<uint32_t>(ac.plane)}, polyArea(ac.poly)});
+        }
+        std::sort(auxContacts.begin(), auxContacts.end());
+        for (size_t i = 0; i < auxContacts.size();) {
+            size_t j = i;
+            double area = 0;
+            for (; j < auxContacts.size() && auxContacts[j].first == auxContacts[i].first; ++j)
+                area += auxContacts[j].second;
+            const auto [a, b, c] = auxContacts[i].first;
+            i = j;
+            if (area < minContact) {
+                ++r.droppedContacts;
+                continue;
+            }
+            const Plane& pl = cuts[c].plane;
+            g.addFace(a, b, pl.n, pl.d);
+            ++r.auxFaces;
+        }
+        TETRAST_CHECK_EQ(g.centroid.size(), size_t{g.cellCount});
+        g.finalize();
+        return r;
+    }
+
     // Merging (the BSP analogue of the seed's rule that a cut must remove a concavity): a
     // plane that splits a region also splits exterior parts that needed no cut, and leaves
     // thin wedges where it grazes the boundary. Neighbouring exterior leaves whose union is
@@ -605,12 +594,6 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         while (root[x] != x) x = root[x] = root[root[x]];
         return x;
     };
-    struct MergeCell {
-        std::vector<glm::dvec3> verts;  // extreme points
-        std::vector<Plane> planes;      // outward face planes
-        glm::dvec3 weighted{0.0};       // Σ volume · centroid of the member leaves
-        double volume = 0;
-    };
     std::vector<MergeCell> cell(leaves.size());
     for (uint32_t l = 0; l < leaves.size(); ++l) {
         if (!outside[l]) continue;
@@ -623,66 +606,13 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         m.weighted = leafCentroid[l] * leafVolume[l];
         m.volume = leafVolume[l];
     }
-    const double mergeTol = eps;
-    auto coplanar = [&](const Plane& p, const Plane& q) {
-        return std::abs(std::abs(glm::dot(p.n, q.n)) - 1.0) <= 1e-9 &&
-               std::abs(p.dist(q.n * q.d)) <= mergeTol;
-    };
-    auto inside = [&](const MergeCell& a, const MergeCell& b, const Plane& q) {
-        for (const Plane& p : a.planes) {
-            if (coplanar(p, q)) continue;
-            for (const glm::dvec3& v : b.verts)
-                if (p.dist(v) > mergeTol) return false;
-        }
-        return true;
-    };
     if (options.mergeAuxCells) {
-        std::vector<uint32_t> byArea(leafLinks.size());
-        std::iota(byArea.begin(), byArea.end(), 0u);
-        std::stable_sort(byArea.begin(), byArea.end(), [&](uint32_t a, uint32_t b) {
-            return leafLinks[a].area > leafLinks[b].area;
-        });
-        for (uint32_t li : byArea) {
-            const LeafLink& ll = leafLinks[li];
-            if (!outside[ll.negLeaf] || !outside[ll.posLeaf]) continue;
-            uint32_t a = find(ll.negLeaf), b = find(ll.posLeaf);
-            if (a == b) continue;
-            const Plane& q = cuts[static_cast<size_t>(ll.cut)].plane;
-            if (!inside(cell[a], cell[b], q) || !inside(cell[b], cell[a], q)) continue;
-            if (b < a) std::swap(a, b);
-            MergeCell& m = cell[a];
-            MergeCell& o = cell[b];
-            std::vector<Plane> planes;
-            for (const MergeCell* src : {&m, &o})
-                for (const Plane& p : src->planes) {
-                    if (coplanar(p, q)) continue;
-                    bool dup = false;
-                    for (const Plane& e : planes)
-                        dup = dup ||
-                              (glm::dot(e.n, p.n) > 1.0 - 1e-12 && std::abs(e.d - p.d) <= mergeTol);
-                    if (!dup) planes.push_back(p);
-                }
-            // Keep the extreme points: those on at least three of the face planes.
-            std::vector<glm::dvec3> verts;
-            for (const MergeCell* src : {&m, &o})
-                for (const glm::dvec3& v : src->verts) {
-                    int on = 0;
-                    for (const Plane& p : planes) on += std::abs(p.dist(v)) <= mergeTol ? 1 : 0;
-                    if (on < 3) continue;
-                    bool dup = false;
-                    for (const glm::dvec3& e : verts) dup = dup || glm::length(e - v) <= mergeTol;
-                    if (!dup) verts.push_back(v);
-                }
-            m.planes = std::move(planes);
-            m.verts = std::move(verts);
-            m.weighted += o.weighted;
-            m.volume += o.volume;
-            o = MergeCell{};
-            root[b] = a;
-            ++r.merges;
-        }
+        std::vector<MergeLink> links;
+        for (const LeafLink& ll : leafLinks)
+            if (outside[ll.negLeaf] && outside[ll.posLeaf])
+                links.push_back({ll.negLeaf, ll.posLeaf, ll.cut, ll.area});
+        r.merges = mergeConvexUnions(cell, links, cuts, eps, root);
     }
-
     // Aux ids (one per merged cell) follow the tets, in leaf order of the merged cells.
     std::vector<uint32_t> auxId(leaves.size(), kNoTet);
     for (uint32_t l = 0; l < leaves.size(); ++l) {

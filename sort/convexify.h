@@ -26,14 +26,19 @@
 namespace tetrast::sort {
 
 struct ConvexifyResult {
-    size_t auxCells = 0;           // convex exterior cells added to the graph
-    size_t auxFaces = 0;           // graph faces added (aux–tet and aux–aux)
-    size_t auxTetFaces = 0;        // of those, aux–tet
-    size_t cuts = 0;               // splitting planes applied
-    size_t leaves = 0;             // BSP leaves (exterior + interior)
-    size_t exteriorLeaves = 0;     // BSP leaves outside the mesh (before merging)
-    size_t droppedContacts = 0;    // contacts below SortOptions::minContactRelative
-    size_t merges = 0;             // pairs of exterior leaves merged (convex union)
+    size_t auxCells = 0;         // convex exterior cells added to the graph
+    size_t auxFaces = 0;         // graph faces added (aux–tet and aux–aux)
+    size_t auxTetFaces = 0;      // of those, aux–tet
+    size_t cuts = 0;             // splitting planes applied
+    size_t leaves = 0;           // BSP leaves (exterior + interior)
+    size_t exteriorLeaves = 0;   // BSP leaves outside the mesh (before merging)
+    size_t droppedContacts = 0;  // contacts below SortOptions::minContactRelative
+    size_t merges = 0;           // pairs of exterior leaves merged (convex union)
+    // Exterior-only cutting (SortOptions::exteriorCuts):
+    size_t exteriorCuts = 0;       // planes applied to one sub-volume
+    size_t separations = 0;        // disconnected sub-volumes split off for free
+    size_t atoms = 0;              // convex atoms the sub-volumes consist of, after the cuts
+    size_t rejectedCuts = 0;       // candidate planes with only slivers behind them (skipped)
     size_t boundaryTriangles = 0;  // boundary faces of the mesh
     double averageAuxFaces = 0;    // polygon faces per auxiliary cell
     bool alreadyConvex = false;    // topology says convex: nothing added

@@ -138,6 +138,8 @@ class GraphSorter final : public Sorter {
             stats_.cuts = r.cuts;
             stats_.exteriorLeaves = r.exteriorLeaves;
             stats_.merges = r.merges;
+            stats_.exteriorCuts = r.exteriorCuts;
+            stats_.separations = r.separations;
             stats_.droppedContacts = r.droppedContacts;
             stats_.averageAuxCellFaces = r.averageAuxFaces;
         }
@@ -153,6 +155,7 @@ class GraphSorter final : public Sorter {
         if (method_ == Method::Mpvonc) {
             mpvoncRoots(camera);
             scratch_.state.assign(graph_.cellCount, 0);
+            scratch_.cyclic.clear();
             cells.clear();
             cells.reserve(graph_.cellCount);
             tarjanOrder(graph_, sign_, camera, roots_, scratch_, cells, cycles);
@@ -167,9 +170,16 @@ class GraphSorter final : public Sorter {
             for (uint32_t c : cells)
                 if (c < graph_.tetCount) order.push_back(c);
         }
+        cycleMask_.clear();
+        if (!scratch_.cyclic.empty()) {
+            cycleMask_.assign(graph_.tetCount, 0);
+            for (uint32_t c : scratch_.cyclic)
+                if (c < graph_.tetCount) cycleMask_[c] = 1;
+        }
         stats_.cycles = cycles.components;
         stats_.cellsInCycles = cycles.cells;
         stats_.tetsInCycles = cycles.tets;
+        stats_.tetOnlyCycles = cycles.tetOnly;
         stats_.forcedCells = cycles.forced;
         stats_.sortSeconds = secondsSince(t0);
     }

@@ -56,7 +56,14 @@ struct SortOptions {
     // volume in "outside" leaves, 1e-9 partitions the box exactly.
     double snapRelative = 1e-9;
     Container container = Container::Hull;  // convexify
-    // convexify: merge neighbouring exterior leaves whose union is convex (sort/convexify.h).
+    // convexify: the seed's exterior-only cutting (§6.1) instead of the BSP of the whole
+    // container: one connected sub-volume of the exterior is cut at a time and disconnected
+    // parts are separated for free (sort/convexify.h). Off by default: on SPX it gives
+    // about as many cells as the BSP (bench/RESULTS.md), 3–10× slower, and its cells are
+    // convex only to ~2e-7 of the diagonal (slivers thinner than the snap distance).
+    bool exteriorCuts = false;
+    // convexify: merge neighbouring exterior cells whose union is convex (sort/convexify.h);
+    // the BSP leaves, or the sub-volumes of the exterior-only cutting.
     bool mergeAuxCells = true;
     // convexify: draw cut candidates only from triangles at a concavity of the exterior
     // (a neighbour bends behind the triangle's plane; seed §6.2) while the region has any.
@@ -73,11 +80,14 @@ struct SortStats {
     size_t cuts = 0;                 // convexify: cutting planes applied
     size_t exteriorLeaves = 0;       // convexify: exterior BSP leaves before merging
     size_t merges = 0;               // convexify: leaf pairs merged into one convex cell
+    size_t exteriorCuts = 0;         // convexify: cuts of one sub-volume (exteriorCuts)
+    size_t separations = 0;          // convexify: disconnected sub-volumes split off for free
     size_t droppedContacts = 0;      // convexify: contacts below minContactRelative
     double averageAuxCellFaces = 0;  // convexify: polygon faces per auxiliary cell
     size_t cycles = 0;               // last frame: strongly connected components with > 1 cell
     size_t cellsInCycles = 0;        // last frame: cells (tets + auxiliary) in those components
     size_t tetsInCycles = 0;         // last frame: tets among them
+    size_t tetOnlyCycles = 0;        // last frame: components without auxiliary cells
     size_t forcedCells = 0;          // last frame: cells emitted with an unmet cycle edge
     double preprocessSeconds = 0;    // view-independent preprocessing, once per Sorter
     double sortSeconds = 0;          // last frame
@@ -92,11 +102,16 @@ class Sorter {
     // thread count. The camera must be valid (Camera::validate).
     virtual void sort(const Camera& camera, std::vector<uint32_t>& order) = 0;
     const SortStats& stats() const { return stats_; }
+    // Last frame: per tet 1 when it lies in a strongly connected component with more than
+    // one cell (its place came from the cycle fall-back), else 0; empty when the frame had
+    // no cycles (and always for centroid). Feeds CheckOptions::cycleTets.
+    const std::vector<uint8_t>& cycleTetMask() const { return cycleMask_; }
 
   protected:
     explicit Sorter(Method m) : method_(m) {}
     Method method_;
     SortStats stats_;
+    std::vector<uint8_t> cycleMask_;
 };
 
 // Builds the sorter for `mesh` (positively oriented tets are not required: face planes are

@@ -32,8 +32,10 @@ struct SortCliOptions {
     std::string container = "hull";
     uint64_t seed = 1;
     bool noMerge = false;
+    bool exterior = false;
     bool anyCut = false;
     double minContact = 0.0;
+    double snap = 1e-9;
     int repeat = 1;
     std::string orderFile;
     bool json = false;
@@ -82,8 +84,10 @@ void runSort(const SortCliOptions& o) {
     so.seed = o.seed;
     so.container = o.container == "box" ? sort::Container::Box : sort::Container::Hull;
     so.mergeAuxCells = !o.noMerge;
+    so.exteriorCuts = o.exterior;
     so.concavityCuts = !o.anyCut;
     so.minContactRelative = o.minContact;
+    so.snapRelative = o.snap;
     auto sorter = sort::makeSorter(method, mesh, topo, so);
     std::vector<uint32_t> order;
     double total = 0, best = 1e300;
@@ -99,6 +103,7 @@ void runSort(const SortCliOptions& o) {
     if (o.verify) {
         sort::CheckOptions co;
         co.rays = o.rays;
+        co.cycleTets = sorter->cycleTetMask();
         chk = sort::checkOrder(mesh, cam, order, co);
     }
     if (!o.orderFile.empty()) {
@@ -125,13 +130,18 @@ void runSort(const SortCliOptions& o) {
                   {"container", o.container},
                   {"exterior_leaves", st.exteriorLeaves},
                   {"merges", st.merges},
+                  {"cutting", o.exterior ? "exterior" : "bsp"},
+                  {"exterior_cuts", st.exteriorCuts},
+                  {"separations", st.separations},
                   {"merge", !o.noMerge},
                   {"concavity_cuts", !o.anyCut},
                   {"min_contact", o.minContact},
+                  {"snap", o.snap},
                   {"dropped_contacts", st.droppedContacts},
                   {"cycles", st.cycles},
                   {"cells_in_cycles", st.cellsInCycles},
                   {"tets_in_cycles", st.tetsInCycles},
+                  {"tet_only_cycles", st.tetOnlyCycles},
                   {"forced_cells", st.forcedCells},
                   {"preprocess_seconds", st.preprocessSeconds},
                   {"sort_seconds", mean},
@@ -148,12 +158,16 @@ void runSort(const SortCliOptions& o) {
             j["violation_share"] = chk.violationShare();
             j["pairs_checked"] = chk.pairsChecked;
             j["inverted_pairs"] = chk.invertedPairs;
+            j["rays_with_violations_outside_cycles"] = chk.raysWithViolationsOutsideCycles;
+            j["inverted_pairs_outside_cycles"] = chk.invertedPairsOutsideCycles;
             j["max_tets_on_ray"] = chk.maxTetsOnRay;
             j["verify_seconds"] = chk.seconds;
         } else {
             j["rays_checked"] = nullptr;
             j["rays_with_violations"] = nullptr;
             j["inverted_pairs"] = nullptr;
+            j["rays_with_violations_outside_cycles"] = nullptr;
+            j["inverted_pairs_outside_cycles"] = nullptr;
         }
         if (!o.orderFile.empty()) j["order_file"] = o.orderFile;
         std::printf("%s\n", j.dump(2).c_str());
@@ -164,7 +178,14 @@ void runSort(const SortCliOptions& o) {
                 cam.projection == Projection::Perspective ? "perspective" : "orthographic");
     std::printf("  %zu tets, %zu boundary faces, %u component(s), %s\n", mesh.tetCount(),
                 topo.boundary.size(), topo.componentCount, topo.convex ? "convex" : "non-convex");
-    if (method == sort::Method::Convexify)
+    if (method == sort::Method::Convexify && o.exterior)
+        std::printf(
+            "  convexify: %zu auxiliary cells (%.1f faces each; exterior-only cutting of %zu "
+            "atoms: %zu cuts, %zu free separations, %zu merges), %zu graph faces, %d cut "
+            "candidates\n",
+            st.auxCells, st.averageAuxCellFaces, st.exteriorLeaves, st.exteriorCuts, st.separations,
+            st.merges, st.auxFaces, o.cutCandidates);
+    else if (method == sort::Method::Convexify)
         std::printf(
             "  convexify: %zu auxiliary cells (%.1f faces each; %zu exterior leaves, %zu "
             "merges), %zu graph faces, %zu cuts, %d cut candidates\n",
@@ -177,9 +198,10 @@ void runSort(const SortCliOptions& o) {
         threadCount());
     if (st.cycles > 0)
         std::printf(
-            "  cycles: %zu strongly connected components with %zu cells (%zu tets); "
-            "fall-back forced %zu cells (Kahn inside each component, farthest first)\n",
-            st.cycles, st.cellsInCycles, st.tetsInCycles, st.forcedCells);
+            "  cycles: %zu strongly connected components with %zu cells (%zu tets; %zu "
+            "components of tets only); fall-back forced %zu cells (Kahn inside each "
+            "component, farthest first)\n",
+            st.cycles, st.cellsInCycles, st.tetsInCycles, st.tetOnlyCycles, st.forcedCells);
     else
         std::printf("  cycles: none\n");
     if (o.verify)
@@ -189,6 +211,12 @@ void runSort(const SortCliOptions& o) {
             chk.raysCast, chk.raysChecked, chk.raysWithViolations, 100.0 * chk.violationShare(),
             static_cast<unsigned long long>(chk.invertedPairs),
             static_cast<unsigned long long>(chk.pairsChecked), chk.raysDegenerate, chk.seconds);
+    if (o.verify && st.cycles > 0)
+        std::printf(
+            "  verify outside cycles (pairs of tets not in any cycle; must be 0): %zu rays, "
+            "%llu inverted pairs\n",
+            chk.raysWithViolationsOutsideCycles,
+            static_cast<unsigned long long>(chk.invertedPairsOutsideCycles));
     if (!o.orderFile.empty()) std::printf("  order written to %s\n", o.orderFile.c_str());
 }
 
@@ -215,14 +243,22 @@ void addSortCommands(CLI::App& app) {
     cmd->add_option("--container", o->container,
                     "convexify: convex container, hull (default) or box (the bounding box)")
         ->check(CLI::IsMember({"hull", "box"}));
+    cmd->add_flag("--exterior", o->exterior,
+                  "convexify: the seed's exterior-only cutting (one connected sub-volume at a "
+                  "time, disconnected parts separated for free) instead of the BSP of the "
+                  "whole container");
     cmd->add_flag("--no-merge", o->noMerge,
-                  "convexify: keep every exterior BSP leaf (no merging of convex unions)");
+                  "convexify: keep every exterior cell (no merging of convex unions)");
     cmd->add_flag("--any-cut", o->anyCut,
                   "convexify: draw cut candidates from all fragments, not only those of "
                   "triangles at a concavity");
     cmd->add_option("--min-contact", o->minContact,
                     "convexify: drop auxiliary contacts smaller than X times the squared "
                     "bounding-box diagonal (default 0)")
+        ->check(CLI::Range(0.0, 0.01));
+    cmd->add_option("--snap", o->snap,
+                    "convexify: vertices closer than X times the bounding-box diagonal to a "
+                    "cutting plane count as on it (default 1e-9)")
         ->check(CLI::Range(0.0, 0.01));
     cmd->add_option("--seed", o->seed, "convexify: seed of the candidate choice (default 1)");
     cmd->add_option("--repeat", o->repeat, "sort N times, report mean and best time (default 1)")

@@ -141,6 +141,50 @@ TEST(Checker, RejectsOrdersThatAreNotPermutations) {
     EXPECT_THROW(checkOrder(mesh, cam, range, {16}), InputError);
 }
 
+TEST(Checker, CountsOutsideTheCycleMaskEqualTheUnmaskedSubmesh) {
+    // Independent model: the pairs of unmasked tets are exactly the pairs the checker finds
+    // on the mesh of the unmasked tets alone, ordered as the full order orders them.
+    const uint32_t m = 5;
+    const TetMesh mesh = column(m);
+    const Camera cam = topOrtho(m);
+    const std::vector<uint32_t> order = orderByCentroidZ(mesh, false);  // all pairs inverted
+    std::vector<uint8_t> mask(mesh.tetCount(), 0);
+    for (size_t t = 0; t < mask.size(); t += 3) mask[t] = 1;
+    CheckOptions co{256};
+    const CheckResult full = checkOrder(mesh, cam, order, co);
+    // No mask: the restricted counts equal the totals.
+    EXPECT_EQ(full.invertedPairsOutsideCycles, full.invertedPairs);
+    EXPECT_EQ(full.raysWithViolationsOutsideCycles, full.raysWithViolations);
+    co.cycleTets = mask;
+    const CheckResult r = checkOrder(mesh, cam, order, co);
+    EXPECT_EQ(r.invertedPairs, full.invertedPairs);  // the totals do not change
+    TetMesh sub = mesh;
+    sub.tets.clear();
+    std::vector<uint32_t> newId(mesh.tetCount(), kNoTet);
+    for (uint32_t t = 0; t < mesh.tetCount(); ++t)
+        if (!mask[t]) {
+            newId[t] = static_cast<uint32_t>(sub.tets.size());
+            sub.tets.push_back(mesh.tets[t]);
+        }
+    std::vector<uint32_t> subOrder;
+    for (uint32_t t : order)
+        if (!mask[t]) subOrder.push_back(newId[t]);
+    const CheckResult s = checkOrder(sub, cam, subOrder, {256});
+    ASSERT_GT(s.invertedPairs, 0u);
+    EXPECT_EQ(r.invertedPairsOutsideCycles, s.invertedPairs);
+    EXPECT_EQ(r.raysWithViolationsOutsideCycles, s.raysWithViolations);
+    EXPECT_LT(r.invertedPairsOutsideCycles, r.invertedPairs);
+    // Everything masked: nothing is left outside.
+    std::fill(mask.begin(), mask.end(), uint8_t{1});
+    const CheckResult all = checkOrder(mesh, cam, order, co);
+    EXPECT_EQ(all.invertedPairsOutsideCycles, 0u);
+    EXPECT_EQ(all.raysWithViolationsOutsideCycles, 0u);
+    // A mask of the wrong size is an input error.
+    mask.pop_back();
+    co.cycleTets = mask;
+    EXPECT_THROW(checkOrder(mesh, cam, order, co), InputError);
+}
+
 TEST(Checker, RayCountFollowsTheRequest) {
     const TetMesh mesh = column(2);
     Camera cam = topOrtho(2);

@@ -132,6 +132,21 @@ TEST(CmdSort, ConvexifySwitchesOnSpx) {
               merged["exterior_leaves"].get<int>());
     EXPECT_LT(merged["aux_cells"].get<int>(), plain["aux_cells"].get<int>());
     EXPECT_EQ(merged["cells"], 12936);
+    EXPECT_EQ(merged["cutting"], "bsp");
+    EXPECT_EQ(merged["exterior_cuts"], 0);
+    // The seed's exterior-only cutting: cuts and free separations; every cell is one
+    // connected convex sub-volume, so cells <= cuts + separations + 1 − merges.
+    const nlohmann::json ext = report("--exterior --verify --rays 4096");
+    EXPECT_EQ(ext["cutting"], "exterior");
+    EXPECT_GT(ext["exterior_cuts"].get<int>(), 0);
+    EXPECT_GT(ext["separations"].get<int>(), 0);
+    EXPECT_LE(ext["aux_cells"].get<int>() + ext["merges"].get<int>(),
+              ext["exterior_cuts"].get<int>() + ext["separations"].get<int>() + 1);
+    // --verify reports the violations outside the cycles: zero for a graph order.
+    EXPECT_GT(ext["rays_checked"].get<int>(), 200);
+    EXPECT_EQ(ext["rays_with_violations_outside_cycles"], 0);
+    EXPECT_EQ(ext["inverted_pairs_outside_cycles"], 0);
+    EXPECT_LE(ext["inverted_pairs_outside_cycles"].get<int>(), ext["inverted_pairs"].get<int>());
 }
 
 TEST(CmdSort, UsageErrors) {

@@ -29,7 +29,7 @@ double boxVolume(const TetMesh& m) {
 }
 
 struct ViewTotals {
-    uint64_t inverted = 0;
+    uint64_t inverted = 0, invertedOutsideCycles = 0;
     size_t rays = 0, cycles = 0;
 };
 
@@ -43,8 +43,11 @@ ViewTotals runViews(const TetMesh& mesh, Sorter& s, uint64_t seed, int views, do
         cam.orthoHeight = height;
         std::vector<uint32_t> order;
         s.sort(cam, order);
-        const CheckResult r = checkOrder(mesh, cam, order, {8192});
+        CheckOptions co{8192};
+        co.cycleTets = s.cycleTetMask();
+        const CheckResult r = checkOrder(mesh, cam, order, co);
         t.inverted += r.invertedPairs;
+        t.invertedOutsideCycles += r.invertedPairsOutsideCycles;
         t.rays += r.raysWithViolations;
         t.cycles += s.stats().cycles;
     }
@@ -124,7 +127,7 @@ TEST(Convexify, DeterministicForASeed) {
 // Independent check of the auxiliary cells: each is a closed convex polyhedron (every vertex
 // on or behind the plane of every face polygon, the faces enclosing the fan volume), and
 // their volumes add up to the exterior volume.
-void expectConvexCells(const ConvexifyResult& r, double tol) {
+void expectConvexCells(const ConvexifyResult& r, double tol, double volumeTol = 1e-6) {
     double total = 0;
     size_t nonConvex = 0;
     for (const auto& cell : r.auxCellFaces) {
@@ -155,7 +158,7 @@ void expectConvexCells(const ConvexifyResult& r, double tol) {
                 total += std::abs(glm::dot(f[0] - c, glm::cross(f[i] - c, f[i + 1] - c))) / 6.0;
     }
     EXPECT_EQ(nonConvex, 0u);
-    EXPECT_NEAR(total, r.exteriorVolume, 1e-6 * r.containerVolume);
+    EXPECT_NEAR(total, r.exteriorVolume, volumeTol * r.containerVolume);
 }
 
 TEST(Convexify, MergedCellsAreConvexAndFewer) {
@@ -172,6 +175,7 @@ TEST(Convexify, MergedCellsAreConvexAndFewer) {
     for (Container ct : {Container::Box, Container::Hull}) {
         SortOptions on, off;
         on.container = off.container = ct;
+        on.exteriorCuts = off.exteriorCuts = false;  // the BSP + merge method
         off.mergeAuxCells = false;
         CellGraph g1 = buildTetGraph(mesh, topo), g2 = buildTetGraph(mesh, topo);
         const ConvexifyResult a = convexify(mesh, topo, on, g1);
@@ -193,6 +197,51 @@ TEST(Convexify, MergedCellsAreConvexAndFewer) {
         auto conv = makeSorter(Method::Convexify, mesh, topo, on);
         EXPECT_EQ(conv->stats().auxCells, a.auxCells);
         EXPECT_EQ(runViews(mesh, *conv, 5, 8, 5.0, 3.6).inverted, 0u);
+    }
+}
+
+// The seed's exterior-only cutting (§6.1) on closed forms, box container.
+// Two notches (as above): the exterior is two disjoint boxes, separated for free — no cut.
+// An L-shaped notch {x > 0.2} ∩ ({y > 0.2} ∪ {z > 0.2}): one cut through a concavity
+// triangle splits it into two boxes. The cells are convex, fill the exterior exactly, and
+// MPVO on them is exact.
+TEST(Convexify, ExteriorCuttingSeparatesForFreeAndCutsOnlyConcavities) {
+    const TetMesh grid = tetra::makeGrid({6, 6, 6}, {-1, -1, -1}, {1, 1, 1}, 6);
+    struct Case {
+        const char* name;
+        bool (*removed)(const glm::dvec3&);
+        size_t cells, cuts, separations;
+        double volume;
+    };
+    const Case cases[] = {
+        {"two notches",
+         [](const glm::dvec3& c) { return (c.x > 0.2 && c.y > 0.2) || (c.x < -0.2 && c.z > 0.2); },
+         2, 0, 1, 0.8 * 0.8 * 2.0 * 2},
+        {"L notch", [](const glm::dvec3& c) { return c.x > 0.2 && (c.y > 0.2 || c.z > 0.2); }, 2, 1,
+         0, 0.8 * (0.8 * 2.0 + 1.2 * 0.8)},
+    };
+    for (const Case& k : cases) {
+        SCOPED_TRACE(k.name);
+        const TetMesh mesh =
+            test::filterTets(grid, [&](const glm::dvec3& c) { return !k.removed(c); });
+        const MeshTopology topo = buildTopology(mesh);
+        ASSERT_FALSE(topo.convex);
+        SortOptions o;
+        o.container = Container::Box;
+        o.exteriorCuts = true;
+        CellGraph g = buildTetGraph(mesh, topo);
+        const ConvexifyResult r = convexify(mesh, topo, o, g);
+        EXPECT_EQ(r.auxCells, k.cells);
+        EXPECT_EQ(r.exteriorCuts, k.cuts);
+        EXPECT_EQ(r.separations, k.separations);
+        EXPECT_EQ(r.rejectedCuts, 0u);
+        EXPECT_EQ(r.merges, 0u);
+        EXPECT_NEAR(r.exteriorVolume, k.volume, 1e-9);
+        EXPECT_NEAR(r.interiorVolume, meshVolume(mesh), 1e-9);
+        expectConvexCells(r, 1e-9);
+        auto conv = makeSorter(Method::Convexify, mesh, topo, o);
+        EXPECT_EQ(conv->stats().auxCells, k.cells);
+        EXPECT_EQ(runViews(mesh, *conv, 9, 8, 5.0, 3.6).inverted, 0u);
     }
 }
 
@@ -248,8 +297,55 @@ TEST(Convexify, SpxRealData) {
         static_cast<unsigned long long>(z.inverted), static_cast<unsigned long long>(m.inverted),
         static_cast<unsigned long long>(c.inverted), c.cycles);
     EXPECT_GT(m.inverted, 0u);
+    // Every inverted pair of the convexified order involves a tet of a cycle: the order
+    // itself is right, the fall-back is what costs (plain MPVO has no cycles here, so all
+    // of its inversions are outside them).
+    EXPECT_EQ(c.invertedOutsideCycles, 0u);
+    EXPECT_EQ(m.invertedOutsideCycles, m.inverted);
     EXPECT_LT(c.inverted * 10, m.inverted);
     EXPECT_LT(c.inverted * 10, z.inverted);
+}
+
+// SPX with the seed's exterior-only cutting: the atoms still fill the exterior exactly,
+// every candidate plane that was applied split its sub-volume, the cells are convex up to
+// slivers below the snap distance (~2e-7 of the diagonal measured; 1e-6 asserted), and the
+// graph order inverts no pair of tets outside the cycles.
+TEST(Convexify, SpxExteriorCutting) {
+    TETRAST_REQUIRE_DATA(file, "spx/spx.vtk");
+    const TetMesh mesh = tetra::readMesh(file);
+    const MeshTopology topo = buildTopology(mesh);
+    SortOptions o;
+    o.exteriorCuts = true;
+    CellGraph g = buildTetGraph(mesh, topo);
+    const ConvexifyResult r = convexify(mesh, topo, o, g);
+    std::printf(
+        "SPX exterior-only cutting, 10 cut candidates: %zu auxiliary cells (seed: 1000) from "
+        "%zu atoms, %zu cuts, %zu free separations, %zu merges, %zu rejected planes\n",
+        r.auxCells, r.exteriorLeaves, r.exteriorCuts, r.separations, r.merges, r.rejectedCuts);
+    EXPECT_NEAR(r.interiorVolume + r.exteriorVolume, r.containerVolume, 1e-3 * r.containerVolume);
+    EXPECT_GT(r.exteriorCuts, 0u);
+    EXPECT_GT(r.separations, 0u);
+    EXPECT_GT(r.merges, 0u);
+    EXPECT_GE(r.atoms, r.exteriorLeaves);
+    // Every cell is one connected convex sub-volume: more cuts and separations than cells.
+    EXPECT_LE(r.auxCells, r.exteriorCuts + r.separations + 1);
+    EXPECT_GT(r.auxCells, 500u);
+    EXPECT_LT(r.auxCells, 3000u);
+    // (Faces of the few cells that are convex only to ~2e-7 can fail the support test
+    // that picks a cell's faces, hence the looser volume check: 6e-4 of 114 measured.)
+    expectConvexCells(r, 1e-6 * glm::length(mesh.bounds().extent()), 1e-5);
+    auto conv = makeSorter(Method::Convexify, mesh, topo, o);
+    Rng rng(42);
+    Camera cam = test::randomCamera(rng, Projection::Orthographic, 20.0, 96);
+    cam.orthoHeight = 12.0;
+    std::vector<uint32_t> order;
+    conv->sort(cam, order);
+    CheckOptions co{8192};
+    co.cycleTets = conv->cycleTetMask();
+    const CheckResult c = checkOrder(mesh, cam, order, co);
+    EXPECT_GT(c.raysChecked, 1000u);
+    EXPECT_EQ(c.raysWithViolationsOutsideCycles, 0u);
+    EXPECT_EQ(c.invertedPairsOutsideCycles, 0u);
 }
 
 // Two interleaved gears with slanted teeth, seen along their axes: the auxiliary cells
@@ -275,7 +371,13 @@ TEST(Convexify, TwoGearsAlongTheAxisHaveCycles) {
     EXPECT_GT(st.cellsInCycles, 100u);
     EXPECT_GT(st.forcedCells, 0u);
     EXPECT_LE(st.forcedCells, st.cellsInCycles);
-    const CheckResult r = checkOrder(mesh, cam, order);
+    CheckOptions co;
+    co.cycleTets = conv->cycleTetMask();
+    ASSERT_EQ(co.cycleTets.size(), mesh.tetCount());
+    const CheckResult r = checkOrder(mesh, cam, order, co);
+    // What the checker finds wrong is all inside the cycles (the fall-back's share).
+    EXPECT_EQ(r.raysWithViolationsOutsideCycles, 0u);
+    EXPECT_EQ(r.invertedPairsOutsideCycles, 0u);
     std::printf(
         "two_gears along the axis: %zu tets, %zu aux cells, %zu cycles with %zu cells "
         "(%zu forced), %zu/%zu rays with violations, %llu inverted pairs\n",
