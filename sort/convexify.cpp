@@ -3,10 +3,12 @@
 // eps of a cutting plane count as on it (§6: "vertices with a very small distance to P are
 // moved onto the cutting plane"), so near-coplanar boundary triangles are not shredded.
 //
-// Differences from the seed's formulation (documented in bench/RESULTS.md): the partition
-// cuts the whole container, not only the exterior sub-volume, and a disconnected exterior
-// region is split by planes rather than separated for free; the merge pass undoes the cuts
-// whose two sides form one convex exterior cell, but the count stays above the seed's.
+// Differences from the seed's formulation (documented in bench/RESULTS.md): by default the
+// partition cuts the whole container, not only the exterior sub-volume, and a disconnected
+// exterior region is split by planes rather than separated for free; the merge pass undoes
+// the cuts whose two sides form one convex exterior cell. SortOptions::exteriorCuts runs the
+// seed's exterior-only loop on the exterior leaves instead (sort/convexify_exterior.cpp).
+// Both stay 1.3–1.6x above the seed's counts on SPX.
 #include "sort/convexify.h"
 
 #include <algorithm>

@@ -13,6 +13,13 @@
 // afterwards (exact test: each cell's vertices inside the other's face planes). The cells
 // join the cell graph (faces to the tets' boundary faces they touch and to each other), are
 // never drawn, and plain MPVO orders the extended graph.
+//
+// With SortOptions::exteriorCuts the BSP leaves outside the mesh are only atoms of the
+// exterior, and the seed's own loop (§6.1) runs on them (sort/convexify_exterior.cpp): one
+// connected sub-volume at a time is cut by the plane of a boundary triangle that does not
+// support it, only that sub-volume is cut, and disconnected parts are separated for free;
+// the convex-union merge then runs on the resulting sub-volumes. On SPX this gives about as
+// many cells as the BSP (bench/RESULTS.md), so the BSP stays the default.
 #pragma once
 
 #include <cstddef>

@@ -17,13 +17,16 @@
 //              convex container is cut into convex auxiliary cells (sort/convexify.h), cut
 //              planes through triangles at concavities, neighbouring cells with a convex
 //              union merged; they join the graph, never the output, and plain MPVO runs on
-//              the extended graph.
+//              the extended graph. SortOptions::exteriorCuts: the seed's exterior-only
+//              cutting instead of the BSP of the whole container.
 // Cycles (any graph method): cells left when the traversal stalls are split into strongly
 // connected components (iterative Tarjan); the components are laid out in topological
 // order, and inside each component with more than one cell the documented fall-back (used
 // instead of the seed's MPVO-C) runs Kahn's algorithm taking the farthest ready cell first
 // and, when every remaining cell waits on a predecessor, forces out the farthest remaining
-// cell (breaking the cycle edges into it). Stats count components, cells and forced cells.
+// cell (breaking the cycle edges into it). Stats count components, cells and forced cells;
+// cycleTetMask() marks the tets placed by the fall-back, so the checker can tell the
+// inversions it causes from those of the order itself (CheckOptions::cycleTets).
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,13 @@
 // `tetrast sort` (issue 8): orders a scene's tets back to front with one of the visibility
 // sorts of sort/sorter.h and, with --verify, measures the order against the true per-ray
 // order (sort/checker.h). Prints a summary, or one JSON object with --json.
+//
+// JSON fields beyond the issue's list: with --verify, rays_with_violations_outside_cycles
+// and inverted_pairs_outside_cycles count only pairs of tets that are in no strongly
+// connected component of the frame (for a graph method these must be 0: every remaining
+// violation is the cycle fall-back's); tet_only_cycles counts components without
+// auxiliary cells; cutting ("bsp" or "exterior"), exterior_cuts and separations describe
+// convexify's exterior decomposition; snap and min_contact echo the options.
 #include <fmt/format.h>
 
 #include <cstdio>
