@@ -75,14 +75,15 @@ const Case* getCase(const std::string& name) {
     return (cache[name] = std::move(c)).get();
 }
 
-void sortFrame(benchmark::State& state, const std::string& meshName, sort::Method method) {
+void sortFrame(benchmark::State& state, const std::string& meshName, sort::Method method,
+               const sort::SortOptions& options = {}) {
     setThreadCount(1);
     const Case* c = getCase(meshName);
     if (!c) {
         state.SkipWithError("data set not available");
         return;
     }
-    auto sorter = sort::makeSorter(method, c->mesh, c->topo);
+    auto sorter = sort::makeSorter(method, c->mesh, c->topo, options);
     std::vector<uint32_t> order;
     sorter->sort(c->camera, order);  // warm the buffers
     for (auto _ : state) {
@@ -107,6 +108,12 @@ const bool registered = [] {
                 sortFrame(s, mesh, m);
             })->Unit(benchmark::kMillisecond);
         }
+    // The seed's exterior-only cutting (SortOptions::exteriorCuts) on the non-convex mesh.
+    benchmark::RegisterBenchmark("sort/spx/convexify_exterior", [](benchmark::State& s) {
+        sort::SortOptions o;
+        o.exteriorCuts = true;
+        sortFrame(s, "spx", sort::Method::Convexify, o);
+    })->Unit(benchmark::kMillisecond);
     return true;
 }();
 

@@ -42,6 +42,100 @@ double windingNumber(const std::vector<BoundaryTri>& tris, const glm::dvec3& p) 
     return sum / (4.0 * 3.14159265358979323846);
 }
 
+// Facet planes of the convex hull of `pts` (outward unit normals), by the incremental
+// algorithm: points within eps of a facet's plane do not see it. Each facet comes with its
+// three corners. Empty when the points span no volume.
+struct HullFacet {
+    Plane plane;
+    glm::dvec3 v[3];
+};
+std::vector<HullFacet> convexHullFacets(std::vector<glm::dvec3> pts, double eps) {
+    std::sort(pts.begin(), pts.end(), [](const glm::dvec3& a, const glm::dvec3& b) {
+        return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
+    });
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    const size_t n = pts.size();
+    if (n < 4) return {};
+    // Initial tetrahedron: extreme x, the farthest point from that line, then from the plane.
+    size_t i0 = 0, i1 = n - 1, i2 = n, i3 = n;
+    double best = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const double d = glm::length(glm::cross(pts[i] - pts[i0], pts[i1] - pts[i0]));
+        if (d > best) best = d, i2 = i;
+    }
+    if (i2 == n || best <= eps * glm::length(pts[i1] - pts[i0])) return {};
+    const glm::dvec3 n0 = glm::normalize(glm::cross(pts[i1] - pts[i0], pts[i2] - pts[i0]));
+    best = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const double d = std::abs(glm::dot(pts[i] - pts[i0], n0));
+        if (d > best) best = d, i3 = i;
+    }
+    if (i3 == n || best <= eps) return {};
+    struct F {
+        uint32_t a, b, c;
+        Plane pl;
+        bool alive;
+    };
+    std::vector<F> faces;
+    auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
+        const glm::dvec3 nn = glm::cross(pts[b] - pts[a], pts[c] - pts[a]);
+        const double len = glm::length(nn);
+        const glm::dvec3 u = len > 0 ? nn / len : glm::dvec3(0.0);
+        faces.push_back({a, b, c, {u, glm::dot(u, pts[a])}, true});
+    };
+    const glm::dvec3 inner = (pts[i0] + pts[i1] + pts[i2] + pts[i3]) * 0.25;
+    const uint32_t t[4] = {static_cast<uint32_t>(i0), static_cast<uint32_t>(i1),
+                           static_cast<uint32_t>(i2), static_cast<uint32_t>(i3)};
+    const int tf[4][3] = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+    for (const auto& f : tf) {
+        uint32_t a = t[f[0]], b = t[f[1]], c = t[f[2]];
+        if (glm::dot(glm::cross(pts[b] - pts[a], pts[c] - pts[a]), inner - pts[a]) > 0)
+            std::swap(b, c);
+        add(a, b, c);
+    }
+    // Points in a fixed pseudo-random order (deterministic), against O(n²) worst cases.
+    std::vector<uint32_t> orderPts(n);
+    std::iota(orderPts.begin(), orderPts.end(), 0u);
+    SplitMix mix{0x5EEDull};
+    for (size_t i = n; i-- > 1;) std::swap(orderPts[i], orderPts[mix.next() % (i + 1)]);
+    std::vector<std::pair<uint32_t, uint32_t>> horizon;
+    std::vector<uint32_t> visible;
+    size_t alive = 4;
+    for (uint32_t p : orderPts) {
+        if (p == t[0] || p == t[1] || p == t[2] || p == t[3]) continue;
+        visible.clear();
+        for (uint32_t f = 0; f < faces.size(); ++f)
+            if (faces[f].alive && faces[f].pl.dist(pts[p]) > eps) visible.push_back(f);
+        if (visible.empty()) continue;
+        // Horizon: directed edges of visible faces whose reverse is not on a visible face.
+        std::vector<std::pair<uint32_t, uint32_t>> edges;
+        for (uint32_t f : visible) {
+            const F& x = faces[f];
+            edges.push_back({x.a, x.b});
+            edges.push_back({x.b, x.c});
+            edges.push_back({x.c, x.a});
+        }
+        std::sort(edges.begin(), edges.end());
+        horizon.clear();
+        for (const auto& e : edges)
+            if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(e.second, e.first)))
+                horizon.push_back(e);
+        for (uint32_t f : visible) faces[f].alive = false;
+        for (const auto& e : horizon) add(e.first, e.second, p);
+        alive += horizon.size() - visible.size();
+        if (faces.size() > 2 * alive + 64) {
+            faces.erase(
+                std::remove_if(faces.begin(), faces.end(), [](const F& f) { return !f.alive; }),
+                faces.end());
+        }
+    }
+    std::vector<HullFacet> out;
+    for (const F& f : faces)
+        if (f.alive && glm::length(f.pl.n) > 0)
+            out.push_back({f.pl, {pts[f.a], pts[f.b], pts[f.c]}});
+    return out;
+}
+
 }  // namespace
 
 ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const SortOptions& options,
@@ -156,7 +250,14 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             }
             const size_t boxPlanes = container.size();
             Poly pa, pb, onPlane;
-            for (const BoundaryTri& t : tris) {
+            // Candidate planes: the boundary triangles (their own planes where they support
+            // the mesh), then the facets of the true convex hull of the boundary vertices
+            // (those bridging the mesh, which no boundary triangle gives).
+            std::vector<HullFacet> cand;
+            for (const BoundaryTri& t : tris) cand.push_back({t.plane, {t.v[0], t.v[1], t.v[2]}});
+            if (options.trueHull)
+                for (const HullFacet& h : convexHullFacets(bverts, eps)) cand.push_back(h);
+            for (const HullFacet& t : cand) {
                 bool known = false;
                 for (size_t k = 0; k < container.size() && !known; ++k)
                     known = std::abs(container[k].dist(t.v[0])) <= eps &&

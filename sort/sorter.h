@@ -59,6 +59,12 @@ struct SortOptions {
     // volume in "outside" leaves, 1e-9 partitions the box exactly.
     double snapRelative = 1e-9;
     Container container = Container::Hull;  // convexify
+    // convexify, hull container: also cut the box by the facets of the true convex hull of
+    // the boundary vertices (incremental hull), not only by the supporting boundary
+    // triangles' planes; then the container is the convex hull (seed §6.1 step 3). Off by
+    // default: on SPX it shrinks the container from 232 to 174 but saves only ~1 % of the
+    // cells, and leaves 2 cells convex only to ~1e-8 of the diagonal (bench/RESULTS.md).
+    bool trueHull = false;
     // convexify: the seed's exterior-only cutting (§6.1) instead of the BSP of the whole
     // container: one connected sub-volume of the exterior is cut at a time and disconnected
     // parts are separated for free (sort/convexify.h). Off by default: on SPX it gives

@@ -90,6 +90,7 @@ void runSort(const SortCliOptions& o) {
     so.cutCandidates = o.cutCandidates;
     so.seed = o.seed;
     so.container = o.container == "box" ? sort::Container::Box : sort::Container::Hull;
+    so.trueHull = o.container == "convex-hull";
     so.mergeAuxCells = !o.noMerge;
     so.exteriorCuts = o.exterior;
     so.concavityCuts = !o.anyCut;
@@ -248,8 +249,10 @@ void addSortCommands(CLI::App& app) {
                     "convexify: random cut candidates per cut (default 10)")
         ->check(CLI::Range(1, 1000));
     cmd->add_option("--container", o->container,
-                    "convexify: convex container, hull (default) or box (the bounding box)")
-        ->check(CLI::IsMember({"hull", "box"}));
+                    "convexify: convex container, hull (default: the box cut by the supporting "
+                    "boundary triangles' planes), convex-hull (also by the true convex hull's "
+                    "facets) or box (the bounding box)")
+        ->check(CLI::IsMember({"hull", "convex-hull", "box"}));
     cmd->add_flag("--exterior", o->exterior,
                   "convexify: the seed's exterior-only cutting (one connected sub-volume at a "
                   "time, disconnected parts separated for free) instead of the BSP of the "

@@ -200,6 +200,34 @@ TEST(Convexify, MergedCellsAreConvexAndFewer) {
     }
 }
 
+// SortOptions::trueHull makes the hull container the true convex hull: for a block with the notch
+// x, y > 0.2 (every z) the hull cuts the notch corner off along the plane through the edges (1,
+// 0.2, z) and (0.2, 1, z), which no boundary triangle lies on. The exterior is then one triangular
+// prism (volume ½·0.8·0.8·2); with only the supporting triangles' planes (the default) it is the
+// whole notch box.
+TEST(Convexify, HullContainerIsTheConvexHull) {
+    const TetMesh grid = tetra::makeGrid({6, 6, 6}, {-1, -1, -1}, {1, 1, 1}, 6);
+    const TetMesh mesh =
+        test::filterTets(grid, [](const glm::dvec3& c) { return !(c.x > 0.2 && c.y > 0.2); });
+    const MeshTopology topo = buildTopology(mesh);
+    ASSERT_FALSE(topo.convex);
+    for (bool trueHull : {true, false}) {
+        SCOPED_TRACE(trueHull ? "hull" : "supporting");
+        SortOptions o;
+        o.trueHull = trueHull;
+        CellGraph g = buildTetGraph(mesh, topo);
+        const ConvexifyResult r = convexify(mesh, topo, o, g);
+        const double notch = 0.8 * 0.8 * 2.0;
+        EXPECT_NEAR(r.containerVolume, trueHull ? 8.0 - 0.5 * notch : 8.0, 1e-9);
+        EXPECT_NEAR(r.exteriorVolume, trueHull ? 0.5 * notch : notch, 1e-9);
+        EXPECT_NEAR(r.interiorVolume, meshVolume(mesh), 1e-9);
+        EXPECT_EQ(r.auxCells, 1u);
+        expectConvexCells(r, 1e-9);
+        auto conv = makeSorter(Method::Convexify, mesh, topo, o);
+        EXPECT_EQ(runViews(mesh, *conv, 13, 8, 5.0, 3.6).inverted, 0u);
+    }
+}
+
 // The seed's exterior-only cutting (§6.1) on closed forms, box container.
 // Two notches (as above): the exterior is two disjoint boxes, separated for free — no cut.
 // An L-shaped notch {x > 0.2} ∩ ({y > 0.2} ∪ {z > 0.2}): one cut through a concavity
