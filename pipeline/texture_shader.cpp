@@ -25,6 +25,7 @@ enum class Prev : uint8_t {
     SgnHilo,  // signed HILO
     Dsdt,     // a texture offset group (DS/DT, DS/DT/MAG or DS/DT/MAG/VIB)
     DsdtMag,  // a texture offset group with a magnitude (DS/DT/MAG or DS/DT/MAG/VIB)
+    AnyRgba,  // unsigned or signed RGBA (DEPENDENT_RGB_TEXTURE_CUBE_MAP)
 };
 struct OpInfo {
     TsOp op;
@@ -37,14 +38,15 @@ struct OpInfo {
     const char* unsupported;  // non-null: not emulated, why
 };
 
-constexpr const char* kNoCube = "cube-map textures are not emulated (raster/texture.h)";
+constexpr const char* kNoDiffuse =
+    "its look-ahead to the next stage's reflection dot product is not emulated";
 
 constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::None, "NONE", 1, Tgt::None, Prev::None, 0, false, nullptr},
     {TsOp::Texture1D, "TEXTURE_1D", 1, Tgt::T1D, Prev::None, 0, true, nullptr},
     {TsOp::Texture2D, "TEXTURE_2D", 1, Tgt::T2D, Prev::None, 0, true, nullptr},
     {TsOp::TextureRectangle, "TEXTURE_RECTANGLE_NV", 1, Tgt::Rect, Prev::None, 0, true, nullptr},
-    {TsOp::TextureCubeMap, "TEXTURE_CUBE_MAP_ARB", 1, Tgt::Cube, Prev::None, 0, true, kNoCube},
+    {TsOp::TextureCubeMap, "TEXTURE_CUBE_MAP_ARB", 1, Tgt::Cube, Prev::None, 0, true, nullptr},
     {TsOp::PassThrough, "PASS_THROUGH_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
     {TsOp::CullFragment, "CULL_FRAGMENT_NV", 1, Tgt::None, Prev::None, 0, true, nullptr},
     {TsOp::OffsetTexture2D, "OFFSET_TEXTURE_2D_NV", 1, Tgt::T2D, Prev::Dsdt, 0, true, nullptr},
@@ -64,13 +66,13 @@ constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::DotProductTextureRectangle, "DOT_PRODUCT_TEXTURE_RECTANGLE_NV", 1, Tgt::Rect,
      Prev::AnyDot, 1, true, nullptr},
     {TsOp::DotProductTextureCubeMap, "DOT_PRODUCT_TEXTURE_CUBE_MAP_NV", 1, Tgt::Cube, Prev::AnyDot,
-     2, true, kNoCube},
+     2, true, nullptr},
     {TsOp::DotProductReflectCubeMap, "DOT_PRODUCT_REFLECT_CUBE_MAP_NV", 1, Tgt::Cube, Prev::AnyDot,
-     2, true, kNoCube},
+     2, true, nullptr},
     {TsOp::DotProductConstEyeReflectCubeMap, "DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP_NV", 1,
-     Tgt::Cube, Prev::AnyDot, 2, true, kNoCube},
+     Tgt::Cube, Prev::AnyDot, 2, true, nullptr},
     {TsOp::DotProductDiffuseCubeMap, "DOT_PRODUCT_DIFFUSE_CUBE_MAP_NV", 1, Tgt::Cube, Prev::AnyDot,
-     1, true, kNoCube},
+     1, true, kNoDiffuse},
     {TsOp::DotProductDepthReplace, "DOT_PRODUCT_DEPTH_REPLACE_NV", 1, Tgt::None, Prev::AnyDot, 1,
      true, nullptr},
     {TsOp::Texture3D, "TEXTURE_3D", 2, Tgt::T3D, Prev::None, 0, true, nullptr},
@@ -97,7 +99,7 @@ constexpr OpInfo kOps[kTsOpCount] = {
     {TsOp::DependentRgbTexture3D, "DEPENDENT_RGB_TEXTURE_3D_NV", 3, Tgt::T3D, Prev::UnsRgba, 0,
      false, nullptr},
     {TsOp::DependentRgbTextureCubeMap, "DEPENDENT_RGB_TEXTURE_CUBE_MAP_NV", 3, Tgt::Cube,
-     Prev::AnyDot, 0, false, kNoCube},
+     Prev::AnyRgba, 0, false, nullptr},
     {TsOp::DotProductPassThrough, "DOT_PRODUCT_PASS_THROUGH_NV", 3, Tgt::None, Prev::AnyDot, 0,
      true, nullptr},
     {TsOp::DotProductTexture1D, "DOT_PRODUCT_TEXTURE_1D_NV", 3, Tgt::T1D, Prev::AnyDot, 0, true,
@@ -131,6 +133,8 @@ bool targetMatches(Tgt t, TexTarget target) {
             return target == TexTarget::Tex3D;
         case Tgt::Rect:
             return target == TexTarget::Rectangle;
+        case Tgt::Cube:
+            return target == TexTarget::CubeMap;
         default:
             return false;
     }
@@ -183,6 +187,8 @@ bool prevAccepts(Prev p, TsResultType t) {
                    t == TsResultType::DsdtMagVib;
         case Prev::DsdtMag:
             return t == TsResultType::DsdtMag || t == TsResultType::DsdtMagVib;
+        case Prev::AnyRgba:
+            return t == TsResultType::UnsignedRgba || t == TsResultType::SignedRgba;
     }
     return false;
 }
@@ -485,6 +491,15 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
                 fetch(i, s, t, r, texel);
                 fetched = true;
                 break;
+            case TsOp::TextureCubeMap:  // the direction (s, t, r); q is ignored
+                for (int k = 0; k < 4; ++k) {
+                    s[k] = coord(i, 0, k);
+                    t[k] = coord(i, 1, k);
+                    r[k] = coord(i, 2, k);
+                }
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
             case TsOp::PassThrough:
                 for (int k = 0; k < 4; ++k)
                     for (int c = 0; c < 4; ++c) val[i][c][k] = clamp01(coord(i, c, k));
@@ -537,6 +552,51 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
                 }
                 break;
             }
+            case TsOp::DependentRgbTextureCubeMap: {
+                // Unsigned RGB expands to 2c − 1 (the spec's 2(c − ½)); signed RGB as is.
+                const int p = st.previous;
+                const bool expand = res.type[size_t(p)] == TsResultType::UnsignedRgba;
+                M* dst[3] = {s, t, r};
+                for (int c = 0; c < 3; ++c)
+                    for (int k = 0; k < 4; ++k)
+                        dst[c][k] = expand ? M(2) * val[p][c][k] - M(1) : val[p][c][k];
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
+            }
+            case TsOp::DotProductTextureCubeMap:
+            case TsOp::DotProductReflectCubeMap:
+            case TsOp::DotProductConstEyeReflectCubeMap:
+                for (int k = 0; k < 4; ++k) {
+                    dot[i][k] = dotWith(i, k);
+                    const M nx = dot[i - 2][k], ny = dot[i - 1][k], nz = dot[i][k];
+                    if (st.op == TsOp::DotProductTextureCubeMap) {
+                        s[k] = nx;
+                        t[k] = ny;
+                        r[k] = nz;
+                        continue;
+                    }
+                    // R = 2(N·E)/(N·N)·N − E; E = the q of stages i−2, i−1, i, or CONST_EYE.
+                    M ex, ey, ez;
+                    if (st.op == TsOp::DotProductReflectCubeMap) {
+                        ex = coord(i - 2, 3, k);
+                        ey = coord(i - 1, 3, k);
+                        ez = coord(i, 3, k);
+                    } else {
+                        ex = M(setup_.constEye[0]);
+                        ey = M(setup_.constEye[1]);
+                        ez = M(setup_.constEye[2]);
+                    }
+                    const M ne = (nx * ex + ny * ey) + nz * ez;
+                    const M nn = (nx * nx + ny * ny) + nz * nz;
+                    const M f = (M(2) * ne) / nn;
+                    s[k] = f * nx - ex;
+                    t[k] = f * ny - ey;
+                    r[k] = f * nz - ez;
+                }
+                fetch(i, s, t, r, texel);
+                fetched = true;
+                break;
             case TsOp::DependentArTexture2D:
             case TsOp::DependentGbTexture2D:
             case TsOp::DependentHiloTexture2D:

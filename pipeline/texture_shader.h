@@ -40,11 +40,15 @@
 //    the previous input's magnitude, scale/bias the stage's OFFSET_TEXTURE_SCALE/BIAS —
 //    each of the ·, +, and the three products rounded once in ts.arith (the clamp maps NaN
 //    to 0). Alpha is not scaled; the typed shader result is the unscaled texel.
-//  * Not emulated (UnsupportedError at compile, naming the op): the cube-map ops (no
-//    cube-map textures exist in raster/texture.h): TEXTURE_CUBE_MAP,
-//    DOT_PRODUCT_TEXTURE_CUBE_MAP, DOT_PRODUCT_REFLECT_CUBE_MAP,
-//    DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP, DOT_PRODUCT_DIFFUSE_CUBE_MAP,
-//    DEPENDENT_RGB_TEXTURE_CUBE_MAP.
+//  * Cube maps (raster TexTarget::CubeMap): TEXTURE_CUBE_MAP fetches at (s, t, r), q
+//    ignored; DOT_PRODUCT_TEXTURE_CUBE_MAP at (dotPP, dotP, dotC); the REFLECT ops at
+//    R = f·N − E with N = (dotPP, dotP, dotC), f = (2·(N·E)) / (N·N), N·E = (Nx·Ex + Ny·Ey) +
+//    Nz·Ez (likewise N·N), E = (q_{i−2}, q_{i−1}, q_i) or CONST_EYE, each operation rounded
+//    once in ts.arith (N = 0 gives NaN, which samples as coordinate 0);
+//    DEPENDENT_RGB_TEXTURE_CUBE_MAP (ts3) at 2c − 1 of an unsigned previous RGB, c of a
+//    signed one.
+//  * Not emulated (UnsupportedError at compile, naming the op): DOT_PRODUCT_DIFFUSE_CUBE_MAP
+//    (its look-ahead to stage i+1's dot product).
 //  * Float textures (RGBA16F/RGBA32F) have no texture-shader result type here: a stage
 //    fetching one is inconsistent.
 #pragma once

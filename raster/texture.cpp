@@ -154,8 +154,14 @@ Texture::Texture(TexTarget target, TexFormat format, int width, int height, int 
     const int dims = target == TexTarget::Tex1D ? 1 : target == TexTarget::Tex3D ? 3 : 2;
     const int maxSize = target == TexTarget::Tex3D ? 1024 : 4096;
     static const char* kAxis[3] = {"width", "height", "depth"};
+    if (target == TexTarget::CubeMap && (width != height || depth != 6))
+        throw InputError(fmt::format(
+            "cube map texture {}x{}x{}: expected square faces and depth 6 (the faces +X, -X, "
+            "+Y, -Y, +Z, -Z)",
+            width, height, depth));
     for (int a = 0; a < 3; ++a) {
         const int n = size_[static_cast<size_t>(a)];
+        if (target == TexTarget::CubeMap && a == 2) continue;  // the 6 faces
         if (a < dims) {
             if (n < 1 || n > maxSize)
                 throw InputError(
@@ -281,6 +287,11 @@ SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
     if (state.lodBias != 0.f)
         TETRAST_UNSUPPORTED(
             fmt::format("texture LOD bias {}: without mipmaps only 0 is emulated", state.lodBias));
+    if (tex.target() == TexTarget::CubeMap && state.minFilter != state.magFilter)
+        TETRAST_UNSUPPORTED(
+            fmt::format("cube map with min filter {} and mag filter {}: the magnification "
+                        "switch of a cube map is not emulated (use equal filters)",
+                        toString(state.minFilter), toString(state.magFilter)));
     const bool anyLinear =
         state.minFilter == TexFilter::Linear || state.magFilter == TexFilter::Linear;
     if (isFloatFormat(tex.format()) && anyLinear && !knobs.floatLinear)
@@ -662,9 +673,62 @@ std::array<T, 4> expandBaseFormat(BaseFormat base, TexConsumer consumer,
     return c;
 }
 
+namespace {
+
+// The face of a cube-map direction and its face coordinates (texture.h, sampleGeneric).
+template <typename T>
+int cubeFace(T rx, T ry, T rz, T& s, T& t) noexcept {
+    if (!(rx == rx)) rx = T(0);
+    if (!(ry == ry)) ry = T(0);
+    if (!(rz == rz)) rz = T(0);
+    const T ax = rx < T(0) ? -rx : rx, ay = ry < T(0) ? -ry : ry, az = rz < T(0) ? -rz : rz;
+    int face;
+    T sc, tc, ma;
+    if (ax >= ay && ax >= az) {
+        face = rx < T(0) ? 1 : 0;
+        sc = rx < T(0) ? rz : -rz;
+        tc = -ry;
+        ma = ax;
+    } else if (ay >= az) {
+        face = ry < T(0) ? 3 : 2;
+        sc = rx;
+        tc = ry < T(0) ? -rz : rz;
+        ma = ay;
+    } else {
+        face = rz < T(0) ? 5 : 4;
+        sc = rz < T(0) ? -rx : rx;
+        tc = -ry;
+        ma = az;
+    }
+    // ma = 0 (the zero direction): 0/0 = NaN samples as coordinate 0 (sanitize).
+    s = (sc / ma + T(1)) * T(0.5);
+    t = (tc / ma + T(1)) * T(0.5);
+    return face;
+}
+
+template <typename T>
+std::array<T, 4> sampleImage(const SamplerParams& p, const Texture& tex, T s, T t, T r, bool linear,
+                             int32_t layer) noexcept;
+
+}  // namespace
+
 template <typename T>
 std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, T t, T r,
                                bool linear) noexcept {
+    if (p.target == TexTarget::CubeMap) {
+        T fs, ft;
+        const int face = cubeFace(s, t, r, fs, ft);
+        return sampleImage(p, tex, fs, ft, T(0), linear, face);
+    }
+    return sampleImage(p, tex, s, t, r, linear, 0);
+}
+
+namespace {
+
+// One image of the texture: `layer` is the z slice of a 2D image (the cube face; 0 else).
+template <typename T>
+std::array<T, 4> sampleImage(const SamplerParams& p, const Texture& tex, T s, T t, T r, bool linear,
+                             int32_t layer) noexcept {
     const bool rect = p.target == TexTarget::Rectangle;
     const int dims = p.dims;
     const T coord[3] = {s, t, r};
@@ -673,7 +737,7 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
     std::array<T, 4> comps{T(0), T(0), T(0), T(0)};
 
     if (!linear) {
-        int32_t idx[3] = {0, 0, 0};
+        int32_t idx[3] = {0, 0, layer};
         for (int a = 0; a < dims; ++a)
             idx[a] = nearestAxis(coord[a], p.size[static_cast<size_t>(a)],
                                  p.wrap[static_cast<size_t>(a)], rect);
@@ -710,7 +774,7 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
         T acc[4] = {T(0), T(0), T(0), T(0)};
         for (int k = 0; k < nz; ++k) {
             const T wk = nz == 1 ? T(1) : (k ? ax[2].alpha : T(1) - ax[2].alpha);
-            const int32_t iz = nz == 1 ? 0 : (k ? ax[2].i1 : ax[2].i0);
+            const int32_t iz = nz == 1 ? layer : (k ? ax[2].i1 : ax[2].i0);
             for (int j = 0; j < ny; ++j) {
                 const T wj = ny == 1 ? T(1) : (j ? ax[1].alpha : T(1) - ax[1].alpha);
                 const int32_t iy = ny == 1 ? 0 : (j ? ax[1].i1 : ax[1].i0);
@@ -752,7 +816,7 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
     Int128 S[4] = {0, 0, 0, 0};
     for (int k = 0; k < nz; ++k) {
         const int64_t wk = nz == 1 ? 1 : (k ? ax[2].a : one - ax[2].a);
-        const int32_t iz = nz == 1 ? 0 : (k ? ax[2].i1 : ax[2].i0);
+        const int32_t iz = nz == 1 ? layer : (k ? ax[2].i1 : ax[2].i0);
         for (int j = 0; j < ny; ++j) {
             const int64_t wj = ny == 1 ? 1 : (j ? ax[1].a : one - ax[1].a);
             const int32_t iy = ny == 1 ? 0 : (j ? ax[1].i1 : ax[1].i0);
@@ -798,6 +862,8 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
     return expandBaseFormat(baseFormat(p.format), p.consumer, comps);
 }
 
+}  // namespace
+
 template <typename T>
 void projectCoords(const T s[4], const T t[4], const T r[4], const T q[4],
                    QuadCoords<T>& out) noexcept {
@@ -811,8 +877,9 @@ void projectCoords(const T s[4], const T t[4], const T r[4], const T q[4],
 bool trilinearRgba8FastPathApplies(const SamplerParams& p) noexcept {
     // 1D and 2D too: their unused axes have size 1 and CLAMP_TO_EDGE (deriveSampler), so the
     // extra taps coincide and carry weight 2^b each — the same rounded result.
-    return p.target != TexTarget::Rectangle && p.format == TexFormat::RGBA8 && p.minLinear &&
-           p.magLinear && p.weightBits >= 1 && p.weightBits <= 8 && p.resultBits == 8;
+    return p.target != TexTarget::Rectangle && p.target != TexTarget::CubeMap &&
+           p.format == TexFormat::RGBA8 && p.minLinear && p.magLinear && p.weightBits >= 1 &&
+           p.weightBits <= 8 && p.resultBits == 8;
 }
 
 namespace {
@@ -1236,6 +1303,16 @@ void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>&
                 QuadColor<T>& out, uint32_t mask) noexcept {
     (void)mask;  // helper lanes are sampled too (their coordinates are valid)
     bool linear = p.minLinear != 0;
+    if (p.target == TexTarget::CubeMap) {  // a face per lane; min = mag (deriveSampler)
+        for (int l = 0; l < 4; ++l) {
+            const auto v = sampleGeneric<T>(p, tex, coords.s[l], coords.t[l], coords.r[l], linear);
+            out.r[l] = v[0];
+            out.g[l] = v[1];
+            out.b[l] = v[2];
+            out.a[l] = v[3];
+        }
+        return;
+    }
     if (p.minLinear != p.magLinear) {
         const double rho2 = quadRho2(p, coords);
         const double limit = p.magMinSwitch == 0.f ? 1.0 : 2.0;  // (2^c)²

@@ -31,7 +31,9 @@
 
 namespace tetrast::raster {
 
-enum class TexTarget : uint8_t { Tex1D, Tex2D, Tex3D, Rectangle };
+// CubeMap (ARB_texture_cube_map): six square faces stored as the 6 z slices of one image, in
+// GL order +X, −X, +Y, −Y, +Z, −Z; sampled with a direction (s, t, r), see sampleGeneric.
+enum class TexTarget : uint8_t { Tex1D, Tex2D, Tex3D, Rectangle, CubeMap };
 enum class TexFormat : uint8_t {
     RGBA8,          // unsigned 8-bit ×4
     LA8,            // LUMINANCE8_ALPHA8
@@ -109,7 +111,8 @@ struct TextureKnobs {
 class Texture {
   public:
     Texture() = default;
-    // Throws InputError for a bad size (names the axis and value).
+    // Throws InputError for a bad size (names the axis and value). CubeMap: width = height
+    // (the face size), depth = 6.
     Texture(TexTarget target, TexFormat format, int width, int height = 1, int depth = 1);
 
     TexTarget target() const { return target_; }
@@ -180,8 +183,8 @@ struct SamplerParams {
 float magMinSwitch(TexFilter minFilter, TexFilter magFilter) noexcept;
 
 // Validates state against the texture and the knobs. TETRAST_UNSUPPORTED for: mipmap
-// filters, lodBias ≠ 0, LINEAR on a float format with knobs.floatLinear = false,
-// REPEAT/MIRRORED_REPEAT on a RECTANGLE texture, an empty texture.
+// filters, lodBias ≠ 0, different min and mag filters on a cube map, LINEAR on a float format with
+// knobs.floatLinear = false, REPEAT/MIRRORED_REPEAT on a RECTANGLE texture, an empty texture.
 SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
                             const TextureKnobs& knobs,
                             TexConsumer consumer = TexConsumer::Combiner);
@@ -221,7 +224,12 @@ template <typename T>
 double quadRho2(const SamplerParams& p, const QuadCoords<T>& coords) noexcept;
 
 // One lane, explicit filter (the generic specification the quad routine and fast paths
-// are tested against).
+// are tested against). CubeMap: (s, t, r) is a direction; the face is its major axis
+// (GL 1.3 Table 3.19; ties go to x, then y — the first largest |component| — and a NaN
+// component counts as 0), s_face = (sc/|ma| + 1)/2, t_face = (tc/|ma| + 1)/2 in T (one
+// rounding per operation), then the face is sampled as a 2D image with the s, t wraps (no
+// filtering across faces).
+
 template <typename T>
 std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, T t, T r,
                                bool linear) noexcept;

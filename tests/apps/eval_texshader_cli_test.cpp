@@ -133,10 +133,14 @@ TEST(EvalTexShaderCli, ErrorsAreLocatedUnsupportedNamedAndUsageExitsTwo) {
     const fs::path bad = script("bad.ts", "!!TS1.0\ntexture_2d();\ntexture_9d();\n");
     expectInputError(run("eval texshader " + quote(bad.string())), "bad.ts:3: column 1",
                      "unknown texture shader instruction");
-    const fs::path cube = script("cube.ts", "!!TS1.0\ntexture_cube_map();\n");
+    const fs::path cube =
+        script("cube.ts",
+               "!!TS1.0\ntexture_2d();\ndot_product_cube_map_and_reflect_cube_map_eye_from_qs_"
+               "1of3(tex0);\ndot_product_cube_map_and_reflect_cube_map_eye_from_qs_2of3(tex0);\n"
+               "dot_product_cube_map_and_reflect_cube_map_eye_from_qs_3of3(tex0);\n");
     const CliRun c = run("eval texshader " + quote(cube.string()));
     EXPECT_EQ(c.rc, 1);
-    EXPECT_NE(c.err.find("TEXTURE_CUBE_MAP_ARB"), std::string::npos) << c.err;
+    EXPECT_NE(c.err.find("DOT_PRODUCT_DIFFUSE_CUBE_MAP_NV"), std::string::npos) << c.err;
     EXPECT_NE(c.err.find("unsupported"), std::string::npos) << c.err;
     // Usage is checked before the script is read.
     EXPECT_EQ(run("eval texshader " + quote(bad.string()) + " --tex 9=generated:min:4").rc, 2);

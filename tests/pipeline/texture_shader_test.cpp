@@ -123,26 +123,31 @@ TEST(TextureShader, OffsetTexture2DFromDsdt) {
     EXPECT_EQ(rig.run(ops({TsOp::Texture2D, TsOp::OffsetTexture2D})).consistent[1], 0);
 }
 
-// What is not emulated (the cube-map ops) says so, naming the op.
+// What is not emulated (DOT_PRODUCT_DIFFUSE_CUBE_MAP) says so, naming the op.
 TEST(TextureShader, NotEmulatedOpsAreUnsupportedErrorsNamingThem) {
-    const Profile p = Profile::nv3x();
-    int refused = 0;
+    TextureShaderSetup s;
+    s.stages[2].op = TsOp::DotProductDiffuseCubeMap;  // unit 2: no placement error
+    s.stages[1].op = TsOp::DotProduct;
+    s.stages[3].op = TsOp::DotProductReflectCubeMap;
+    try {
+        (void)TextureShaderProgram::compile(s, Profile::nv3x());
+        ADD_FAILURE() << "DOT_PRODUCT_DIFFUSE_CUBE_MAP_NV compiled";
+    } catch (const UnsupportedError& e) {
+        EXPECT_NE(std::string(e.what()).find("DOT_PRODUCT_DIFFUSE_CUBE_MAP_NV"), std::string::npos)
+            << e.what();
+    }
+    int compiled = 0;  // every other op compiles somewhere
     for (int o = 0; o < kTsOpCount; ++o) {
         const TsOp op = static_cast<TsOp>(o);
-        const std::string name = toString(op);
-        if (name.find("CUBE_MAP") == std::string::npos) continue;
-        TextureShaderSetup s;
-        s.stages[3].op = op;  // unit 3: no placement error for any of them
-        s.stages[1].op = s.stages[2].op = TsOp::DotProduct;
-        try {
-            (void)TextureShaderProgram::compile(s, p);
-            ADD_FAILURE() << name << " compiled";
-        } catch (const UnsupportedError& e) {
-            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-            ++refused;
-        }
+        if (op == TsOp::DotProductDiffuseCubeMap) continue;
+        TextureShaderSetup t;
+        t.stages[3].op = op;
+        t.stages[1].op = t.stages[2].op = TsOp::DotProduct;
+        if (op == TsOp::DotProduct) t.stages[3].op = TsOp::None, t.stages[2].op = op;
+        EXPECT_NO_THROW((void)TextureShaderProgram::compile(t, Profile::nv3x())) << toString(op);
+        ++compiled;
     }
-    EXPECT_EQ(refused, 6);
+    EXPECT_EQ(compiled, kTsOpCount - 1);
 }
 
 TEST(TextureShader, OpsAboveTheProfileVersionAreUnsupported) {
