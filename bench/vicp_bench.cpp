@@ -6,13 +6,18 @@
 // point): the first render warms that cache and the tables, the loop times whole frames.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <string_view>
+#include <vector>
 
 #include "apps/scene/scene.h"
 #include "core/parallel.h"
+#include "pipeline/vertex_program.h"
 #include "tetra/render.h"
+#include "tetra/vicp_data.h"
+#include "tetra/vicp_program.h"
 
 namespace {
 
@@ -122,6 +127,56 @@ BENCHMARK_CAPTURE(BM_Vicp, orbital_fragment_short, 1, "short", "fragment")
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The vertex programs alone (their "6.4 M vertices/s through our vertex programs"): vicp_gf3.vp
+// and vicp_fragment.vp on the float arrays of the first 20,000 Blunt Fin tets (240,000
+// vertices), one thread, the gf3 profile's NV arithmetic (binary32 RTZ); vertices/s per
+// CPU second.
+void BM_VicpVertexProgram(benchmark::State& st, tetra::VicpForm form) {
+    const Loaded* l = dataset(0);
+    if (!l) {
+        st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
+        return;
+    }
+    const auto data = tetra::cachedVicpVertexData(l->mesh, tetra::VicpLayout::Float);
+    const size_t n = std::min<size_t>(data->tetCount, 20000) * tetra::kVicpVerticesPerTet;
+    std::vector<double> soa(size_t(4) * 4 * n);
+    pipeline::VpRoutine::Input in;
+    in.count = n;
+    const std::vector<float>* arrays[4] = {&data->pos, &data->tex, &data->col, &data->nrm};
+    const int attribs[4] = {pipeline::kAttribPosition, pipeline::kAttribTex0,
+                            pipeline::kAttribColor0, pipeline::kAttribNormal};
+    for (size_t a = 0; a < 4; ++a) {
+        const size_t size = a == 3 ? 3 : 4;
+        for (size_t c = 0; c < size; ++c) {
+            double* d = &soa[(a * 4 + c) * n];
+            for (size_t i = 0; i < n; ++i) d[i] = (*arrays[a])[i * size + c];
+            in.attrib[size_t(attribs[a])][c] = d;
+        }
+    }
+    tetra::VicpProgramParams pp;
+    pp.mvp = l->camera.viewProjection();
+    pp.viewDir = l->camera.viewDir();
+    pp.eye = l->camera.eye;
+    pipeline::VpParameterState params;
+    pipeline::VpMatrixState matrices;
+    tetra::vicpProgramState(*data, pp, params, matrices);
+    const pipeline::VpRoutine r(tetra::vicpVertexProgram(0, form), params, matrices,
+                                pipeline::Profile::gf3().vp);
+    std::vector<double> out(size_t(pipeline::kVpOutputs) * 4 * n);
+    pipeline::VpRoutine::Output o;
+    for (size_t k = 0; k < size_t(pipeline::kVpOutputs); ++k)
+        for (size_t c = 0; c < 4; ++c) o.out[k][c] = &out[(k * 4 + c) * n];
+    for (auto _ : st) {
+        r.runBatch(in, o, false);
+        benchmark::DoNotOptimize(out.data());
+    }
+    st.counters["vertices_per_s"] =
+        benchmark::Counter(double(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK_CAPTURE(BM_VicpVertexProgram, gf3, tetra::VicpForm::Gf3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_VicpVertexProgram, fragment, tetra::VicpForm::Fragment)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

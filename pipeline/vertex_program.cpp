@@ -664,9 +664,12 @@ struct Prepared {
     T params[kVpParams][4];
 };
 
+// Components c with bit c of `need` set are fetched (the others are left as they are).
 template <class T>
-void fetch(const VpSrc& s, const Regs<T>& r, const Prepared<T>& p, int n, T dst[4][kLanes]) {
+void fetch(const VpSrc& s, const Regs<T>& r, const Prepared<T>& p, int n, T dst[4][kLanes],
+           uint8_t need = 0xF) {
     for (int c = 0; c < 4; ++c) {
+        if (((need >> c) & 1) == 0) continue;
         const uint8_t sel = s.swizzle[c];
         T* d = dst[c];
         if (sel == kSelZero || sel == kSelOne) {
@@ -700,39 +703,71 @@ void fetch(const VpSrc& s, const Regs<T>& r, const Prepared<T>& p, int n, T dst[
     }
 }
 
+// Opcodes whose result component c depends only on component c of each source: for them only
+// the components of the write mask are fetched and computed (the others would never be stored,
+// so the registers hold exactly what the full computation gives).
+bool componentwise(VpOpcode op) {
+    switch (op) {
+        case VpOpcode::MOV:
+        case VpOpcode::SWZ:
+        case VpOpcode::ABS:
+        case VpOpcode::ADD:
+        case VpOpcode::SUB:
+        case VpOpcode::MUL:
+        case VpOpcode::MAD:
+        case VpOpcode::MIN:
+        case VpOpcode::MAX:
+        case VpOpcode::SLT:
+        case VpOpcode::SGE:
+        case VpOpcode::FLR:
+        case VpOpcode::FRC:
+            return true;
+        default:
+            return false;
+    }
+}
+
 template <class T, class A>
 void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKnobs& k, Regs<T>& r,
              int n) {
     T s[3][4][kLanes];
     T res[4][kLanes];
     for (const VpInstruction& ins : prog.code) {
-        for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], r, p, n, s[i]);
         uint8_t mask = ins.dst.mask;
+        // componentwise ops: only the written components (`live`), every component otherwise
+        const uint8_t live = componentwise(ins.op) ? mask : uint8_t(0xF);
+        for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], r, p, n, s[i], live);
         switch (ins.op) {
             case VpOpcode::MOV:
             case VpOpcode::SWZ:
-                for (int c = 0; c < 4; ++c) std::memcpy(res[c], s[0][c], sizeof(T) * size_t(n));
+                for (int c = 0; c < 4; ++c)
+                    if ((live >> c) & 1) std::memcpy(res[c], s[0][c], sizeof(T) * size_t(n));
                 break;
             case VpOpcode::ABS:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = clearSign(A::in(s[0][c][l]));
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = clearSign(A::in(s[0][c][l]));
                 break;
             case VpOpcode::ADD:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], s[1][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], s[1][c][l]);
                 break;
             case VpOpcode::SUB:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], -s[1][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], -s[1][c][l]);
                 break;
             case VpOpcode::MUL:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = A::mul(s[0][c][l], s[1][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = A::mul(s[0][c][l], s[1][c][l]);
                 break;
             case VpOpcode::MAD:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l)
-                        res[c][l] = A::add(A::mul(s[0][c][l], s[1][c][l]), s[2][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l)
+                            res[c][l] = A::add(A::mul(s[0][c][l], s[1][c][l]), s[2][c][l]);
                 break;
             case VpOpcode::DP3:
             case VpOpcode::DP4:
@@ -756,21 +791,25 @@ void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKn
                 break;
             case VpOpcode::MIN:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = A::minOp(s[0][c][l], s[1][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = A::minOp(s[0][c][l], s[1][c][l]);
                 break;
             case VpOpcode::MAX:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = A::maxOp(s[0][c][l], s[1][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = A::maxOp(s[0][c][l], s[1][c][l]);
                 break;
             case VpOpcode::SLT:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l)
-                        res[c][l] = A::lt(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l)
+                            res[c][l] = A::lt(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
                 break;
             case VpOpcode::SGE:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l)
-                        res[c][l] = A::ge(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l)
+                            res[c][l] = A::ge(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
                 break;
             case VpOpcode::RCP:
                 for (int l = 0; l < n; ++l)
@@ -819,12 +858,14 @@ void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKn
                 break;
             case VpOpcode::FLR:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l) res[c][l] = A::floorOp(s[0][c][l]);
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l) res[c][l] = A::floorOp(s[0][c][l]);
                 break;
             case VpOpcode::FRC:
                 for (int c = 0; c < 4; ++c)
-                    for (int l = 0; l < n; ++l)
-                        res[c][l] = A::add(s[0][c][l], -A::floorOp(s[0][c][l]));
+                    if ((live >> c) & 1)
+                        for (int l = 0; l < n; ++l)
+                            res[c][l] = A::add(s[0][c][l], -A::floorOp(s[0][c][l]));
                 break;
             case VpOpcode::XPD:
                 for (int l = 0; l < n; ++l) {

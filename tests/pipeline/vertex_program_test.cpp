@@ -10,6 +10,7 @@
 #include <glm/mat4x4.hpp>
 #include <limits>
 #include <random>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -934,6 +935,121 @@ TEST(VertexProgramDevice, ProgramMvpMatchesFixedFunction) {
                     break;
                 }
     EXPECT_LT(differ, 48 * 40 / 50) << differ << " pixels differ";
+}
+
+// The interpreter computes componentwise instructions (MOV ABS ADD SUB MUL MAD MIN MAX SLT
+// SGE, and ARB's FLR FRC) only on the components of the write mask. Differential test: random NV
+// programs with random masks, swizzles and negations vs the same programs where every such
+// instruction computes all four components into R11 and a masked MOV (a bit copy) stores
+// them; on 200 random vertices the outputs are bit-identical, in every arithmetic.
+TEST(VertexProgram, MaskedComponentwiseEqualsFullComputationThenMaskedMove) {
+    std::mt19937 rng(20261213);
+    // NV_vertex_program 1.1 (FLR and FRC are ARB-only; they share this code path)
+    const char* ops[] = {"MOV", "ABS", "ADD", "MUL", "MAD", "MIN", "MAX", "SLT",
+                         "SGE", "SUB", "DPH", "DP3", "DP4", "RCP", "RSQ"};
+    const int nsrc[] = {1, 1, 2, 2, 3, 2, 2, 2, 2, 2, 2, 2, 2, 1, 1};
+    const char* comps = "xyzw";
+    auto pick = [&](int n) { return int(rng() % uint32_t(n)); };
+    // NV programs read at most one v[] and one c[] register per instruction: vi, ci. Scalar
+    // ops (RCP, RSQ: op >= 13) read one component. (ostringstream: GCC 12's -Wrestrict
+    // misfires on chains of std::string +.)
+    auto src = [&](std::ostringstream& o, int vi, int ci, bool scalar) {
+        if (pick(4) == 0) o << '-';
+        const int f = pick(3);
+        if (f == 0)
+            o << "v[" << vi << ']';
+        else if (f == 1)
+            o << 'R' << pick(6);
+        else
+            o << "c[" << ci << ']';
+        if (scalar) {
+            o << '.' << comps[pick(4)];
+        } else if (pick(2)) {
+            o << '.';
+            for (int c = 0; c < 4; ++c) o << comps[pick(4)];
+        }
+    };
+    int checked = 0;
+    for (int prog = 0; prog < 40; ++prog) {
+        std::ostringstream a, b;
+        a << "!!VP1.1\n";
+        b << "!!VP1.1\n";
+        for (int t = 0; t < 6; ++t) {  // every temp defined before use
+            a << "MOV R" << t << ", v[" << t % 4 << "].wzyx;\n";
+            b << "MOV R" << t << ", v[" << t % 4 << "].wzyx;\n";
+        }
+        for (int i = 0; i < 24; ++i) {
+            const int op = pick(15);
+            std::ostringstream dst, args;
+            dst << 'R' << pick(6);
+            const int bits = 1 + pick(15);
+            if (bits != 15) {
+                dst << '.';
+                for (int c = 0; c < 4; ++c)
+                    if ((bits >> c) & 1) dst << comps[c];
+            }
+            const int vi = pick(4), ci = pick(4);
+            for (int k = 0; k < nsrc[op]; ++k) {
+                args << ", ";
+                src(args, vi, ci, op >= 13);
+            }
+            a << ops[op] << ' ' << dst.str() << args.str() << ";\n";
+            b << ops[op] << " R11" << args.str() << ";\nMOV " << dst.str() << ", R11;\n";
+        }
+        for (int t = 0; t < 4; ++t) {
+            a << "MOV o[TEX" << t << "], R" << t << ";\n";
+            b << "MOV o[TEX" << t << "], R" << t << ";\n";
+        }
+        a << "MOV o[HPOS], R4;\nMOV o[COL0], R5;\nEND\n";
+        b << "MOV o[HPOS], R4;\nMOV o[COL0], R5;\nEND\n";
+        const VertexProgram pa = VertexProgram::assemble(a.str()),
+                            pb = VertexProgram::assemble(b.str());
+        VpParameterState params;
+        for (int i = 0; i < 4; ++i)
+            params.set(i, {double(float(std::ldexp(double(int(rng() % 2001) - 1000), -7))),
+                           double(float(std::ldexp(double(int(rng() % 2001) - 1000), -9))),
+                           -1.5 + i, 0.375 * i});
+        constexpr size_t kN = 200;
+        std::vector<double> attr[4][4];
+        VpRoutine::Input in;
+        in.count = kN;
+        for (size_t v = 0; v < 4; ++v)
+            for (size_t c = 0; c < 4; ++c) {
+                attr[v][c].resize(kN);
+                for (auto& x : attr[v][c])
+                    x = double(float(std::ldexp(double(int(rng() % 20001) - 10000), -pick(12))));
+                in.attrib[v][c] = attr[v][c].data();
+            }
+        for (const VpArith arith :
+             {VpArith::Binary32Rtz, VpArith::Binary32Rne, VpArith::Binary64}) {
+            const VpRoutine ra(pa, params, {}, knobsFor(arith)),
+                rb(pb, params, {}, knobsFor(arith));
+            std::vector<double> oa[6][4], ob[6][4];
+            VpRoutine::Output outA, outB;
+            const int outs[6] = {kOutHPOS,     kOutCOL0,     kOutTEX0,
+                                 kOutTEX0 + 1, kOutTEX0 + 2, kOutTEX0 + 3};
+            for (size_t o = 0; o < 6; ++o)
+                for (size_t c = 0; c < 4; ++c) {
+                    oa[o][c].assign(kN, 0.0);
+                    ob[o][c].assign(kN, 0.0);
+                    outA.out[size_t(outs[o])][c] = oa[o][c].data();
+                    outB.out[size_t(outs[o])][c] = ob[o][c].data();
+                }
+            ra.runBatch(in, outA, false);
+            rb.runBatch(in, outB, false);
+            for (size_t o = 0; o < 6; ++o)
+                for (size_t c = 0; c < 4; ++c)
+                    for (size_t v = 0; v < kN; ++v) {
+                        ++checked;
+                        ASSERT_EQ(std::memcmp(&oa[o][c][v], &ob[o][c][v], sizeof(double)), 0)
+                            << "program " << prog << " output " << o << "." << comps[c]
+                            << " vertex " << v << ": " << oa[o][c][v] << " vs " << ob[o][c][v]
+                            << "\n"
+                            << a.str();
+                    }
+        }
+    }
+    EXPECT_EQ(checked, 40 * 3 * 6 * 4 * 200);
 }
 
 }  // namespace
