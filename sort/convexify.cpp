@@ -136,6 +136,28 @@ std::vector<HullFacet> convexHullFacets(std::vector<glm::dvec3> pts, double eps)
     return out;
 }
 
+// Graph faces from contact pieces: sorts the (key, area) pairs, sums the areas of equal keys
+// and calls add(key) once per key whose total area reaches minContact; the others are
+// counted in `dropped` (see SortOptions::minContactRelative).
+template <class Key, class Add>
+void addSummedContacts(std::vector<std::pair<Key, double>>& contacts, double minContact,
+                       size_t& dropped, Add add) {
+    std::sort(contacts.begin(), contacts.end());
+    for (size_t i = 0; i < contacts.size();) {
+        size_t j = i;
+        double area = 0;
+        for (; j < contacts.size() && contacts[j].first == contacts[i].first; ++j)
+            area += contacts[j].second;
+        const Key key = contacts[i].first;
+        i = j;
+        if (area < minContact) {
+            ++dropped;
+            continue;
+        }
+        add(key);
+    }
+}
+
 }  // namespace
 
 ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const SortOptions& options,
@@ -637,24 +659,14 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
         for (const TetContact& tc : tcs)
             if (!tc.poly.empty())
                 tetContacts.push_back({{tc.tri, base + cellOf[tc.atom]}, polyArea(tc.poly)});
-        std::sort(tetContacts.begin(), tetContacts.end());
-        for (size_t i = 0; i < tetContacts.size();) {
-            size_t j = i;
-            double area = 0;
-            for (; j < tetContacts.size() && tetContacts[j].first == tetContacts[i].first; ++j)
-                area += tetContacts[j].second;
-            const auto [tri, aux] = tetContacts[i].first;
-            i = j;
-            if (area < minContact) {
-                ++r.droppedContacts;
-                continue;
-            }
+        addSummedContacts(tetContacts, minContact, r.droppedContacts, [&](const auto& key) {
+            const auto [tri, aux] = key;
             const BoundaryTri& t = tris[tri];
             const glm::dvec4 p = outwardFacePlane(mesh, t.tet, t.face);
             g.addFace(t.tet, aux, glm::dvec3(p), p.w);
             ++r.auxTetFaces;
             ++r.auxFaces;
-        }
+        });
         std::vector<std::pair<std::array<uint32_t, 3>, double>> auxContacts;
         for (const AtomContact& ac : acs) {
             if (ac.poly.empty()) continue;
@@ -663,22 +675,12 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
             auxContacts.push_back(
                 {{base + a, base + b, static_cast<uint32_t>(ac.plane)}, polyArea(ac.poly)});
         }
-        std::sort(auxContacts.begin(), auxContacts.end());
-        for (size_t i = 0; i < auxContacts.size();) {
-            size_t j = i;
-            double area = 0;
-            for (; j < auxContacts.size() && auxContacts[j].first == auxContacts[i].first; ++j)
-                area += auxContacts[j].second;
-            const auto [a, b, c] = auxContacts[i].first;
-            i = j;
-            if (area < minContact) {
-                ++r.droppedContacts;
-                continue;
-            }
+        addSummedContacts(auxContacts, minContact, r.droppedContacts, [&](const auto& key) {
+            const auto [a, b, c] = key;
             const Plane& pl = cuts[c].plane;
             g.addFace(a, b, pl.n, pl.d);
             ++r.auxFaces;
-        }
+        });
         TETRAST_CHECK_EQ(g.centroid.size(), size_t{g.cellCount});
         g.finalize();
         return r;
@@ -762,46 +764,26 @@ ConvexifyResult convexify(const TetMesh& mesh, const MeshTopology& topo, const S
     std::vector<std::pair<std::pair<uint32_t, uint32_t>, double>> tetContacts;  // (tri, aux)
     for (const TetLink& tl : tetLinks)
         if (auxId[tl.leaf] != kNoTet) tetContacts.push_back({{tl.tri, auxId[tl.leaf]}, tl.area});
-    std::sort(tetContacts.begin(), tetContacts.end());
-    for (size_t i = 0; i < tetContacts.size();) {
-        size_t j = i;
-        double area = 0;
-        for (; j < tetContacts.size() && tetContacts[j].first == tetContacts[i].first; ++j)
-            area += tetContacts[j].second;
-        const auto [tri, aux] = tetContacts[i].first;
-        i = j;
-        if (area < minContact) {
-            ++r.droppedContacts;
-            continue;
-        }
+    addSummedContacts(tetContacts, minContact, r.droppedContacts, [&](const auto& key) {
+        const auto [tri, aux] = key;
         const BoundaryTri& t = tris[tri];
         const glm::dvec4 p = outwardFacePlane(mesh, t.tet, t.face);
         g.addFace(t.tet, aux, glm::dvec3(p), p.w);
         ++r.auxTetFaces;
         ++r.auxFaces;
-    }
+    });
     std::vector<std::pair<std::array<uint32_t, 3>, double>> auxContacts;  // (neg, pos, plane)
     for (const LeafLink& ll : leafLinks) {
         const uint32_t a = auxId[ll.negLeaf], b = auxId[ll.posLeaf];
         if (a == kNoTet || b == kNoTet || a == b) continue;
         auxContacts.push_back({{a, b, static_cast<uint32_t>(ll.cut)}, ll.area});
     }
-    std::sort(auxContacts.begin(), auxContacts.end());
-    for (size_t i = 0; i < auxContacts.size();) {
-        size_t j = i;
-        double area = 0;
-        for (; j < auxContacts.size() && auxContacts[j].first == auxContacts[i].first; ++j)
-            area += auxContacts[j].second;
-        const auto [a, b, c] = auxContacts[i].first;
-        i = j;
-        if (area < minContact) {
-            ++r.droppedContacts;
-            continue;
-        }
+    addSummedContacts(auxContacts, minContact, r.droppedContacts, [&](const auto& key) {
+        const auto [a, b, c] = key;
         const Plane& pl = cuts[c].plane;
         g.addFace(a, b, pl.n, pl.d);
         ++r.auxFaces;
-    }
+    });
     r.averageAuxFaces =
         r.auxCells ? static_cast<double>(auxFacesTotal) / static_cast<double>(r.auxCells) : 0.0;
     g.finalize();

@@ -20,7 +20,6 @@ using Vec4 = std::array<double, 4>;
 inline const FpArith kAllArith[] = {FpArith::Binary32, FpArith::Fp24, FpArith::Binary16,
                                     FpArith::Binary64};
 
-
 // Round-to-nearest-even into the register format (binary32 and fp24 without denormals).
 inline double quantize(FpArith a, double x) {
     switch (a) {
