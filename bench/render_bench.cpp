@@ -2,10 +2,9 @@
 // threads, gf3 profile. Reports tets/s over sort + draw and the render statistics.
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
 #include <memory>
 
-#include "apps/scene/scene.h"
+#include "bench/bench_scene.h"
 #include "core/parallel.h"
 #include "tetra/render.h"
 
@@ -13,46 +12,25 @@ namespace {
 
 using namespace tetrast;
 
-struct Loaded {
-    scene::Scene sc;
-    TetMesh mesh;
-    MeshTopology topo;
-    Camera camera;
-};
+using bench::LoadedScene;
 
-const Loaded* bluntFin() {
-    static std::unique_ptr<Loaded> l = [] {
-        const auto file = std::filesystem::path(TETRAST_SOURCE_DIR) / "scenes" / "bluntfin.json";
-        auto p = std::make_unique<Loaded>();
-        try {
-            p->sc = scene::loadScene(file);
-            p->sc.camera.camera.width = 800;
-            p->sc.camera.camera.height = 600;
-            p->mesh = scene::loadSceneMesh(p->sc);
-        } catch (const std::exception&) {
-            return std::unique_ptr<Loaded>();
-        }
-        p->topo = buildTopology(p->mesh);
-        p->camera = scene::sceneCamera(p->sc, p->mesh);
-        return p;
-    }();
+const LoadedScene* bluntFin() {
+    static std::unique_ptr<LoadedScene> l =
+        bench::loadBenchScene("bluntfin.json", [](scene::Scene& sc) {
+            sc.camera.camera.width = 800;
+            sc.camera.camera.height = 600;
+        });
     return l.get();
 }
 
 void BM_BluntFin(benchmark::State& st, const char* method) {
-    const Loaded* l = bluntFin();
+    const LoadedScene* l = bluntFin();
     if (!l) {
         st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
         return;
     }
     setThreadCount(static_cast<int>(st.range(0)));
-    tetra::RenderRequest rq;
-    rq.mesh = &l->mesh;
-    rq.topo = &l->topo;
-    rq.camera = l->camera;
-    rq.tf = l->sc.tf;
-    rq.optics = l->sc.optics;
-    rq.variant = tetra::Variant::make("pt", method);
+    tetra::RenderRequest rq = bench::sceneRequest(*l, "pt", method);
     rq.profile = pipeline::Profile::gf3();
     tetra::RenderStats rs;
     tetra::render(rq, &rs);  // warm the table cache (tables are reused across frames)
@@ -94,19 +72,13 @@ struct KrausRow {
     const char* knobs[8];
 };
 void BM_BluntFinKraus(benchmark::State& st, KrausRow row) {
-    const Loaded* l = bluntFin();
+    const LoadedScene* l = bluntFin();
     if (!l) {
         st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
         return;
     }
     setThreadCount(static_cast<int>(st.range(0)));
-    tetra::RenderRequest rq;
-    rq.mesh = &l->mesh;
-    rq.topo = &l->topo;
-    rq.camera = l->camera;
-    rq.tf = l->sc.tf;
-    rq.optics = l->sc.optics;
-    rq.variant = tetra::Variant::make("pt", "kraus");
+    tetra::RenderRequest rq = bench::sceneRequest(*l, "pt", "kraus");
     rq.variant.set("sort", "mpvonc");
     for (const char* k : row.knobs)
         if (k) rq.variant.setAssignment(k);

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "apps/scene/scene.h"
+#include "bench/bench_scene.h"
 #include "core/parallel.h"
 #include "pipeline/vertex_program.h"
 #include "tetra/render.h"
@@ -23,51 +23,31 @@ namespace {
 
 using namespace tetrast;
 
-struct Loaded {
-    scene::Scene sc;
-    TetMesh mesh;
-    MeshTopology topo;
-    Camera camera;
-};
+using bench::LoadedScene;
 
-std::unique_ptr<Loaded> load(const char* file) {
-    const auto path = std::filesystem::path(TETRAST_SOURCE_DIR) / "scenes" / file;
-    auto p = std::make_unique<Loaded>();
-    try {
-        p->sc = scene::loadScene(path);
-        p->sc.camera.camera.projection = Projection::Orthographic;
-        p->sc.camera.camera.width = 512;
-        p->sc.camera.camera.height = 512;
-        p->mesh = scene::loadSceneMesh(p->sc);
-    } catch (const std::exception&) {
-        return nullptr;
-    }
-    p->topo = buildTopology(p->mesh);
-    p->camera = scene::sceneCamera(p->sc, p->mesh);
-    p->sc.optics.model = OpticalModel::Emission;
-    return p;
+std::unique_ptr<LoadedScene> load(const char* file) {
+    return bench::loadBenchScene(file, [](scene::Scene& sc) {
+        sc.camera.camera.projection = Projection::Orthographic;
+        sc.camera.camera.width = 512;
+        sc.camera.camera.height = 512;
+        sc.optics.model = OpticalModel::Emission;
+    });
 }
 
-const Loaded* dataset(int which) {
-    static std::unique_ptr<Loaded> bf = load("bluntfin.json");
-    static std::unique_ptr<Loaded> orb = load("demo.json");  // 32³ split 5 = 148,955 tets
+const LoadedScene* dataset(int which) {
+    static std::unique_ptr<LoadedScene> bf = load("bluntfin.json");
+    static std::unique_ptr<LoadedScene> orb = load("demo.json");  // 32³ split 5 = 148,955 tets
     return which == 0 ? bf.get() : orb.get();
 }
 
 void BM_Vicp(benchmark::State& st, int which, const char* layout, const char* method) {
-    const Loaded* l = dataset(which);
+    const LoadedScene* l = dataset(which);
     if (!l) {
         st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
         return;
     }
     setThreadCount(static_cast<int>(st.range(0)));
-    tetra::RenderRequest rq;
-    rq.mesh = &l->mesh;
-    rq.topo = &l->topo;
-    rq.camera = l->camera;
-    rq.tf = l->sc.tf;
-    rq.optics = l->sc.optics;
-    rq.variant = tetra::Variant::make("vicp", method);
+    tetra::RenderRequest rq = bench::sceneRequest(*l, "vicp", method);
     rq.variant.set("layout", layout);
     rq.variant.set("cull", "off");  // every cell drawn, as their unsorted Table 1 runs
     rq.profile =
@@ -133,7 +113,7 @@ BENCHMARK_CAPTURE(BM_Vicp, orbital_fragment_short, 1, "short", "fragment")
 // vertices), one thread, the gf3 profile's NV arithmetic (binary32 RTZ); vertices/s per
 // CPU second.
 void BM_VicpVertexProgram(benchmark::State& st, tetra::VicpForm form) {
-    const Loaded* l = dataset(0);
+    const LoadedScene* l = dataset(0);
     if (!l) {
         st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
         return;
