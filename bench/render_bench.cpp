@@ -23,17 +23,12 @@ const LoadedScene* bluntFin() {
     return l.get();
 }
 
-void BM_BluntFin(benchmark::State& st, const char* method) {
-    const LoadedScene* l = bluntFin();
-    if (!l) {
-        st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
-        return;
-    }
-    setThreadCount(static_cast<int>(st.range(0)));
-    tetra::RenderRequest rq = bench::sceneRequest(*l, "pt", method);
-    rq.profile = pipeline::Profile::gf3();
+// Warms the table cache with one render (tables are reused across frames), then times whole
+// frames: counters tets, fragments, mean sort_s and draw_s (and tets_per_s over both). Resets
+// the thread count afterwards.
+void timeFrames(benchmark::State& st, const tetra::RenderRequest& rq, bool tetsPerSecond) {
     tetra::RenderStats rs;
-    tetra::render(rq, &rs);  // warm the table cache (tables are reused across frames)
+    tetra::render(rq, &rs);
     double sortSum = 0, drawSum = 0;
     for (auto _ : st) {
         Image img = tetra::render(rq, &rs);
@@ -46,8 +41,21 @@ void BM_BluntFin(benchmark::State& st, const char* method) {
     st.counters["fragments"] = static_cast<double>(rs.draw.fragments);
     st.counters["sort_s"] = sortSum / n;
     st.counters["draw_s"] = drawSum / n;
-    st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / (sortSum + drawSum);
+    if (tetsPerSecond)
+        st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / (sortSum + drawSum);
     setThreadCount(0);
+}
+
+void BM_BluntFin(benchmark::State& st, const char* method) {
+    const LoadedScene* l = bluntFin();
+    if (!l) {
+        st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
+        return;
+    }
+    setThreadCount(static_cast<int>(st.range(0)));
+    tetra::RenderRequest rq = bench::sceneRequest(*l, "pt", method);
+    rq.profile = pipeline::Profile::gf3();
+    timeFrames(st, rq, /*tetsPerSecond=*/true);
 }
 BENCHMARK_CAPTURE(BM_BluntFin, classic, "classic")
     ->Arg(1)
@@ -83,21 +91,7 @@ void BM_BluntFinKraus(benchmark::State& st, KrausRow row) {
     for (const char* k : row.knobs)
         if (k) rq.variant.setAssignment(k);
     rq.profile = pipeline::Profile::preset(row.profile);
-    tetra::RenderStats rs;
-    tetra::render(rq, &rs);  // warm the table cache
-    double sortSum = 0, drawSum = 0;
-    for (auto _ : st) {
-        Image img = tetra::render(rq, &rs);
-        benchmark::DoNotOptimize(img.data().data());
-        sortSum += rs.sortSeconds;
-        drawSum += rs.drawSeconds;
-    }
-    const double n = static_cast<double>(st.iterations());
-    st.counters["tets"] = static_cast<double>(rs.tetsDrawn);
-    st.counters["fragments"] = static_cast<double>(rs.draw.fragments);
-    st.counters["sort_s"] = sortSum / n;
-    st.counters["draw_s"] = drawSum / n;
-    setThreadCount(0);
+    timeFrames(st, rq, /*tetsPerSecond=*/false);
 }
 #define TETRAST_KRAUS_ROW(name, ...)                                 \
     BENCHMARK_CAPTURE(BM_BluntFinKraus, name, KrausRow{__VA_ARGS__}) \
