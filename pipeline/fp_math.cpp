@@ -148,16 +148,6 @@ double fpLg2(double x) {
     return raster::log2F64(x);
 }
 
-double fpRcp(double x) { return 1.0 / x; }
-
-double fpRsq(double x) {
-    if (isNaN64(x)) return x;
-    const double a = f64FromBits(f64Bits(x) & ~(uint64_t{1} << 63));
-    if (a == 0.0) return kInf;
-    if (isInf64(a)) return 0.0;
-    return raster::rsqrtF64(a);
-}
-
 double fpPow(double a, double b) { return fpEx2(b * fpLg2(a)); }
 
 void fpSinCos(double x, double& s, double& c) {

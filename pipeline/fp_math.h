@@ -18,12 +18,21 @@
 // All far inside the 2^-22 that NV_fragment_program asks of fp32 and the 1-in-10^5 of GL.
 #pragma once
 
+#include "raster/fp32.h"
+
 namespace tetrast::pipeline {
 
 double fpEx2(double x);
 double fpLg2(double x);
-double fpRcp(double x);
-double fpRsq(double x);
+// Inline (with raster::log2F64Normal for LG2) so the fragment interpreter's lane loops over
+// them vectorise.
+inline double fpRcp(double x) { return 1.0 / x; }
+// 1/sqrt(|x|) as raster::rsqrtF64 (sqrt then divide, each correctly rounded); that already
+// gives +Inf for ±0 and +0 for ±Inf, so only NaN (returned as is) is special.
+inline double fpRsq(double x) {
+    if (raster::isNaN64(x)) return x;
+    return raster::rsqrtF64(raster::f64FromBits(raster::f64Bits(x) & ~(uint64_t{1} << 63)));
+}
 double fpPow(double a, double b);
 double fpSin(double x);
 double fpCos(double x);

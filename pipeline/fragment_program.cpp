@@ -15,6 +15,10 @@
 #include "raster/formats.h"
 #include "raster/fp32.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tetrast::pipeline {
 
 using namespace tetrast::raster;
@@ -249,6 +253,22 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
         cp->code.push_back(ci);
     }
     return cp;
+}
+
+// t[l] = fpRsq(x[l]) for n lanes (n a multiple of 2), two lanes per SSE2 operation.
+inline void rsqLanes(int n, const double* x, double* t) {
+#if defined(__SSE2__)
+    const __m128d one = _mm_set1_pd(1.0);
+    const __m128d absMask = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll));
+    for (int l = 0; l < n; l += 2) {
+        const __m128d v = _mm_loadu_pd(x + l);
+        const __m128d r = _mm_div_pd(one, _mm_sqrt_pd(_mm_and_pd(v, absMask)));
+        const __m128d nan = _mm_cmpunord_pd(v, v);  // NaN stays as is
+        _mm_storeu_pd(t + l, _mm_or_pd(_mm_and_pd(nan, v), _mm_andnot_pd(nan, r)));
+    }
+#else
+    for (int l = 0; l < n; ++l) t[l] = fpRsq(x[l]);
+#endif
 }
 
 template <class Real, FpArith A>
@@ -596,12 +616,22 @@ struct Interp {
         switch (ci.op) {
             case FpOpcode::RCP:
                 return lanes(n, d, ci.saturate, [&](int l) { return fpRcp(x[l]); });
-            case FpOpcode::RSQ:
-                return lanes(n, d, ci.saturate, [&](int l) { return fpRsq(x[l]); });
+            case FpOpcode::RSQ: {
+                double* t = buf[2][0];
+                rsqLanes(n, x, t);
+                return lanes(n, d, ci.saturate, [&](int l) { return t[l]; });
+            }
             case FpOpcode::EX2:
                 return lanes(n, d, ci.saturate, [&](int l) { return fpEx2(x[l]); });
-            case FpOpcode::LG2:
-                return lanes(n, d, ci.saturate, [&](int l) { return fpLg2(x[l]); });
+            case FpOpcode::LG2: {
+                // The common case branch-free over all lanes (vectorised), then the lanes
+                // outside it (zero, negative, denormal, Inf, NaN) again through fpLg2.
+                double* t = buf[2][0];
+                for (int l = 0; l < n; ++l) t[l] = log2F64Normal(x[l]);
+                for (int l = 0; l < n; ++l)
+                    if (!isPositiveNormal64(x[l])) t[l] = fpLg2(x[l]);
+                return lanes(n, d, ci.saturate, [&](int l) { return t[l]; });
+            }
             case FpOpcode::POW: {
                 const double* y = view(ci.src[1], 0, buf[1][0]);
                 return lanes(n, d, ci.saturate, [&](int l) { return fpPow(x[l], y[l]); });

@@ -219,26 +219,9 @@ double log2F64(double x) {
     if (x < 0.0) return std::numeric_limits<double>::quiet_NaN();
     if (x == 0.0) return -std::numeric_limits<double>::infinity();
     if (isInf64(x)) return x;
-    int e = 0;
-    if ((f64Bits(x) & 0x7FF0000000000000ull) == 0) {  // denormal: normalise
-        x *= 18014398509481984.0;                     // 2^54
-        e -= 54;
-    }
-    const uint64_t b = f64Bits(x);
-    e += static_cast<int>((b >> 52) & 0x7FF) - 1023;
-    double m = f64FromBits((b & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);  // [1, 2)
-    if (m > 1.4142135623730951) {
-        m *= 0.5;
-        ++e;
-    }
-    // ln m = 2·atanh(t), t = (m − 1)/(m + 1), |t| <= 0.1716: series to t^29.
-    const double t = (m - 1.0) / (m + 1.0);
-    const double s = t * t;
-    double sum = 0.0;
-    for (int k = 14; k >= 0; --k) sum = kInverse[static_cast<std::size_t>(2 * k + 1)] + s * sum;
-    constexpr double kInvLn2 = 1.4426950408889634074;
-    const double lnm = 2.0 * t * sum;
-    return static_cast<double>(e) + lnm * kInvLn2;
+    if ((f64Bits(x) & 0x7FF0000000000000ull) == 0)              // denormal: normalise
+        return log2F64Normal(x * 18014398509481984.0, 1077.0);  // 2^54, bias 1023 + 54
+    return log2F64Normal(x);
 }
 
 }  // namespace tetrast::raster

@@ -99,6 +99,34 @@ double scaleF64(double x, int n);
 double exp2F64(double x);
 double log2F64(double x);
 
+// The arithmetic of log2F64 for a positive, normal, finite x, branch-free and inline so that
+// loops over many values vectorise (log2F64 calls it: one arithmetic).  x = m·2^e with m in
+// [1, 2), halved above √2; ln m = 2·atanh(t), t = (m − 1)/(m + 1), |t| <= 0.1716: series to
+// t^29 in Horner form; result e + ln m / ln 2.  `bias` is the exponent bias subtracted
+// (1023; 1023 + 54 for a denormal log2F64 scaled by 2^54).
+inline double log2F64Normal(double x, double bias = 1023.0) {
+    constexpr double kTwo52 = 4503599627370496.0;
+    const uint64_t b = f64Bits(x);
+    // The biased exponent k as a double, exactly: the bits of 2^52 with k in the low
+    // mantissa bits are the value 2^52 + k.
+    double e = (f64FromBits(0x4330000000000000ull | (b >> 52)) - kTwo52) - bias;
+    double m = f64FromBits((b & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);  // [1, 2)
+    const bool high = m > 1.4142135623730951;
+    m = high ? m * 0.5 : m;
+    e = high ? e + 1.0 : e;
+    const double t = (m - 1.0) / (m + 1.0);
+    const double s = t * t;
+    double sum = 0.0;
+    for (int k = 14; k >= 0; --k) sum = 1.0 / static_cast<double>(2 * k + 1) + s * sum;
+    constexpr double kInvLn2 = 1.4426950408889634074;
+    const double lnm = 2.0 * t * sum;
+    return e + lnm * kInvLn2;
+}
+// x positive, normal and finite (the domain of log2F64Normal with bias 1023).
+inline bool isPositiveNormal64(double x) {
+    return f64Bits(x) - 0x0010000000000000ull < 0x7FE0000000000000ull;
+}
+
 // Next binary32 value toward zero (x finite and non-zero).
 inline float stepTowardZero(float x) { return f32FromBits(f32Bits(x) - 1u); }
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "raster/fp32.h"
 
@@ -83,6 +84,31 @@ TEST(FpMath, Ex2Lg2PowRelativeErrorBelow2PowMinus50) {
     EXPECT_TRUE(std::isnan(fpPow(0.0, 0.0)));
     EXPECT_TRUE(std::isnan(fpPow(-8.0, 2.0)));  // via log2: negative bases fail (ARB)
     EXPECT_EQ(fpPow(0.0, 2.0), 0.0);
+}
+
+// fpRsq before it became inline (explicit zero and Inf cases), the reference for the inline
+// one that leaves them to sqrt and division.
+double referenceRsq(double x) {
+    if (std::isnan(x)) return x;
+    const double a = std::fabs(x);
+    if (a == 0.0) return kInf;
+    if (std::isinf(a)) return 0.0;
+    return raster::rsqrtF64(a);
+}
+
+TEST(FpMath, InlineRsqEqualsTheExplicitSpecialCases) {
+    std::mt19937_64 rng(0x7259);
+    auto check = [](double x) {
+        const double got = fpRsq(x), want = referenceRsq(x);
+        ASSERT_EQ(raster::f64Bits(got), raster::f64Bits(want)) << std::hexfloat << x;
+    };
+    for (double x : {0.0, -0.0, kInf, -kInf, 0x1p-1074, -0x1p-1074, 1.0, -4.0, 0x1p1023,
+                     std::numeric_limits<double>::quiet_NaN()})
+        check(x);
+    for (int i = 0; i < 200000; ++i) {
+        check(raster::f64FromBits(rng()));
+        check(static_cast<double>(raster::f32FromBits(static_cast<uint32_t>(rng()))));
+    }
 }
 
 TEST(FpMath, RcpRsqAreCorrectlyRounded) {
