@@ -105,8 +105,8 @@ inline double* lanePtr(double* base, int reg, int comp) {
 // each result once into the register format as `step` does — only the work whose result is
 // never written (masked-out components, four copies of a scalar result, fetches of unused
 // source components, copies of unnegated register operands) is left out.  Opcodes outside
-// the three shapes below (DST XPD LIT SCS TEX TXP TXB KIL) run `step` itself.
-enum class CShape : uint8_t { Step, CompWise, Scalar, Dot };
+// the shapes below (DST XPD LIT SCS TXB KIL) run `step` itself.
+enum class CShape : uint8_t { Step, CompWise, Scalar, Dot, Tex };
 
 struct COperand {
     // Per component: the lane array (file Temp/Attrib, index, component) or a constant.
@@ -127,6 +127,8 @@ struct CInstruction {
     uint8_t dstTemp = 0;  // destination file Temp (else Output)
     uint16_t dstIndex = 0;
     uint8_t srcCount = 0;
+    uint8_t unit = 0;                   // Tex
+    FpTarget target = FpTarget::Tex2D;  // Tex
     COperand src[3];
 };
 
@@ -139,6 +141,8 @@ struct FpCompiledProgram {
     // (they must start at 0 as in the generic interpreter; the others are always written
     // first — the program is straight-line code).
     std::vector<uint8_t> tempZero;
+    // Components of result.color every run writes (their (0, 0, 0, 1) fill is skipped).
+    uint8_t colorWritten = 0;
 };
 
 namespace {
@@ -173,6 +177,9 @@ CShape shapeOf(FpOpcode op) {
         case FpOpcode::DP4:
         case FpOpcode::DPH:
             return CShape::Dot;
+        case FpOpcode::TEX:
+        case FpOpcode::TXP:
+            return CShape::Tex;
         default:
             return CShape::Step;
     }
@@ -188,6 +195,8 @@ uint8_t componentsRead(const FpInstruction& ins, CShape sh, int i) {
         case CShape::Dot:
             if (ins.op == FpOpcode::DP4 || (ins.op == FpOpcode::DPH && i == 1)) return 0xF;
             return 0x7;
+        case CShape::Tex:  // (s, t, r) whatever the target, as `texture`; TXP also q
+            return ins.op == FpOpcode::TXP ? 0xF : 0x7;
         case CShape::Step:
             break;
     }
@@ -209,6 +218,8 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
         ci.dstTemp = ins.dst.file == VpFile::Temp ? 1 : 0;
         ci.dstIndex = ins.dst.index;
         ci.srcCount = ins.srcCount;
+        ci.unit = ins.unit;
+        ci.target = ins.target;
         for (int i = 0; i < ins.srcCount; ++i) {
             const VpSrc& s = ins.src[i];
             COperand& o = ci.src[i];
@@ -243,12 +254,14 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
             }
             if (ci.dstTemp && s.file == VpFile::Temp && s.index == ins.dst.index) ci.hazard = 1;
         }
-        if (ci.dstTemp && ins.op != FpOpcode::KIL) {
+        if (ins.op != FpOpcode::KIL) {
             // Components surely written (XPD keeps w, SCS keeps z and w).
             uint8_t m = ins.dst.mask;
             if (ins.op == FpOpcode::XPD) m &= 0x7;
             if (ins.op == FpOpcode::SCS) m &= 0x3;
-            written[ins.dst.index] |= m;
+            if (ci.dstTemp) written[ins.dst.index] |= m;
+            if (ins.dst.file == VpFile::Output && ins.dst.index == kFpOutColor)
+                cp->colorWritten |= m;
         }
         cp->code.push_back(ci);
     }
@@ -624,12 +637,9 @@ struct Interp {
             case FpOpcode::EX2:
                 return lanes(n, d, ci.saturate, [&](int l) { return fpEx2(x[l]); });
             case FpOpcode::LG2: {
-                // The common case branch-free over all lanes (vectorised), then the lanes
-                // outside it (zero, negative, denormal, Inf, NaN) again through fpLg2.
+                // fpLg2 is log2F64 with NaN returned as is (log2F64 returns it too).
                 double* t = buf[2][0];
-                for (int l = 0; l < n; ++l) t[l] = log2F64Normal(x[l]);
-                for (int l = 0; l < n; ++l)
-                    if (!isPositiveNormal64(x[l])) t[l] = fpLg2(x[l]);
+                log2F64Lanes(x, t, n);
                 return lanes(n, d, ci.saturate, [&](int l) { return t[l]; });
             }
             case FpOpcode::POW: {
@@ -645,6 +655,57 @@ struct Interp {
         }
     }
 
+    // TEX / TXP as `texture` and `step` compute them, with the coordinates read in place
+    // and the texels rounded straight into the written components, quad by quad (a quad
+    // reads only its own lanes, so a destination that is also the source is safe).
+    void textureCompiled(const CInstruction& ci, double* dstBase, double buf[4][kLanes]) const {
+        const auto& unit = tex.units[ci.unit];
+        double* d[4] = {nullptr, nullptr, nullptr, nullptr};
+        for (int c = 0; c < 4; ++c)
+            if ((ci.mask >> c) & 1) d[c] = lanePtr(dstBase, ci.dstIndex, c);
+        auto put = [&](int c, int b, const Real* v) {
+            if (d[c] == nullptr) return;
+            for (int k = 0; k < 4; ++k) {
+                const double x = roundTo<A>(static_cast<double>(v[k]));
+                d[c][b + k] = ci.saturate ? saturate(x) : x;
+            }
+        };
+        if (!unit.texture || unit.texture->target() != ci.target) {
+            const Real zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
+            for (int b = 0; b < n; b += 4)
+                for (int c = 0; c < 4; ++c) put(c, b, c == 3 ? one : zero);
+            return;
+        }
+        SamplerParams p = unit.params;
+        p.consumer = raster::TexConsumer::FragmentProgram;
+        const bool projective = ci.op == FpOpcode::TXP;
+        const double* x = view(ci.src[0], 0, buf[0]);
+        const double* y = view(ci.src[0], 1, buf[1]);
+        const double* z = view(ci.src[0], 2, buf[2]);
+        const double* w = projective ? view(ci.src[0], 3, buf[3]) : nullptr;
+        for (int b = 0; b < n; b += 4) {
+            QuadCoords<Real> qc;
+            for (int k = 0; k < 4; ++k) {
+                double cx = x[b + k], cy = y[b + k], cz = z[b + k];
+                if (projective) {
+                    const double q = w[b + k];
+                    cx = roundTo<A>(cx / q);
+                    cy = roundTo<A>(cy / q);
+                    cz = roundTo<A>(cz / q);
+                }
+                qc.s[k] = static_cast<Real>(cx);
+                qc.t[k] = static_cast<Real>(cy);
+                qc.r[k] = static_cast<Real>(cz);
+            }
+            QuadColor<Real> out;
+            raster::sampleQuad<Real>(p, *unit.texture, qc, out, 0xF);
+            put(0, b, out.r);
+            put(1, b, out.g);
+            put(2, b, out.b);
+            put(3, b, out.a);
+        }
+    }
+
     uint64_t executeCompiled(const FpCompiledProgram& cp) const {
         double s[3][4][kLanes];
         double res[4][kLanes];
@@ -656,6 +717,10 @@ struct Interp {
                 continue;
             }
             double* dstBase = ci.dstTemp ? r.temp : r.out;
+            if (ci.shape == CShape::Tex) {
+                textureCompiled(ci, dstBase, s[0]);
+                continue;
+            }
             if (ci.shape == CShape::CompWise) {
                 for (int c = 0; c < 4; ++c) {
                     if (((ci.mask >> c) & 1) == 0) continue;
@@ -723,8 +788,10 @@ void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compi
             for (int c = 0; c < 4; ++c)
                 if ((zero >> c) & 1) std::fill_n(lanePtr(r.temp, t, c), n, 0.0);
         }
+        const uint8_t colorFill = compiled ? uint8_t(~compiled->colorWritten & 0xF) : 0xF;
         for (int c = 0; c < 4; ++c)
-            std::fill_n(lanePtr(r.out, kFpOutColor, c), n, c == 3 ? 1.0 : 0.0);
+            if ((colorFill >> c) & 1)
+                std::fill_n(lanePtr(r.out, kFpOutColor, c), n, c == 3 ? 1.0 : 0.0);
         if (prog.writesDepth) {
             double* dz = lanePtr(r.out, kFpOutDepth, 2);
             for (size_t q = 0; q < nq; ++q)

@@ -4,6 +4,10 @@
 #include <array>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tetrast::raster {
 namespace {
 
@@ -222,6 +226,52 @@ double log2F64(double x) {
     if ((f64Bits(x) & 0x7FF0000000000000ull) == 0)              // denormal: normalise
         return log2F64Normal(x * 18014398509481984.0, 1077.0);  // 2^54, bias 1023 + 54
     return log2F64Normal(x);
+}
+
+void log2F64Lanes(const double* x, double* out, int n) {
+    int i = 0;
+#if defined(__SSE2__)
+    // log2F64Normal (bias 1023) operation for operation.
+    const __m128d one = _mm_set1_pd(1.0), half = _mm_set1_pd(0.5);
+    const __m128d two52 = _mm_set1_pd(4503599627370496.0), bias = _mm_set1_pd(1023.0);
+    const __m128d sqrt2 = _mm_set1_pd(1.4142135623730951);
+    const __m128i two52Bits = _mm_set1_epi64x(0x4330000000000000ll);
+    const __m128i mantMask = _mm_set1_epi64x(0x000FFFFFFFFFFFFFll);
+    const __m128i oneBits = _mm_set1_epi64x(0x3FF0000000000000ll);
+    auto c = [](double v) { return _mm_set1_pd(v); };
+    for (; i + 2 <= n; i += 2) {
+        const __m128i b = _mm_castpd_si128(_mm_loadu_pd(x + i));
+        __m128d e = _mm_castsi128_pd(_mm_or_si128(two52Bits, _mm_srli_epi64(b, 52)));
+        e = _mm_sub_pd(_mm_sub_pd(e, two52), bias);
+        __m128d m = _mm_castsi128_pd(_mm_or_si128(_mm_and_si128(b, mantMask), oneBits));
+        const __m128d high = _mm_cmpgt_pd(m, sqrt2);
+        m = _mm_mul_pd(m, _mm_or_pd(_mm_and_pd(high, half), _mm_andnot_pd(high, one)));
+        e = _mm_add_pd(e, _mm_and_pd(high, one));
+        const __m128d t = _mm_div_pd(_mm_sub_pd(m, one), _mm_add_pd(m, one));
+        const __m128d s2 = _mm_mul_pd(t, t);
+        __m128d sum = c(1.0 / 29.0);
+        sum = _mm_add_pd(c(1.0 / 27.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 25.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 23.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 21.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 19.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 17.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 15.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 13.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 11.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 9.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 7.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 5.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(c(1.0 / 3.0), _mm_mul_pd(s2, sum));
+        sum = _mm_add_pd(one, _mm_mul_pd(s2, sum));
+        const __m128d lnm = _mm_mul_pd(_mm_mul_pd(c(2.0), t), sum);
+        _mm_storeu_pd(out + i, _mm_add_pd(e, _mm_mul_pd(lnm, c(1.4426950408889634074))));
+    }
+#endif
+    for (; i < n; ++i) out[i] = log2F64Normal(x[i]);
+    // The lanes outside log2F64Normal's domain (its value there is meaningless).
+    for (int k = 0; k < n; ++k)
+        if (!isPositiveNormal64(x[k])) out[k] = log2F64(x[k]);
 }
 
 }  // namespace tetrast::raster

@@ -111,17 +111,38 @@ inline double log2F64Normal(double x, double bias = 1023.0) {
     // mantissa bits are the value 2^52 + k.
     double e = (f64FromBits(0x4330000000000000ull | (b >> 52)) - kTwo52) - bias;
     double m = f64FromBits((b & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);  // [1, 2)
-    const bool high = m > 1.4142135623730951;
-    m = high ? m * 0.5 : m;
-    e = high ? e + 1.0 : e;
+    // m > √2: m·½ and e + 1, as products and sums with constants selected by a bit mask
+    // (all exact); a conditional operation would be compiled as a branch (it may trap) and
+    // keep the callers' lane loops scalar.
+    const uint64_t high = uint64_t{0} - static_cast<uint64_t>(m > 1.4142135623730951);
+    m = m * f64FromBits(0x3FF0000000000000ull - (high & 0x0010000000000000ull));  // 1 or ½
+    e = e + f64FromBits(high & 0x3FF0000000000000ull);                            // +0 or 1
     const double t = (m - 1.0) / (m + 1.0);
     const double s = t * t;
-    double sum = 0.0;
-    for (int k = 14; k >= 0; --k) sum = 1.0 / static_cast<double>(2 * k + 1) + s * sum;
+    // Written out (a loop here keeps the vectoriser off the callers' lane loops).
+    double sum = 1.0 / 29.0;
+    sum = 1.0 / 27.0 + s * sum;
+    sum = 1.0 / 25.0 + s * sum;
+    sum = 1.0 / 23.0 + s * sum;
+    sum = 1.0 / 21.0 + s * sum;
+    sum = 1.0 / 19.0 + s * sum;
+    sum = 1.0 / 17.0 + s * sum;
+    sum = 1.0 / 15.0 + s * sum;
+    sum = 1.0 / 13.0 + s * sum;
+    sum = 1.0 / 11.0 + s * sum;
+    sum = 1.0 / 9.0 + s * sum;
+    sum = 1.0 / 7.0 + s * sum;
+    sum = 1.0 / 5.0 + s * sum;
+    sum = 1.0 / 3.0 + s * sum;
+    sum = 1.0 + s * sum;
     constexpr double kInvLn2 = 1.4426950408889634074;
     const double lnm = 2.0 * t * sum;
     return e + lnm * kInvLn2;
 }
+// out[i] = log2F64(x[i]) for i < n, bit for bit: log2F64Normal two values per SSE2
+// operation, then the values outside its domain (zero, negative, denormal, Inf, NaN) again
+// through log2F64.  out and x must not overlap.
+void log2F64Lanes(const double* x, double* out, int n);
 // x positive, normal and finite (the domain of log2F64Normal with bias 1023).
 inline bool isPositiveNormal64(double x) {
     return f64Bits(x) - 0x0010000000000000ull < 0x7FE0000000000000ull;

@@ -129,7 +129,9 @@ struct ProgramGen {
             }
             p += line + ";\n";
         }
-        p += fmt::format("MOV result.color, t{};\n", pick(5));
+        // Sometimes a partial colour write: the compiled routine fills only the unwritten
+        // components with (0, 0, 0, 1).
+        p += fmt::format("MOV result.color{}, t{};\n", coin(50) ? mask() : "", pick(5));
         if (coin(30)) p += fmt::format("MOV result.depth.z, t{}.y;\n", pick(5));
         p += "END\n";
         return p;
@@ -201,33 +203,14 @@ void compareOnRandomInputs(const FragmentProgramStage& stage, const TextureAcces
     }
 }
 
-TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnRandomPrograms) {
-    raster::Texture t2(raster::TexTarget::Tex2D, raster::TexFormat::RGBA8, 8, 4);
-    raster::Texture t3(raster::TexTarget::Tex3D, raster::TexFormat::HILO16, 4, 4, 4);
-    {
-        std::mt19937_64 r(7);
-        std::vector<float> v2(8 * 4 * 4), v3(4 * 4 * 4 * 2);
-        for (float& x : v2) x = float(r() % 256) / 255.0f;
-        for (float& x : v3) x = float(r() % 65536) / 65535.0f;
-        t2.uploadFloat(v2);
-        t3.uploadFloat(v3);
-    }
-    raster::SamplerState ss;
-    ss.minFilter = raster::TexFilter::Nearest;  // TXB picks between the two
-    ss.magFilter = raster::TexFilter::Linear;
-    ss.wrap = {raster::WrapMode::Repeat, raster::WrapMode::ClampToEdge,
-               raster::WrapMode::ClampToEdge};
-    TextureAccess<float> texF;
-    TextureAccess<double> texD;
-    texF.units[0] = {&t2, raster::deriveSampler(t2, ss, {})};
-    texF.units[1] = {&t3, raster::deriveSampler(t3, ss, {})};
-    texD.units[0] = {&t2, texF.units[0].params};
-    texD.units[1] = {&t3, texF.units[1].params};
-
-    ProgramGen gen(2026);
-    std::mt19937_64 rng(11);
+// `programs` random programs at every register format and both real types, compiled
+// against generic, with the texture units of texF / texD.
+void compareRandomPrograms(const TextureAccess<float>& texF, const TextureAccess<double>& texD,
+                           int programs, uint64_t seed) {
+    ProgramGen gen(seed);
+    std::mt19937_64 rng(seed * 5 + 1);
     int assembled = 0;
-    for (int p = 0; p < 300; ++p) {
+    for (int p = 0; p < programs; ++p) {
         const std::string src = gen.program(p % 3 != 0);
         for (FpArith a : kAllArith) {
             FpEnvironment env;
@@ -238,11 +221,51 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnRandomPrograms) {
             SCOPED_TRACE(fpArithName(a));
             compareOnRandomInputs<float>(stage, texF, rng, src);
             compareOnRandomInputs<double>(stage, texD, rng, src);
-            if (HasFatalFailure()) return;
+            if (::testing::Test::HasFatalFailure()) return;
         }
         ++assembled;
     }
-    EXPECT_EQ(assembled, 300);
+    EXPECT_EQ(assembled, programs);
+}
+
+struct Textures {
+    raster::Texture t2{raster::TexTarget::Tex2D, raster::TexFormat::RGBA8, 8, 4};
+    raster::Texture t3{raster::TexTarget::Tex3D, raster::TexFormat::HILO16, 4, 4, 4};
+    raster::SamplerState ss;
+    Textures() {
+        std::mt19937_64 r(7);
+        std::vector<float> v2(8 * 4 * 4), v3(4 * 4 * 4 * 2);
+        for (float& x : v2) x = float(r() % 256) / 255.0f;
+        for (float& x : v3) x = float(r() % 65536) / 65535.0f;
+        t2.uploadFloat(v2);
+        t3.uploadFloat(v3);
+        ss.minFilter = raster::TexFilter::Nearest;  // TXB picks between the two
+        ss.magFilter = raster::TexFilter::Linear;
+        ss.wrap = {raster::WrapMode::Repeat, raster::WrapMode::ClampToEdge,
+                   raster::WrapMode::ClampToEdge};
+    }
+};
+
+TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnRandomPrograms) {
+    const Textures tx;
+    TextureAccess<float> texF;
+    TextureAccess<double> texD;
+    texF.units[0] = {&tx.t2, raster::deriveSampler(tx.t2, tx.ss, {})};
+    texF.units[1] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
+    texD.units[0] = {&tx.t2, texF.units[0].params};
+    texD.units[1] = {&tx.t3, texF.units[1].params};
+    compareRandomPrograms(texF, texD, 300, 2026);
+}
+
+// The incomplete-texture rule on the compiled TEX / TXP: unit 0 holds the 3D texture the
+// programs' 2D lookups do not match, unit 1 nothing.
+TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterWithIncompleteTextures) {
+    const Textures tx;
+    TextureAccess<float> texF;
+    TextureAccess<double> texD;
+    texF.units[0] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
+    texD.units[0] = {&tx.t3, texF.units[0].params};
+    compareRandomPrograms(texF, texD, 60, 77);
 }
 
 }  // namespace

@@ -111,6 +111,20 @@ TEST(FpMath, InlineRsqEqualsTheExplicitSpecialCases) {
     }
 }
 
+// The compiled LG2 runs raster::log2F64Lanes, i.e. log2F64: it must equal fpLg2 bit for bit,
+// special values included.
+TEST(FpMath, Lg2IsLog2F64) {
+    std::mt19937_64 rng(0x1062);
+    auto check = [](double x) {
+        ASSERT_EQ(raster::f64Bits(fpLg2(x)), raster::f64Bits(raster::log2F64(x)))
+            << std::hexfloat << x;
+    };
+    for (double x : {0.0, -0.0, kInf, -kInf, std::numeric_limits<double>::quiet_NaN(),
+                     -std::numeric_limits<double>::quiet_NaN(), -1.0, 0x1p-1074, 1.0})
+        check(x);
+    for (int i = 0; i < 100000; ++i) check(raster::f64FromBits(rng()));
+}
+
 TEST(FpMath, RcpRsqAreCorrectlyRounded) {
     for (int i = 1; i <= 200000; ++i) {
         const double x = 1.0 + i / 200000.0 * 3.0;

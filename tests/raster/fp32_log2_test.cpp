@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "raster/fp32.h"
 
@@ -88,6 +89,58 @@ TEST(Fp32Log2, EqualsReferenceOnRandomBinary64) {
         if (i % 8 == 0) b &= 0x800FFFFFFFFFFFFFull;  // denormals (and their negatives)
         ASSERT_TRUE(sameLog2(f64FromBits(b)));
     }
+}
+
+// log2F64Lanes against log2F64 value by value, over batches of every length 1..67 (odd tails,
+// special lanes between normal ones).
+TEST(Fp32Log2, LanesEqualScalar) {
+    std::mt19937_64 rng(0x1a9e5);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const double specials[] = {0.0,
+                               -0.0,
+                               kInf,
+                               -kInf,
+                               std::numeric_limits<double>::quiet_NaN(),
+                               -2.5,
+                               0x1p-1074,
+                               f64FromBits(0x000FFFFFFFFFFFFFull),
+                               0x1p-1022,
+                               1.0};
+    double x[67], out[67];
+    for (int round = 0; round < 20000; ++round) {
+        const int n = 1 + round % 67;
+        for (int i = 0; i < n; ++i) {
+            const uint64_t r = rng();
+            switch (r % 8) {
+                case 0:
+                    x[i] = specials[(r >> 8) % 10];
+                    break;
+                case 1:
+                    x[i] = f64FromBits(rng());
+                    break;
+                case 2:
+                    x[i] = f64FromBits(rng() & 0x000FFFFFFFFFFFFFull);
+                    break;
+                default:  // binary32 values as the fragment registers hold them
+                    x[i] = static_cast<double>(
+                        f32FromBits(static_cast<uint32_t>(r >> 32) & 0x7FFFFFFFu));
+            }
+        }
+        log2F64Lanes(x, out, n);
+        for (int i = 0; i < n; ++i) {
+            const double want = log2F64(x[i]);
+            ASSERT_TRUE(f64Bits(out[i]) == f64Bits(want) || (isNaN64(out[i]) && isNaN64(want)))
+                << std::hexfloat << "lane " << i << " of " << n << ": x = " << x[i] << " got "
+                << out[i] << " want " << want;
+        }
+    }
+    // Every binary32 of [1, 2) through the lanes too (the SSE2 path proper).
+    std::vector<double> all(1u << 23), res(1u << 23);
+    for (uint32_t m = 0; m < (1u << 23); ++m)
+        all[m] = static_cast<double>(f32FromBits((127u << 23) | m));
+    log2F64Lanes(all.data(), res.data(), static_cast<int>(all.size()));
+    for (size_t i = 0; i < all.size(); ++i)
+        ASSERT_EQ(f64Bits(res[i]), f64Bits(referenceLog2(all[i]))) << std::hexfloat << all[i];
 }
 
 TEST(Fp32Log2, PositiveNormalPredicate) {
