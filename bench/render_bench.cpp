@@ -23,26 +23,39 @@ const LoadedScene* bluntFin() {
     return l.get();
 }
 
-// Warms the table cache with one render (tables are reused across frames), then times whole
-// frames: counters tets, fragments, mean sort_s and draw_s (and tets_per_s over both). Resets
-// the thread count afterwards.
+// Warms the caches with one render (tables, their textures and the sorter are reused across
+// frames), then times whole frames: counters tets, fragments, the mean of each phase —
+// prepare_s, sort_s, tables_s, draw_s (tetra::RenderStats) — and of draw's parts split_s (CPU
+// classification / split and indices), setup_s (programs, device, state) and device_s
+// (Device::draw + read-back), and tets_per_s over sort + draw. Resets the thread count
+// afterwards.
 void timeFrames(benchmark::State& st, const tetra::RenderRequest& rq, bool tetsPerSecond) {
     tetra::RenderStats rs;
     tetra::render(rq, &rs);
-    double sortSum = 0, drawSum = 0;
+    double prepare = 0, sort = 0, tables = 0, draw = 0, split = 0, setup = 0, device = 0;
     for (auto _ : st) {
         Image img = tetra::render(rq, &rs);
         benchmark::DoNotOptimize(img.data().data());
-        sortSum += rs.sortSeconds;
-        drawSum += rs.drawSeconds;
+        prepare += rs.prepareSeconds;
+        sort += rs.sortSeconds;
+        tables += rs.tablesSeconds;
+        draw += rs.drawSeconds;
+        split += rs.splitSeconds;
+        setup += rs.setupSeconds;
+        device += rs.deviceSeconds;
     }
     const double n = static_cast<double>(st.iterations());
     st.counters["tets"] = static_cast<double>(rs.tetsDrawn);
     st.counters["fragments"] = static_cast<double>(rs.draw.fragments);
-    st.counters["sort_s"] = sortSum / n;
-    st.counters["draw_s"] = drawSum / n;
+    st.counters["prepare_s"] = prepare / n;
+    st.counters["sort_s"] = sort / n;
+    st.counters["tables_s"] = tables / n;
+    st.counters["draw_s"] = draw / n;
+    st.counters["split_s"] = split / n;
+    st.counters["setup_s"] = setup / n;
+    st.counters["device_s"] = device / n;
     if (tetsPerSecond)
-        st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / (sortSum + drawSum);
+        st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / (sort + draw);
     setThreadCount(0);
 }
 

@@ -31,8 +31,11 @@ void CellGraph::finalize() {
     std::partial_sum(cellFaceStart.begin(), cellFaceStart.end(), cellFaceStart.begin());
     cellFaces.resize(cellFaceStart.back());
     std::vector<uint32_t> fill(cellFaceStart.begin(), cellFaceStart.end() - 1);
+    cellNeighbor.resize(cellFaceStart.back());
     for (uint32_t f = 0; f < faceA.size(); ++f) {
+        cellNeighbor[fill[faceA[f]]] = faceB[f];
         cellFaces[fill[faceA[f]]++] = f;
+        cellNeighbor[fill[faceB[f]]] = faceA[f];
         cellFaces[fill[faceB[f]]++] = f;
     }
 }
@@ -172,6 +175,19 @@ void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera&
     const uint32_t* fb = g.faceB.data();
     const uint32_t* start = g.cellFaceStart.data();
     const uint32_t* faces = g.cellFaces.data();
+    const uint32_t* nbr = g.cellNeighbor.data();
+    // The "behind" relation per slot, computed per cell in parallel (each cell writes only
+    // its own slots), so the serial traversal below reads one byte and one neighbour per slot.
+    s.behind.resize(g.cellFaces.size());
+    uint8_t* behind = s.behind.data();
+    parallelFor(n, 1 << 14, [&](size_t b, size_t e) {
+        for (size_t c = b; c < e; ++c)
+            for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
+                const uint32_t f = faces[k];
+                const int8_t sg = sign[f];
+                behind[k] = static_cast<uint8_t>((sg > 0 && fb[f] == c) || (sg < 0 && fa[f] == c));
+            }
+    });
     uint8_t* state = s.state.data();  // 0 unvisited, 1 on the SCC stack, 2 emitted
     uint32_t counter = 0;
     auto push = [&](uint32_t v) {
@@ -272,16 +288,10 @@ void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera&
             const uint32_t end = start[c + 1];
             bool descended = false;
             while (pos < end) {
-                const uint32_t f = faces[pos++];
-                const int8_t sg = sign[f];
+                const uint32_t k = pos++;
                 // Predecessors: cells drawn before c, i.e. behind it.
-                uint32_t pred;
-                if (sg > 0 && fb[f] == c)
-                    pred = fa[f];
-                else if (sg < 0 && fa[f] == c)
-                    pred = fb[f];
-                else
-                    continue;
+                if (!behind[k]) continue;
+                const uint32_t pred = nbr[k];
                 if (state[pred] == 0) {
                     s.callPos.back() = pos;
                     push(pred);

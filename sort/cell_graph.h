@@ -25,6 +25,9 @@ struct CellGraph {
     std::vector<double> nx, ny, nz, nd;
     // Per cell the faces it takes part in (CSR; filled by finalize()).
     std::vector<uint32_t> cellFaceStart, cellFaces;
+    // Per CSR slot, the cell on the other side of cellFaces[k] (filled by finalize()), so the
+    // traversals need not look faceA / faceB up.
+    std::vector<uint32_t> cellNeighbor;
     std::vector<glm::dvec3> centroid;  // per cell (auxiliary: mean of its vertices)
 
     // Boundary faces of tets that have no partner in the graph (mpvonc's start cells):
@@ -64,6 +67,9 @@ struct CycleCount {
 struct TraversalScratch {
     std::vector<uint32_t> indegree, queue, index, low, sccStack, callCell, callPos, comp;
     std::vector<uint8_t> state;
+    // Per CSR slot of the frame: 1 when the cell across the face lies behind the slot's cell
+    // (is drawn before it), filled by tarjanOrder in parallel before its serial traversal.
+    std::vector<uint8_t> behind;
     std::vector<double> key;
     // Every cell of a component with more than one cell, appended by tarjanOrder (the
     // caller clears it per frame; kahnOrder does).

@@ -65,16 +65,20 @@ std::vector<uint8_t> noiseBytes(int size) {
 struct KrausScratch {
     std::vector<double> front, back, scal;
     std::vector<uint8_t> count, ptClass;
-    std::vector<std::array<std::array<uint8_t, 3>, 4>> piece;
+    std::vector<FanTriangles> piece;
     std::vector<uint32_t> indices;
 };
 
 }  // namespace
 
 std::shared_ptr<raster::Texture> krausNoiseTexture() {
-    auto t = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D, raster::TexFormat::RGBA8,
-                                               kKrausNoiseSize, kKrausNoiseSize);
-    t->uploadRaw(noiseBytes(kKrausNoiseSize));
+    // Fixed bytes: made once, shared read-only by every render.
+    static const std::shared_ptr<raster::Texture> t = [] {
+        auto n = std::make_shared<raster::Texture>(
+            raster::TexTarget::Tex2D, raster::TexFormat::RGBA8, kKrausNoiseSize, kKrausNoiseSize);
+        n->uploadRaw(noiseBytes(kKrausNoiseSize));
+        return n;
+    }();
     return t;
 }
 
@@ -128,35 +132,43 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
     TableOptions opt;
     opt.build = parseTableBuild(var.get("lut_build"));
     const std::shared_ptr<const PreintTable> table = cachedTable(rq.tf, rq.optics, L, opt);
-    const size_t nTexels = table->rgba.size() / 4;
-    std::vector<std::shared_ptr<raster::Texture>> tables;
-    auto scaled = [&](size_t i, size_t c) {
-        return static_cast<float>(table->rgba[i * 4 + c] / table->scale[c]);
-    };
-    if (L.storage == TableStorage::Hilo16) {
-        for (size_t half = 0; half < 2; ++half) {
-            auto tex = std::make_shared<raster::Texture>(
-                raster::TexTarget::Tex3D, raster::TexFormat::HILO16, L.nFront, L.nBack, L.nLength);
-            std::vector<float> texels(nTexels * 2);
-            for (size_t i = 0; i < nTexels; ++i) {
-                texels[i * 2] = scaled(i, half * 2);
-                texels[i * 2 + 1] = scaled(i, half * 2 + 1);
+    // The quantised textures depend only on the table and the upload knobs: built once.
+    const char* tag = L.storage == TableStorage::Hilo16  ? "kraus-hilo16"
+                      : L.storage == TableStorage::Float ? "kraus-float"
+                                                         : "kraus-rgba8";
+    const TextureList tables = cachedTableTextures(table, tag, profile.tex, [&] {
+        const size_t nTexels = table->rgba.size() / 4;
+        TextureList out;
+        auto scaled = [&](size_t i, size_t c) {
+            return static_cast<float>(table->rgba[i * 4 + c] / table->scale[c]);
+        };
+        if (L.storage == TableStorage::Hilo16) {
+            for (size_t half = 0; half < 2; ++half) {
+                auto tex = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D,
+                                                             raster::TexFormat::HILO16, L.nFront,
+                                                             L.nBack, L.nLength);
+                std::vector<float> texels(nTexels * 2);
+                for (size_t i = 0; i < nTexels; ++i) {
+                    texels[i * 2] = scaled(i, half * 2);
+                    texels[i * 2 + 1] = scaled(i, half * 2 + 1);
+                }
+                tex->uploadFloat(texels, profile.tex);
+                out.push_back(std::move(tex));
             }
+        } else {
+            auto tex = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D,
+                                                         L.storage == TableStorage::Float
+                                                             ? raster::TexFormat::RGBA32F
+                                                             : raster::TexFormat::RGBA8,
+                                                         L.nFront, L.nBack, L.nLength);
+            std::vector<float> texels(nTexels * 4);
+            for (size_t i = 0; i < nTexels; ++i)
+                for (size_t c = 0; c < 4; ++c) texels[i * 4 + c] = scaled(i, c);
             tex->uploadFloat(texels, profile.tex);
-            tables.push_back(std::move(tex));
+            out.push_back(std::move(tex));
         }
-    } else {
-        auto tex = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D,
-                                                     L.storage == TableStorage::Float
-                                                         ? raster::TexFormat::RGBA32F
-                                                         : raster::TexFormat::RGBA8,
-                                                     L.nFront, L.nBack, L.nLength);
-        std::vector<float> texels(nTexels * 4);
-        for (size_t i = 0; i < nTexels; ++i)
-            for (size_t c = 0; c < 4; ++c) texels[i * 4 + c] = scaled(i, c);
-        tex->uploadFloat(texels, profile.tex);
-        tables.push_back(std::move(tex));
-    }
+        return out;
+    });
     std::shared_ptr<raster::Texture> noise;
     if (dither != "none") noise = krausNoiseTexture();
     st.tablesSeconds = since(t0);
@@ -183,7 +195,7 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
     std::vector<double>& scal = buf.scal;
     std::vector<uint8_t>& count = buf.count;
     std::vector<uint8_t>& ptClass = buf.ptClass;
-    std::vector<std::array<std::array<uint8_t, 3>, 4>>& piece = buf.piece;
+    std::vector<FanTriangles>& piece = buf.piece;
     parallelFor(nd, 1024, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             std::array<glm::dvec3, 4> p;
@@ -212,22 +224,11 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
         }
     });
     std::vector<uint32_t>& indices = buf.indices;
-    indices.clear();
-    indices.reserve(nd * 12);
-    for (size_t i = 0; i < nd; ++i) {
-        if (count[i] == 0) {
-            ++st.tetsBehindEye;
-            continue;
-        }
-        ++st.tetsDrawn;
-        (ptClass[i] == 1 ? st.class1 : st.class2)++;
-        for (int k = 0; k < count[i]; ++k)
-            for (int c = 0; c < 3; ++c)
-                indices.push_back(static_cast<uint32_t>(
-                    i * 5 + piece[i][static_cast<size_t>(k)][static_cast<size_t>(c)]));
-    }
+    buildFanIndices(count, piece, ptClass, st, indices);
+    st.splitSeconds = since(t0);
 
     // ---- programs and device state -------------------------------------------------------
+    const auto tSetup = Clock::now();
     const KrausPrograms src = krausPrograms(var);
     pipeline::VpMatrixState mats;
     mats.modelview = toRows(rq.camera.view());
@@ -276,8 +277,11 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
     va.set(pipeline::kAttribPosition, front.data(), 3);
     va.set(pipeline::kAttribTex0, back.data(), 3);
     va.set(pipeline::kAttribTex0 + 1, scal.data(), 2);
+    st.setupSeconds = since(tSetup);
+    const auto tDevice = Clock::now();
     st.draw = dev.draw(va, indices);
     Image img = dev.readBack();
+    st.deviceSeconds = since(tDevice);
     st.drawSeconds = since(t0);
     return img;
 }

@@ -40,8 +40,9 @@ namespace {
 struct FanArrays {
     std::vector<double> pos, color, tex;
     std::vector<uint8_t> triCount;
-    std::vector<std::array<std::array<uint8_t, 3>, 4>> tri;
+    std::vector<FanTriangles> tri;
     std::vector<uint8_t> ptClass;
+    std::vector<uint32_t> indices;
 };
 
 enum class PtMethod { Classic, Stein, Preint };
@@ -148,13 +149,23 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
                     "does the fixed-function path) cannot carry it; use lut=float on a float "
                     "framebuffer",
                     std::max({table->scale[0], table->scale[1], table->scale[2]})));
-        const auto fmtTex = L.storage == TableStorage::Float ? raster::TexFormat::RGBA32F
-                                                             : raster::TexFormat::RGBA8;
-        texture = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D, fmtTex, L.nFront,
-                                                    L.nBack, L.nLength);
-        std::vector<float> texels(table->rgba.size());
-        for (size_t i = 0; i < texels.size(); ++i) texels[i] = static_cast<float>(table->rgba[i]);
-        texture->uploadFloat(texels, rq.profile.tex);
+        // The quantised texture depends only on the table and the upload knobs: built once.
+        texture =
+            cachedTableTextures(
+                table, L.storage == TableStorage::Float ? "pt-float" : "pt-rgba8", rq.profile.tex,
+                [&] {
+                    const auto fmtTex = L.storage == TableStorage::Float
+                                            ? raster::TexFormat::RGBA32F
+                                            : raster::TexFormat::RGBA8;
+                    auto tex = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D, fmtTex,
+                                                                 L.nFront, L.nBack, L.nLength);
+                    std::vector<float> texels(table->rgba.size());
+                    for (size_t i = 0; i < texels.size(); ++i)
+                        texels[i] = static_cast<float>(table->rgba[i]);
+                    tex->uploadFloat(texels, rq.profile.tex);
+                    return TextureList{tex};
+                })
+                .front();
     }
     double tauMax = 0.0;
     int expSize = 0;
@@ -182,20 +193,31 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
     const bool persp = rq.camera.projection == Projection::Perspective;
     const glm::dvec3 eye = rq.camera.eye, dir = rq.camera.viewDir();
     const size_t nd = drawList.size();
-    FanArrays fa;
+    // The fan arrays (~40 MB for Blunt Fin) are kept per thread from one frame to the next
+    // (fresh allocations cost page faults and zeroing); every element the draw reads is
+    // written below (tets behind the eye get zeros).
+    thread_local FanArrays scratch;
+    FanArrays& fa = scratch;
     fa.pos.resize(nd * 5 * 3);
     fa.color.resize(method != PtMethod::Preint ? nd * 5 * 4 : 0);
     fa.tex.resize(method != PtMethod::Classic ? nd * 5 * 3 : 0);
-    fa.triCount.assign(nd, 0);
+    fa.triCount.resize(nd);
     fa.tri.resize(nd);
-    fa.ptClass.assign(nd, 0);
+    fa.ptClass.resize(nd);
     const TableLayout* L = table ? &table->layout : nullptr;
     parallelFor(nd, 1024, [&](size_t b, size_t e) {
         for (size_t i = b; i < e; ++i) {
             std::array<glm::dvec3, 4> p;
             std::array<double, 4> sv;
-            if (!gatherTet(mesh, drawList[i], vp, p, sv))
-                continue;  // triCount stays 0: counted below
+            if (!gatherTet(mesh, drawList[i], vp, p, sv)) {
+                fa.triCount[i] = 0;  // counted below; its five vertices are drawn by no index
+                fa.ptClass[i] = 0;
+                std::fill_n(fa.pos.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
+                if (!fa.color.empty())
+                    std::fill_n(fa.color.begin() + std::ptrdiff_t(i * 20), 20, 0.0);
+                if (!fa.tex.empty()) std::fill_n(fa.tex.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
+                continue;
+            }
             const PtFan fan = classifyTet(p, sv, vp, persp, eye, dir);
             fa.triCount[i] = static_cast<uint8_t>(fan.triangleCount);
             fa.tri[i] = fan.triangle;
@@ -249,22 +271,12 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
             }
         }
     });
-    std::vector<uint32_t> indices;
-    indices.reserve(nd * 12);
-    for (size_t i = 0; i < nd; ++i) {
-        if (fa.triCount[i] == 0) {
-            ++st.tetsBehindEye;
-            continue;
-        }
-        ++st.tetsDrawn;
-        (fa.ptClass[i] == 1 ? st.class1 : st.class2)++;
-        for (int k = 0; k < fa.triCount[i]; ++k)
-            for (int c = 0; c < 3; ++c)
-                indices.push_back(static_cast<uint32_t>(
-                    i * 5 + fa.tri[i][static_cast<size_t>(k)][static_cast<size_t>(c)]));
-    }
+    std::vector<uint32_t>& indices = fa.indices;
+    buildFanIndices(fa.triCount, fa.tri, fa.ptClass, st, indices);
+    st.splitSeconds = since(t0);
 
     // ---- device state and draw ----------------------------------------------------------
+    const auto tSetup = Clock::now();
     pipeline::Device dev(rq.profile);
     dev.resize(rq.camera.width, rq.camera.height);
     dev.clear({rq.background[0], rq.background[1], rq.background[2], rq.background[3]});
@@ -294,8 +306,11 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
         }
         va.set(pipeline::kAttribTex0, fa.tex.data(), 3);
     }
+    st.setupSeconds = since(tSetup);
+    const auto tDevice = Clock::now();
     st.draw = dev.draw(va, indices);
     Image img = dev.readBack();
+    st.deviceSeconds = since(tDevice);
     st.drawSeconds = since(t0);
     return img;
 }

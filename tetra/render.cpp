@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <list>
+#include <mutex>
+#include <numeric>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -28,6 +31,11 @@ nlohmann::json RenderStats::toJson() const {
               {"tables", tablesSeconds},
               {"draw", drawSeconds},
               {"total", totalSeconds()}}},
+            {"seconds_detail",
+             {{"sort_build", sortBuildSeconds},
+              {"split", splitSeconds},
+              {"setup", setupSeconds},
+              {"device", deviceSeconds}}},
             {"tets_drawn", tetsDrawn},
             {"tets_culled", tetsCulled},
             {"tets_behind_eye", tetsBehindEye},
@@ -77,7 +85,10 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
         order.resize(nt);
         for (uint32_t t = 0; t < nt; ++t) order[t] = t;
     } else {
-        auto sorter = sort::makeSorter(sort::parseMethod(sortName), mesh, *rq.topo);
+        // The sorter (cell graph, face planes) depends only on the mesh: kept across frames.
+        const sort::SorterLease sorter =
+            sort::cachedSorter(sort::parseMethod(sortName), mesh, *rq.topo);
+        if (sorter.built()) st.sortBuildSeconds = sorter->stats().preprocessSeconds;
         sorter->sort(rq.camera, order);
         st.cellsInCycles = sorter->stats().tetsInCycles;
     }
@@ -92,6 +103,7 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
     }
     st.sortSeconds = since(t0);
 
+    t0 = Clock::now();  // the ranges count as prepare
     PreparedCells pc;
     pc.drawList = std::move(drawList);
     double sMin = s[0], sMax = s[0], lMax = 0.0;
@@ -100,18 +112,123 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
         sMax = std::max(sMax, v);
     }
     if (!(sMax > sMin)) sMax = sMin + std::max(1e-6, std::abs(sMin) * 1e-6);
-    for (uint32_t t : pc.drawList) {
-        const Tet& v = mesh.tets[t];
-        for (int a = 0; a < 4; ++a)
-            for (int b = a + 1; b < 4; ++b)
-                lMax = std::max(lMax, glm::length(mesh.position(v[static_cast<size_t>(a)]) -
-                                                  mesh.position(v[static_cast<size_t>(b)])));
-    }
+    // Longest edge: per fixed chunk in parallel, then the maximum of the chunk maxima (max is
+    // exact, so the result does not depend on the thread count).
+    constexpr size_t kChunk = 8192;
+    const size_t nd = pc.drawList.size();
+    std::vector<double> chunkMax((nd + kChunk - 1) / kChunk, 0.0);
+    parallelFor(chunkMax.size(), 1, [&](size_t cb, size_t ce) {
+        for (size_t c = cb; c < ce; ++c) {
+            double m = 0.0;
+            for (size_t i = c * kChunk; i < std::min(nd, (c + 1) * kChunk); ++i) {
+                const Tet& v = mesh.tets[pc.drawList[i]];
+                for (int a = 0; a < 4; ++a)
+                    for (int b = a + 1; b < 4; ++b)
+                        m = std::max(m, glm::length(mesh.position(v[static_cast<size_t>(a)]) -
+                                                    mesh.position(v[static_cast<size_t>(b)])));
+            }
+            chunkMax[c] = m;
+        }
+    });
+    for (double m : chunkMax) lMax = std::max(lMax, m);
     if (!(lMax > 0.0)) lMax = 1.0;
     pc.sMin = sMin;
     pc.sMax = sMax;
     pc.lMax = lMax;
+    st.prepareSeconds += since(t0);
     return pc;
+}
+
+void buildFanIndices(const std::vector<uint8_t>& count, const std::vector<FanTriangles>& tri,
+                     const std::vector<uint8_t>& ptClass, RenderStats& st,
+                     std::vector<uint32_t>& indices) {
+    constexpr size_t kChunk = 4096;
+    const size_t nd = count.size();
+    const size_t nChunks = (nd + kChunk - 1) / kChunk;
+    struct ChunkCount {
+        size_t triangles = 0, drawn = 0, class1 = 0;
+    };
+    std::vector<ChunkCount> cc(nChunks);
+    parallelFor(nChunks, 1, [&](size_t cb, size_t ce) {
+        for (size_t c = cb; c < ce; ++c) {
+            ChunkCount n;
+            for (size_t i = c * kChunk; i < std::min(nd, (c + 1) * kChunk); ++i) {
+                n.triangles += count[i];
+                n.drawn += count[i] != 0;
+                n.class1 += count[i] != 0 && ptClass[i] == 1;
+            }
+            cc[c] = n;
+        }
+    });
+    std::vector<size_t> first(nChunks + 1, 0);
+    for (size_t c = 0; c < nChunks; ++c) {
+        first[c + 1] = first[c] + cc[c].triangles * 3;
+        st.tetsDrawn += cc[c].drawn;
+        st.class1 += cc[c].class1;
+        st.class2 += cc[c].drawn - cc[c].class1;
+    }
+    st.tetsBehindEye +=
+        nd - std::accumulate(cc.begin(), cc.end(), size_t{0},
+                             [](size_t a, const ChunkCount& n) { return a + n.drawn; });
+    indices.resize(first[nChunks]);  // kept storage: no zero-fill when the size repeats
+    uint32_t* out = indices.data();
+    parallelFor(nChunks, 1, [&](size_t cb, size_t ce) {
+        for (size_t c = cb; c < ce; ++c) {
+            uint32_t* o = out + first[c];
+            for (size_t i = c * kChunk; i < std::min(nd, (c + 1) * kChunk); ++i) {
+                const auto base = static_cast<uint32_t>(i * 5);
+                for (size_t k = 0; k < count[i]; ++k)
+                    for (size_t v = 0; v < 3; ++v) *o++ = base + tri[i][k][v];
+            }
+        }
+    });
+}
+
+namespace {
+
+struct TextureEntry {
+    std::shared_ptr<const PreintTable> table;  // held, so its address is never reused
+    std::string tag;
+    raster::TextureKnobs knobs;
+    TextureList textures;
+};
+
+bool sameKnobs(const raster::TextureKnobs& a, const raster::TextureKnobs& b) {
+    return a.weightBits == b.weightBits && a.resultBits8 == b.resultBits8 &&
+           a.resultBits16 == b.resultBits16 && a.floatLinear == b.floatLinear &&
+           a.signedDecode == b.signedDecode && a.uploadRound == b.uploadRound;
+}
+
+std::mutex gTextureMutex;
+std::list<TextureEntry> gTextures;  // most recently used first
+
+}  // namespace
+
+TextureList cachedTableTextures(const std::shared_ptr<const PreintTable>& table,
+                                const std::string& tag, const raster::TextureKnobs& knobs,
+                                const std::function<TextureList()>& build) {
+    {
+        std::lock_guard lock(gTextureMutex);
+        for (auto it = gTextures.begin(); it != gTextures.end(); ++it)
+            if (it->table == table && it->tag == tag && sameKnobs(it->knobs, knobs)) {
+                gTextures.splice(gTextures.begin(), gTextures, it);
+                return it->textures;
+            }
+    }
+    // Built outside the lock (two renders missing at once both build; the first one stored
+    // wins, and both results are the same texels).
+    TextureList t = build();
+    std::lock_guard lock(gTextureMutex);
+    for (const TextureEntry& e : gTextures)
+        if (e.table == table && e.tag == tag && sameKnobs(e.knobs, knobs)) return e.textures;
+    gTextures.push_front({table, tag, knobs, t});
+    if (gTextures.size() > kTableTextureCacheEntries) gTextures.pop_back();
+    return t;
+}
+
+size_t tableTextureCacheSize() {
+    std::lock_guard lock(gTextureMutex);
+    return gTextures.size();
 }
 
 }  // namespace detail

@@ -30,7 +30,14 @@ struct RenderRequest {
 };
 
 struct RenderStats {
+    // The phases of a frame; totalSeconds() is their sum.
     double prepareSeconds = 0, sortSeconds = 0, tablesSeconds = 0, drawSeconds = 0;
+    // Parts of those phases (JSON "seconds_detail"): building the sorter (part of sort; 0
+    // when the sorter cache already held it, sort::cachedSorter), the CPU per-cell work of
+    // the PT variants — classification / object-space split and index building — (part of
+    // draw), the device set-up — programs, device, state, textures bound — (part of draw) and
+    // Device::draw with read-back (part of draw). vicp reports only the four phases.
+    double sortBuildSeconds = 0, splitSeconds = 0, setupSeconds = 0, deviceSeconds = 0;
     size_t tetsDrawn = 0;
     size_t tetsCulled = 0;     // whole scalar range invisible under the TF
     size_t tetsBehindEye = 0;  // a vertex at or behind the eye plane (perspective): skipped

@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
@@ -14,6 +15,7 @@
 
 #include "core/image.h"
 #include "raster/texture.h"
+#include "tetra/preint.h"
 #include "tetra/render.h"
 
 namespace tetrast::tetra::detail {
@@ -52,6 +54,29 @@ inline bool gatherTet(const TetMesh& mesh, uint32_t t, const glm::dmat4& viewPro
     }
     return !behind;
 }
+
+// The index list of PT fans / Kraus splits, 5 vertices per drawn-list slot: for every slot i
+// with count[i] > 0, in slot order, its count[i] triangles tri[i][k] offset by 5·i. Slots with
+// count 0 (a corner behind the eye) are counted in st.tetsBehindEye, the others in
+// st.tetsDrawn and st.class1 / class2 by ptClass[i]. Built in parallel over fixed chunks (a
+// prefix sum of their triangle counts places each chunk), so the list does not depend on the
+// thread count; `indices` keeps its storage from one frame to the next.
+using FanTriangles = std::array<std::array<uint8_t, 3>, 4>;
+void buildFanIndices(const std::vector<uint8_t>& count, const std::vector<FanTriangles>& tri,
+                     const std::vector<uint8_t>& ptClass, RenderStats& st,
+                     std::vector<uint32_t>& indices);
+
+// The textures of a pre-integrated table, built by `build` on the first request for this
+// (table object, layout tag, texture knobs) and shared read-only by later renders: the
+// quantising upload of a 256×256×16 table costs tens of ms per frame otherwise. `tag` names
+// the texel layout the caller builds (e.g. "kraus-hilo"); the cache holds the most recent
+// kTableTextureCacheEntries entries.
+inline constexpr size_t kTableTextureCacheEntries = 4;
+using TextureList = std::vector<std::shared_ptr<raster::Texture>>;
+TextureList cachedTableTextures(const std::shared_ptr<const PreintTable>& table,
+                                const std::string& tag, const raster::TextureKnobs& knobs,
+                                const std::function<TextureList()>& build);
+size_t tableTextureCacheSize();
 
 // One entry point per algorithm (variant.algorithm); each fills the rest of `st`.
 Image renderPt(const RenderRequest& rq, RenderStats& st);     // tetra/pt_render.cpp
