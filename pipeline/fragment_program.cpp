@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 
 #include "core/error.h"
 #include "pipeline/fp_math.h"
@@ -758,6 +759,28 @@ struct Interp {
     }
 };
 
+// d[k] = roundTo<A>(src[k]) for the four lanes of a quad.  binary32 into binary32 is the
+// denormal flush alone: done on the four floats at once (bit mask), then widened.
+template <class Real, FpArith A>
+inline void loadQuad(const Real* src, double* d) {
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<Real, float> && A == FpArith::Binary32) {
+        const __m128 v = _mm_loadu_ps(src);
+        const __m128i b = _mm_castps_si128(v);
+        const __m128i expMask = _mm_set1_epi32(0x7F800000);
+        const __m128i denormal = _mm_cmpeq_epi32(_mm_and_si128(b, expMask), _mm_setzero_si128());
+        // Denormal (or zero): keep only the sign bit.
+        const __m128i keep = _mm_or_si128(_mm_andnot_si128(denormal, _mm_set1_epi32(-1)),
+                                          _mm_set1_epi32(static_cast<int>(0x80000000u)));
+        const __m128 f = _mm_castsi128_ps(_mm_and_si128(b, keep));
+        _mm_storeu_pd(d, _mm_cvtps_pd(f));
+        _mm_storeu_pd(d + 2, _mm_cvtps_pd(_mm_movehl_ps(f, f)));
+        return;
+    }
+#endif
+    for (int k = 0; k < 4; ++k) d[k] = roundTo<A>(static_cast<double>(src[k]));
+}
+
 // compiled == nullptr: the generic interpreter (`step` per instruction, every attribute
 // component loaded); else the compiled routine.
 template <class Real, FpArith A>
@@ -777,9 +800,7 @@ void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compi
                 double* d = lanePtr(r.attrib, a, c);
                 for (size_t q = 0; q < nq; ++q) {
                     const FragmentQuad<Real>& fq = quads[q0 + q];
-                    const Real* src = a == kFpAttribPosition ? fq.pos[c] : fq.v[a][c];
-                    for (int k = 0; k < 4; ++k)
-                        d[q * 4 + size_t(k)] = roundTo<A>(static_cast<double>(src[k]));
+                    loadQuad<Real, A>(a == kFpAttribPosition ? fq.pos[c] : fq.v[a][c], d + q * 4);
                 }
             }
         }

@@ -268,5 +268,98 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterWithIncompleteTextures)
     compareRandomPrograms(texF, texD, 60, 77);
 }
 
+// Components of result.color a program never writes are (0, 0, 0, 1) in both routines, also
+// right after a program that wrote other values there on this thread (the register file is
+// per thread and reused; the compiled routine fills only the unwritten components).
+TEST(FragmentProgramCompiled, UnwrittenColourComponentsAreZeroZeroZeroOne) {
+    FpEnvironment env;
+    const FragmentProgramStage full(
+        FragmentProgram::assemble("!!ARBfp1.0\nMOV result.color, {5, 6, 7, 8};\nEND\n"), env,
+        knobs(FpArith::Binary32));
+    const FragmentProgramStage partial(
+        FragmentProgram::assemble("!!ARBfp1.0\nMOV result.color.y, {0, 2, 0, 0};\nEND\n"), env,
+        knobs(FpArith::Binary32));
+    std::vector<FragmentQuad<float>> quads(kQuadBatch);
+    for (FragmentQuad<float>& q : quads) q.mask = 0xF;
+    std::vector<FragmentResult<float>> res(kQuadBatch);
+    for (bool generic : {false, true}) {
+        TextureAccess<float> tex;
+        tex.generic = generic;
+        full.run(std::span<const FragmentQuad<float>>(quads), tex,
+                 std::span<FragmentResult<float>>(res));
+        ASSERT_EQ(res[3].color.b[2], 7.0f);
+        partial.run(std::span<const FragmentQuad<float>>(quads), tex,
+                    std::span<FragmentResult<float>>(res));
+        for (const FragmentResult<float>& r : res)
+            for (int k = 0; k < 4; ++k) {
+                EXPECT_EQ(r.color.r[k], 0.0f) << generic;
+                EXPECT_EQ(r.color.g[k], 2.0f) << generic;
+                EXPECT_EQ(r.color.b[k], 0.0f) << generic;
+                EXPECT_EQ(r.color.a[k], 1.0f) << generic;
+            }
+    }
+}
+
+// Attributes load as roundTo(register format): for binary32 registers from float quads
+// (the SSE2 path) every bit pattern — denormals of both signs flushed to a zero of their sign,
+// NaN, Inf, normals — against the independent quantize(), at every register format, through
+// the compiled routine and the generic interpreter, in every attribute component.
+TEST(FragmentProgramCompiled, AttributeBitPatternsLoadAsTheFormatRoundsThem) {
+    // The products by 1024 make an unflushed denormal input visible (a plain move would
+    // flush it on the write).
+    const std::string src =
+        "!!ARBfp1.0\nTEMP t;\nMUL t, fragment.texcoord[1], {1024, 1024, 1024, 1024};\nMOV "
+        "result.color.xy, "
+        "t.wzyx;\nMUL result.color.zw, fragment.position.xxxy, {1024, 1024, 1024, 1024};\nEND\n";
+    std::mt19937_64 rng(0xa77);
+    const uint32_t special[] = {0x00000000u, 0x80000000u, 0x00000001u, 0x807FFFFFu,
+                                0x00400000u, 0x00800000u, 0x80800000u, 0x7F800000u,
+                                0xFF800000u, 0x7FC00000u, 0x7F7FFFFFu, 0x3F800000u};
+    auto value = [&](uint64_t r) {
+        return r % 3 == 0 ? raster::f32FromBits(special[(r >> 8) % 12])
+                          : raster::f32FromBits(static_cast<uint32_t>(r >> 32) &
+                                                (r % 3 == 1 ? 0x807FFFFFu : 0xFFFFFFFFu));
+    };
+    for (FpArith a : kAllArith) {
+        FpEnvironment env;
+        const FragmentProgramStage stage(FragmentProgram::assemble(src), env, knobs(a));
+        for (int rep = 0; rep < 200; ++rep) {
+            const size_t nq = 1 + size_t(rep) % size_t(kQuadBatch);
+            std::vector<FragmentQuad<float>> quads(nq);
+            for (FragmentQuad<float>& q : quads) {
+                q.mask = 0xF;
+                for (int c = 0; c < 4; ++c)
+                    for (int k = 0; k < 4; ++k) {
+                        q.v[4][c][k] = value(rng());  // texcoord[1]
+                        q.pos[c][k] = value(rng());
+                    }
+            }
+            for (bool generic : {false, true}) {
+                TextureAccess<float> tex;
+                tex.generic = generic;
+                std::vector<FragmentResult<float>> res(nq);
+                stage.run(std::span<const FragmentQuad<float>>(quads), tex,
+                          std::span<FragmentResult<float>>(res));
+                for (size_t q = 0; q < nq; ++q)
+                    for (int k = 0; k < 4; ++k) {
+                        const float want[4] = {quads[q].v[4][3][k], quads[q].v[4][2][k],
+                                               quads[q].pos[0][k], quads[q].pos[1][k]};
+                        const float got[4] = {res[q].color.r[k], res[q].color.g[k],
+                                              res[q].color.b[k], res[q].color.a[k]};
+                        for (int c = 0; c < 4; ++c) {
+                            const double w =
+                                quantize(a, quantize(a, static_cast<double>(want[c])) * 1024.0);
+                            ASSERT_TRUE(sameValue(static_cast<double>(got[c]),
+                                                  static_cast<double>(static_cast<float>(w))))
+                                << fpArithName(a) << (generic ? " generic" : " compiled")
+                                << " comp " << c << std::hexfloat << ": in " << want[c] << " got "
+                                << got[c];
+                        }
+                    }
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace tetrast::pipeline
