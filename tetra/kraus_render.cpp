@@ -61,7 +61,7 @@ std::vector<uint8_t> noiseBytes(int size) {
     return b;
 }
 
-// Per-thread arrays of the CPU split, reused across frames (renderKraus).
+// The arrays of the CPU split, reused across frames (renderKraus, ScratchPool).
 struct KrausScratch {
     std::vector<double> front, back, scal;
     std::vector<uint8_t> count, ptClass;
@@ -117,7 +117,7 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
             dither, var.get("fb")));
 
     const PreparedCells cells = prepareCells(rq, isOrderIndependent(model), st);
-    const std::vector<uint32_t>& drawList = cells.drawList;
+    const std::span<const uint32_t> drawList = cells.drawList;
 
     // ---- tables -------------------------------------------------------------------------
     auto t0 = Clock::now();
@@ -179,11 +179,12 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
     const bool persp = rq.camera.projection == Projection::Perspective;
     const glm::dvec3 eye = rq.camera.eye, dir = rq.camera.viewDir();
     const size_t nd = drawList.size();
-    // The split's arrays (about 40 MB for Blunt Fin) are kept per thread from one frame to
-    // the next: fresh allocations of that size cost page faults and zeroing every frame.
-    // Every element the draw reads is written below (tets behind the eye get zeros).
-    thread_local KrausScratch scratch;
-    KrausScratch& buf = scratch;
+    // The split's arrays (about 40 MB for Blunt Fin) are reused from one frame to the next
+    // (ScratchPool). Every element the draw reads is written below (tets behind the eye get
+    // zeros).
+    static ScratchPool<KrausScratch> pool;
+    const ScratchPool<KrausScratch>::Lease lease = pool.acquire();
+    KrausScratch& buf = *lease;
     buf.front.resize(nd * 5 * 3);
     buf.back.resize(nd * 5 * 3);
     buf.scal.resize(nd * 5 * 2);

@@ -100,7 +100,7 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
         throw InputError("pt: depth cueing and lighting are not available for the PT variants yet");
 
     const PreparedCells cells = prepareCells(rq, isOrderIndependent(model), st);
-    const std::vector<uint32_t>& drawList = cells.drawList;
+    const std::span<const uint32_t> drawList = cells.drawList;
 
     // ---- tables ------------------------------------------------------------------------
     auto t0 = Clock::now();
@@ -193,11 +193,12 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
     const bool persp = rq.camera.projection == Projection::Perspective;
     const glm::dvec3 eye = rq.camera.eye, dir = rq.camera.viewDir();
     const size_t nd = drawList.size();
-    // The fan arrays (~40 MB for Blunt Fin) are kept per thread from one frame to the next
-    // (fresh allocations cost page faults and zeroing); every element the draw reads is
-    // written below (tets behind the eye get zeros).
-    thread_local FanArrays scratch;
-    FanArrays& fa = scratch;
+    // The fan arrays (~40 MB for Blunt Fin) are reused from one frame to the next
+    // (ScratchPool); every element the draw reads is written below (tets behind the eye get
+    // zeros).
+    static ScratchPool<FanArrays> pool;
+    const ScratchPool<FanArrays>::Lease lease = pool.acquire();
+    FanArrays& fa = *lease;
     fa.pos.resize(nd * 5 * 3);
     fa.color.resize(method != PtMethod::Preint ? nd * 5 * 4 : 0);
     fa.tex.resize(method != PtMethod::Classic ? nd * 5 * 3 : 0);

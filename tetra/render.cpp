@@ -58,9 +58,13 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
     auto t0 = Clock::now();
     const auto s = mesh.scalar();
     const size_t nt = mesh.tetCount();
-    std::vector<uint8_t> visible(nt, 1);
+    static ScratchPool<PreparedCells::Arrays> pool;
+    PreparedCells pc;
+    pc.arrays = pool.acquire();
+    std::vector<uint8_t>& visible = pc.arrays->visible;
     const bool cull = var.get("cull") == "on";
     if (cull) {
+        visible.resize(nt);  // every element written below
         parallelFor(nt, 4096, [&](size_t b, size_t e) {
             for (size_t t = b; t < e; ++t) {
                 const Tet& v = mesh.tets[t];
@@ -77,7 +81,7 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
 
     // ---- sort (order-dependent models only) --------------------------------------------
     t0 = Clock::now();
-    std::vector<uint32_t> order;
+    std::vector<uint32_t>& order = pc.arrays->order;
     std::string sortName = var.get("sort");
     if (sortName == "auto")
         sortName = orderIndependent ? "none" : (rq.topo->convex ? "mpvo" : "mpvonc");
@@ -93,19 +97,23 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
         st.cellsInCycles = sorter->stats().tetsInCycles;
     }
     st.sortMethod = sortName;
-    std::vector<uint32_t> drawList;
+    std::vector<uint32_t>& drawList = pc.arrays->drawList;
+    drawList.clear();
     drawList.reserve(nt);
-    for (uint32_t t : order) {
-        if (visible[t])
-            drawList.push_back(t);
-        else
-            ++st.tetsCulled;
+    if (cull) {
+        for (uint32_t t : order) {
+            if (visible[t])
+                drawList.push_back(t);
+            else
+                ++st.tetsCulled;
+        }
+    } else {
+        drawList.assign(order.begin(), order.end());
     }
     st.sortSeconds = since(t0);
 
     t0 = Clock::now();  // the ranges count as prepare
-    PreparedCells pc;
-    pc.drawList = std::move(drawList);
+    pc.drawList = drawList;
     double sMin = s[0], sMax = s[0], lMax = 0.0;
     for (double v : s) {
         sMin = std::min(sMin, v);

@@ -10,6 +10,8 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <memory>
+#include <mutex>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -25,11 +27,67 @@ inline double since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Per-frame arrays reused from render to render: fresh allocations of their size (tens of
+// MB for Blunt Fin) cost page faults and zero-filling every frame. A process-wide free list,
+// not thread_local storage, so two renders never share one object — neither renders on
+// several threads nor a render that TBB starts on a thread while another render on it waits
+// inside a parallel loop. At most kMaxFree idle objects are kept.
+template <class T>
+class ScratchPool {
+  public:
+    static constexpr size_t kMaxFree = 2;
+    class Lease {
+      public:
+        Lease() = default;
+        Lease(Lease&& o) noexcept : pool_(o.pool_), obj_(std::move(o.obj_)) {}
+        Lease& operator=(Lease&& o) noexcept {
+            if (this != &o) {
+                giveBack();
+                pool_ = o.pool_;
+                obj_ = std::move(o.obj_);
+            }
+            return *this;
+        }
+        ~Lease() { giveBack(); }
+        T& operator*() const { return *obj_; }
+        T* operator->() const { return obj_.get(); }
+
+      private:
+        friend class ScratchPool;
+        Lease(ScratchPool* p, std::unique_ptr<T> o) : pool_(p), obj_(std::move(o)) {}
+        void giveBack() {
+            if (obj_) pool_->release(std::move(obj_));
+        }
+        ScratchPool* pool_ = nullptr;
+        std::unique_ptr<T> obj_;
+    };
+    Lease acquire() {
+        std::lock_guard lock(m_);
+        if (free_.empty()) return Lease(this, std::make_unique<T>());
+        std::unique_ptr<T> o = std::move(free_.back());
+        free_.pop_back();
+        return Lease(this, std::move(o));
+    }
+
+  private:
+    void release(std::unique_ptr<T> o) {
+        std::lock_guard lock(m_);
+        if (free_.size() < kMaxFree) free_.push_back(std::move(o));
+    }
+    std::mutex m_;
+    std::vector<std::unique_ptr<T>> free_;
+};
+
 // The cells an algorithm draws, in drawing order, and the ranges its tables need.
 struct PreparedCells {
-    std::vector<uint32_t> drawList;  // visible cells; sorted back to front when sorted
-    double sMin = 0, sMax = 1;       // scalar range of the mesh (sMax > sMin)
-    double lMax = 1;                 // longest edge of a drawn cell (> 0)
+    struct Arrays {
+        std::vector<uint8_t> visible;
+        std::vector<uint32_t> order, drawList;
+    };
+    ScratchPool<Arrays>::Lease arrays;   // holds drawList's storage
+    std::span<const uint32_t> drawList;  // visible cells; sorted back to front when sorted
+    double sMin = 0, sMax = 1;           // scalar range of the mesh (sMax > sMin)
+    double lMax = 1;                     // longest edge of a drawn cell (> 0)
 };
 
 // Culls cells whose scalar range the TF maps to nothing (variant knob `cull`), orders the
