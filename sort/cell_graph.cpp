@@ -310,6 +310,57 @@ void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera&
             }
         }
     };
+    // Fast path: a plain depth-first post-order. As long as no "behind" edge reaches a cell on
+    // the current path, every strongly connected component is a single cell and Tarjan's
+    // algorithm would emit exactly this post-order (its SCC stack is then the call path and
+    // low == index at every finish); the first edge into the path means a cycle, and the
+    // traversal is undone and redone by Tarjan below. Saves the index / low / SCC-stack
+    // bookkeeping on the (usual) acyclic frames.
+    const size_t outStart = out.size();
+    auto runPlain = [&](uint32_t r) {
+        if (state[r] != 0) return true;
+        state[r] = 1;
+        s.callCell.push_back(r);
+        s.callPos.push_back(start[r]);
+        while (!s.callCell.empty()) {
+            const uint32_t c = s.callCell.back();
+            uint32_t pos = s.callPos.back();
+            const uint32_t end = start[c + 1];
+            bool descended = false;
+            while (pos < end) {
+                const uint32_t k = pos++;
+                if (!behind[k]) continue;
+                const uint32_t pred = nbr[k];
+                if (state[pred] == 0) {
+                    s.callPos.back() = pos;
+                    state[pred] = 1;
+                    s.callCell.push_back(pred);
+                    s.callPos.push_back(start[pred]);
+                    descended = true;
+                    break;
+                }
+                if (state[pred] == 1) return false;  // an edge into the path: a cycle
+            }
+            if (descended) continue;
+            s.callCell.pop_back();
+            s.callPos.pop_back();
+            state[c] = 2;
+            out.push_back(c);
+        }
+        return true;
+    };
+    bool acyclic = true;
+    for (uint32_t r : roots)
+        if (!(acyclic = runPlain(r))) break;
+    for (uint32_t c = 0; acyclic && c < n; ++c) acyclic = runPlain(c);
+    if (acyclic) return;
+    // Undo: every cell the fast path touched was unvisited (0) on entry.
+    for (size_t i = outStart; i < out.size(); ++i) state[out[i]] = 0;
+    for (uint32_t c : s.callCell) state[c] = 0;
+    out.resize(outStart);
+    s.callCell.clear();
+    s.callPos.clear();
+
     for (uint32_t r : roots) run(r);
     for (uint32_t c = 0; c < n; ++c) run(c);
 }
