@@ -6,12 +6,16 @@
 #include <tbb/task_arena.h>
 
 #include <ctime>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/parallel.h"
 #include "pipeline/device.h"
 #include "pipeline/fragment_program.h"
+#include "raster/texture.h"
+#include "tetra/programs.h"
 
 namespace {
 
@@ -123,6 +127,81 @@ void runProgram(benchmark::State& state, FpArith arith) {
 void BM_FragmentProgram30Binary32(benchmark::State& s) { runProgram(s, FpArith::Binary32); }
 void BM_FragmentProgram30Binary16(benchmark::State& s) { runProgram(s, FpArith::Binary16); }
 void BM_FragmentProgram30Binary64(benchmark::State& s) { runProgram(s, FpArith::Binary64); }
+
+// The Blunt Fin Kraus "total 8 bits" fragment program (tetra/programs/kraus.fp: perspective,
+// exact thickness, log length axis, two HILO16 3D lookups, no dither) straight through
+// FragmentProgramStage::run on batches of `nq` quads of one triangle, as the device hands
+// them over (Blunt Fin: 38 % of the batches are one quad, the mean is 4.3): the interpreter
+// and its texture lookups without rasterisation or framebuffer.  Counter: fragments per CPU
+// second of the calling thread.
+void BM_KrausFragmentBatch(benchmark::State& state) {
+    const size_t nq = size_t(state.range(0));
+    const Profile profile = Profile::nv3x();
+    const std::string text = tetra::selectProgramText(tetra::programText("kraus.fp"), "kraus.fp",
+                                                      {{"interp", "perspective"},
+                                                       {"thickness", "exact"},
+                                                       {"scale", "log"},
+                                                       {"lut", "hilo"},
+                                                       {"dither", "none"}});
+    FragmentProgram prog = FragmentProgram::assemble(text, "kraus.fp", profile.fp.limits);
+    prog.setLocal(0, {31.0 / 32.0, 1.0 / 64.0, 0, 0});
+    prog.setLocal(1, {16384.0, 1.0 / 32.0, 1.0 / 64.0, 0});
+    prog.setLocal(2, {1.0, 1.0, 1.0, 0.5});
+    const FragmentProgramStage stage(prog, FpEnvironment(), profile.fp);
+    std::vector<std::shared_ptr<raster::Texture>> tables;
+    raster::SamplerState smp;
+    smp.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
+                raster::WrapMode::ClampToEdge};
+    TextureAccess<float> tex;
+    std::mt19937 rng(5);
+    for (int u = 0; u < 2; ++u) {
+        auto t = std::make_shared<raster::Texture>(raster::TexTarget::Tex3D,
+                                                   raster::TexFormat::HILO16, 32, 32, 32);
+        std::vector<uint8_t> bytes(t->raw().size());
+        for (auto& x : bytes) x = uint8_t(rng());
+        t->uploadRaw(bytes);
+        tex.units[size_t(u)] = {t.get(), raster::deriveSampler(*t, smp, profile.tex)};
+        tables.push_back(std::move(t));
+    }
+    // 64 batches of inputs: texcoord[0] = (s/w, s'/w, 1/w_f, 1/w_b), texcoord[1..2] = eye
+    // positions of the front and back faces divided by their w.
+    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    std::vector<std::vector<FragmentQuad<float>>> batches(64, std::vector<FragmentQuad<float>>(nq));
+    for (auto& b : batches)
+        for (FragmentQuad<float>& q : b) {
+            q.mask = 0xF;
+            for (int k = 0; k < 4; ++k) {
+                const float wf = 1.0f + u01(rng), wb = 1.0f + u01(rng);
+                q.v[3][0][k] = u01(rng) / wf;
+                q.v[3][1][k] = u01(rng) / wf;
+                q.v[3][2][k] = 1.0f / wf;
+                q.v[3][3][k] = 1.0f / wb;
+                for (int c = 0; c < 3; ++c) {
+                    const float e = u01(rng);
+                    q.v[4][c][k] = e / wf;
+                    q.v[5][c][k] = (e + 0.05f * u01(rng)) / wb;
+                }
+            }
+        }
+    std::vector<FragmentResult<float>> results(nq);
+    auto threadCpu = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+    };
+    uint64_t frags = 0;
+    size_t i = 0;
+    const double cpu0 = threadCpu();
+    for (auto _ : state) {
+        for (int rep = 0; rep < 64; ++rep) {
+            stage.run(batches[i++ % batches.size()], tex, results);
+            frags += nq * 4;
+        }
+        benchmark::DoNotOptimize(results.data());
+    }
+    state.counters["frag/cpu_s"] = double(frags) / (threadCpu() - cpu0);
+}
+BENCHMARK(BM_KrausFragmentBatch)->Arg(1)->Arg(4)->Arg(16);
 
 BENCHMARK(BM_FragmentProgram30Binary32)
     ->Arg(1)
