@@ -84,12 +84,14 @@ struct Scratch {
     double* attrib = nullptr;  // [kFpAttribs][4][kLanes]
     double* temp = nullptr;    // [temps][4][kLanes]
     double* out = nullptr;     // [2][4][kLanes]
-    void ensure(int temps) {
-        const size_t need = size_t(kFpAttribs + temps + 2) * 4 * kLanes;
+    double* aux = nullptr;     // [auxSlots][kLanes]: the compiled routine's micro-op lanes
+    void ensure(int temps, int auxSlots) {
+        const size_t need = size_t(kFpAttribs + temps + 2) * 4 * kLanes + size_t(auxSlots) * kLanes;
         if (data.size() < need) data.resize(need);
         attrib = data.data();
         temp = attrib + size_t(kFpAttribs) * 4 * kLanes;
         out = temp + size_t(temps) * 4 * kLanes;
+        aux = out + size_t(2) * 4 * kLanes;
     }
 };
 thread_local Scratch tScratch;
@@ -124,7 +126,6 @@ struct CInstruction {
     FpOpcode op = FpOpcode::MOV;
     uint8_t saturate = 0;
     uint8_t mask = 0;     // components written
-    uint8_t hazard = 0;   // CompWise: the destination register is also a source
     uint8_t dstTemp = 0;  // destination file Temp (else Output)
     uint16_t dstIndex = 0;
     uint8_t srcCount = 0;
@@ -133,10 +134,46 @@ struct CInstruction {
     COperand src[3];
 };
 
+// ---- micro-ops --------------------------------------------------------------------------
+// The ALU instructions of the compiled routine, expanded once more into calls of small
+// kernels specialised on (register format, opcode, _SAT), each over the lanes of one lane
+// array: one indirect call per written component instead of a dispatch on the opcode, the
+// saturation and every operand's kind.  Operands are lane arrays addressed as (bank, offset):
+// 0 attributes, 1 temporaries, 2 outputs (the per-thread Scratch), 3 constants (the
+// compiled program's constLanes: every distinct constant, negation applied, replicated over
+// all lanes; shared and read-only), 4 auxiliary lanes (Scratch::aux: negated register
+// operands, and the results of an instruction that reads a component it already wrote).
+enum : uint32_t { kBankAttrib = 0, kBankTemp, kBankOut, kBankConst, kBankAux };
+constexpr uint32_t kBankShift = 28;
+constexpr uint32_t kOffsetMask = (1u << kBankShift) - 1;
+
+struct Banks {
+    double* w[5];        // writable banks (no constants)
+    const double* r[5];  // readable banks
+};
+
+struct MicroOp {
+    using Fn = void (*)(const MicroOp&, const Banks&, int n);
+    Fn fn = nullptr;   // nullptr: instruction `ins` runs through textureCompiled or step
+    uint16_t ins = 0;  // the instruction (fallbacks)
+    uint32_t dst = 0;
+    uint32_t src[8] = {};  // DP4: a.xyzw, b.xyzw; DP3/DPH: a.xyz -, b.xyz(w)
+};
+
+inline const double* rd(const Banks& b, uint32_t ref) {
+    return b.r[ref >> kBankShift] + (ref & kOffsetMask);
+}
+inline double* wr(const Banks& b, uint32_t ref) {
+    return b.w[ref >> kBankShift] + (ref & kOffsetMask);
+}
+
 }  // namespace
 
 struct FpCompiledProgram {
     std::vector<CInstruction> code;
+    std::vector<MicroOp> ops;        // the routine (micro-ops and fallbacks, in program order)
+    std::vector<double> constLanes;  // [slots][kLanes]
+    int auxSlots = 0;
     std::vector<uint8_t> attribComps;  // per attribute: components any instruction reads
     // Per temporary: components some instruction reads before any instruction wrote them
     // (they must start at 0 as in the generic interpreter; the others are always written
@@ -204,8 +241,11 @@ uint8_t componentsRead(const FpInstruction& ins, CShape sh, int i) {
     return 0xF;
 }
 
+void buildMicroOps(FpCompiledProgram& cp, FpArith arith);
+
 std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentProgram& d,
-                                                        const std::vector<double>& table) {
+                                                        const std::vector<double>& table,
+                                                        FpArith arith) {
     auto cp = std::make_shared<FpCompiledProgram>();
     cp->attribComps.assign(kFpAttribs, 0);
     cp->tempZero.assign(size_t(d.tempsUsed), 0);
@@ -253,7 +293,6 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
                     if ((fetched >> c & 1) && !o.isConst[c]) comps |= uint8_t(1u << o.comp[c]);
                 cp->tempZero[s.index] |= uint8_t(comps & ~written[s.index]);
             }
-            if (ci.dstTemp && s.file == VpFile::Temp && s.index == ins.dst.index) ci.hazard = 1;
         }
         if (ins.op != FpOpcode::KIL) {
             // Components surely written (XPD keeps w, SCS keeps z and w).
@@ -266,6 +305,7 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
         }
         cp->code.push_back(ci);
     }
+    buildMicroOps(*cp, arith);
     return cp;
 }
 
@@ -283,6 +323,300 @@ inline void rsqLanes(int n, const double* x, double* t) {
 #else
     for (int l = 0; l < n; ++l) t[l] = fpRsq(x[l]);
 #endif
+}
+
+// ---- micro-op kernels (see MicroOp) --------------------------------------------------------
+template <FpArith A, bool Sat, class F>
+inline void lanesTo(double* d, int n, F f) {
+    for (int l = 0; l < n; ++l) {
+        const double x = roundTo<A>(f(l));
+        d[l] = Sat ? saturate(x) : x;
+    }
+}
+
+// One component of a component-wise opcode: d[l] = round(op(x[l], y[l], z[l])); the same
+// binary64 operations as `step`.  d may be one of the sources (lane l is read before it is
+// written).
+template <FpArith A, FpOpcode Op, bool Sat>
+void compKernel(const MicroOp& m, const Banks& b, int n) {
+    double* d = wr(b, m.dst);
+    const double* x = rd(b, m.src[0]);
+    const double* y = rd(b, m.src[1]);
+    const double* z = rd(b, m.src[2]);
+    if constexpr (Op == FpOpcode::MOV || Op == FpOpcode::SWZ) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l]; });
+    } else if constexpr (Op == FpOpcode::ABS) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return absBits(x[l]); });
+    } else if constexpr (Op == FpOpcode::ADD) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] + y[l]; });
+    } else if constexpr (Op == FpOpcode::SUB) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] - y[l]; });
+    } else if constexpr (Op == FpOpcode::MUL) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] * y[l]; });
+    } else if constexpr (Op == FpOpcode::MAD) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] * y[l] + z[l]; });
+    } else if constexpr (Op == FpOpcode::LRP) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] * y[l] + (1.0 - x[l]) * z[l]; });
+    } else if constexpr (Op == FpOpcode::CMP) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] < 0.0 ? y[l] : z[l]; });
+    } else if constexpr (Op == FpOpcode::MIN) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] > y[l] ? y[l] : x[l]; });
+    } else if constexpr (Op == FpOpcode::MAX) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] > y[l] ? x[l] : y[l]; });
+    } else if constexpr (Op == FpOpcode::SLT) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] < y[l] ? 1.0 : 0.0; });
+    } else if constexpr (Op == FpOpcode::SGE) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] >= y[l] ? 1.0 : 0.0; });
+    } else if constexpr (Op == FpOpcode::FLR) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return floorF64(x[l]); });
+    } else if constexpr (Op == FpOpcode::FRC) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] - floorF64(x[l]); });
+    }
+}
+
+// The scalar result of a scalar or dot-product opcode into one component, rounded once.
+template <FpArith A, FpOpcode Op, bool Sat>
+void scalarKernel(const MicroOp& m, const Banks& b, int n) {
+    double* d = wr(b, m.dst);
+    const double* x = rd(b, m.src[0]);
+    if constexpr (Op == FpOpcode::RCP) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return fpRcp(x[l]); });
+    } else if constexpr (Op == FpOpcode::RSQ) {
+        double t[kLanes];
+        rsqLanes(n, x, t);
+        lanesTo<A, Sat>(d, n, [&](int l) { return t[l]; });
+    } else if constexpr (Op == FpOpcode::LG2) {
+        // fpLg2 is log2F64 (NaN returned as is by both).
+        double t[kLanes];
+        log2F64Lanes(x, t, n);
+        lanesTo<A, Sat>(d, n, [&](int l) { return t[l]; });
+    } else if constexpr (Op == FpOpcode::EX2) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return fpEx2(x[l]); });
+    } else if constexpr (Op == FpOpcode::POW) {
+        const double* y = rd(b, m.src[1]);
+        lanesTo<A, Sat>(d, n, [&](int l) { return fpPow(x[l], y[l]); });
+    } else if constexpr (Op == FpOpcode::SIN) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return fpSin(x[l]); });
+    } else if constexpr (Op == FpOpcode::COS) {
+        lanesTo<A, Sat>(d, n, [&](int l) { return fpCos(x[l]); });
+    } else {
+        const double *a0 = x, *a1 = rd(b, m.src[1]), *a2 = rd(b, m.src[2]);
+        const double *b0 = rd(b, m.src[4]), *b1 = rd(b, m.src[5]), *b2 = rd(b, m.src[6]);
+        if constexpr (Op == FpOpcode::DP3) {
+            lanesTo<A, Sat>(d, n, [&](int l) {
+                double acc = a0[l] * b0[l];
+                acc = acc + a1[l] * b1[l];
+                return acc + a2[l] * b2[l];
+            });
+        } else if constexpr (Op == FpOpcode::DP4) {
+            const double *a3 = rd(b, m.src[3]), *b3 = rd(b, m.src[7]);
+            lanesTo<A, Sat>(d, n, [&](int l) {
+                double acc = a0[l] * b0[l];
+                acc = acc + a1[l] * b1[l];
+                acc = acc + a2[l] * b2[l];
+                return acc + a3[l] * b3[l];
+            });
+        } else if constexpr (Op == FpOpcode::DPH) {
+            const double* bw = rd(b, m.src[7]);
+            lanesTo<A, Sat>(d, n, [&](int l) {
+                double acc = a0[l] * b0[l];
+                acc = acc + a1[l] * b1[l];
+                acc = acc + a2[l] * b2[l];
+                return acc + bw[l];
+            });
+        }
+    }
+}
+
+// Copies lanes already in the register format (replicated scalar results, deferred writes).
+void copyKernel(const MicroOp& m, const Banks& b, int n) {
+    std::memcpy(wr(b, m.dst), rd(b, m.src[0]), sizeof(double) * size_t(n));
+}
+
+// A negated register operand (as `view` forms it).
+void negKernel(const MicroOp& m, const Banks& b, int n) {
+    double* d = wr(b, m.dst);
+    const double* x = rd(b, m.src[0]);
+    for (int l = 0; l < n; ++l) d[l] = -x[l];
+}
+
+template <FpArith A, bool Sat>
+MicroOp::Fn kernelFor(FpOpcode op) {
+    switch (op) {
+#define TETRAST_FP_COMP(OP) \
+    case FpOpcode::OP:      \
+        return &compKernel<A, FpOpcode::OP, Sat>;
+        TETRAST_FP_COMP(MOV)
+        TETRAST_FP_COMP(SWZ)
+        TETRAST_FP_COMP(ABS)
+        TETRAST_FP_COMP(ADD)
+        TETRAST_FP_COMP(SUB)
+        TETRAST_FP_COMP(MUL)
+        TETRAST_FP_COMP(MAD)
+        TETRAST_FP_COMP(LRP)
+        TETRAST_FP_COMP(CMP)
+        TETRAST_FP_COMP(MIN)
+        TETRAST_FP_COMP(MAX)
+        TETRAST_FP_COMP(SLT)
+        TETRAST_FP_COMP(SGE)
+        TETRAST_FP_COMP(FLR)
+        TETRAST_FP_COMP(FRC)
+#undef TETRAST_FP_COMP
+#define TETRAST_FP_SCALAR(OP) \
+    case FpOpcode::OP:        \
+        return &scalarKernel<A, FpOpcode::OP, Sat>;
+        TETRAST_FP_SCALAR(RCP)
+        TETRAST_FP_SCALAR(RSQ)
+        TETRAST_FP_SCALAR(EX2)
+        TETRAST_FP_SCALAR(LG2)
+        TETRAST_FP_SCALAR(POW)
+        TETRAST_FP_SCALAR(SIN)
+        TETRAST_FP_SCALAR(COS)
+        TETRAST_FP_SCALAR(DP3)
+        TETRAST_FP_SCALAR(DP4)
+        TETRAST_FP_SCALAR(DPH)
+#undef TETRAST_FP_SCALAR
+        default:
+            return nullptr;
+    }
+}
+
+MicroOp::Fn kernelFor(FpArith a, FpOpcode op, bool sat) {
+    switch (a) {
+        case FpArith::Binary32:
+            return sat ? kernelFor<FpArith::Binary32, true>(op)
+                       : kernelFor<FpArith::Binary32, false>(op);
+        case FpArith::Fp24:
+            return sat ? kernelFor<FpArith::Fp24, true>(op) : kernelFor<FpArith::Fp24, false>(op);
+        case FpArith::Binary16:
+            return sat ? kernelFor<FpArith::Binary16, true>(op)
+                       : kernelFor<FpArith::Binary16, false>(op);
+        case FpArith::Binary64:
+            return sat ? kernelFor<FpArith::Binary64, true>(op)
+                       : kernelFor<FpArith::Binary64, false>(op);
+    }
+    return nullptr;
+}
+
+inline uint32_t laneRef(uint32_t bank, size_t offset) {
+    return (bank << kBankShift) | static_cast<uint32_t>(offset);
+}
+inline uint32_t registerRef(VpFile file, int index, int comp) {
+    const uint32_t bank = file == VpFile::Temp     ? kBankTemp
+                          : file == VpFile::Output ? kBankOut
+                                                   : kBankAttrib;
+    return laneRef(bank, (size_t(index) * 4 + size_t(comp)) * kLanes);
+}
+
+// The CompWise / Scalar / Dot instructions of cp.code as micro-ops; the others as fallbacks.
+void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
+    std::vector<uint64_t> constBits;  // slot → bit pattern
+    auto constRef = [&](double v) {
+        const uint64_t bits = f64Bits(v);
+        size_t slot = 0;
+        while (slot < constBits.size() && constBits[slot] != bits) ++slot;
+        if (slot == constBits.size()) {
+            constBits.push_back(bits);
+            cp.constLanes.insert(cp.constLanes.end(), kLanes, v);
+        }
+        return laneRef(kBankConst, slot * kLanes);
+    };
+    auto auxRef = [&] { return laneRef(kBankAux, size_t(cp.auxSlots++) * kLanes); };
+    // Operand component c of o as a lane array: constants from constLanes, negated register
+    // components through a negKernel into an auxiliary array (emitted before the
+    // instruction's own micro-ops, so it reads the value from before the instruction).
+    auto operand = [&](const COperand& o, int c) {
+        if (o.isConst[c]) return constRef(o.value[c]);
+        const uint32_t ref = registerRef(o.file, o.index, o.comp[c]);
+        if (!o.neg[c]) return ref;
+        MicroOp m;
+        m.fn = &negKernel;
+        m.dst = auxRef();
+        m.src[0] = ref;
+        cp.ops.push_back(m);
+        return m.dst;
+    };
+    for (size_t i = 0; i < cp.code.size(); ++i) {
+        const CInstruction& ci = cp.code[i];
+        const VpFile dstFile = ci.dstTemp ? VpFile::Temp : VpFile::Output;
+        const MicroOp::Fn fn =
+            ci.shape == CShape::CompWise || ci.shape == CShape::Scalar || ci.shape == CShape::Dot
+                ? kernelFor(arith, ci.op, ci.saturate != 0)
+                : nullptr;
+        if (fn == nullptr) {
+            MicroOp m;
+            m.ins = static_cast<uint16_t>(i);
+            cp.ops.push_back(m);
+            continue;
+        }
+        if (ci.shape == CShape::CompWise) {
+            MicroOp comp[4];
+            // A component read after this instruction wrote it: all results go to auxiliary
+            // arrays first and are copied at the end (as `step` writes after reading).
+            bool deferred = false;
+            uint8_t writtenSoFar = 0;
+            for (int c = 0; c < 4; ++c) {
+                if (((ci.mask >> c) & 1) == 0) continue;
+                comp[c].fn = fn;
+                for (int s = 0; s < ci.srcCount; ++s) {
+                    const COperand& o = ci.src[s];
+                    comp[c].src[s] = operand(o, c);
+                    if (ci.dstTemp && o.file == VpFile::Temp && o.index == ci.dstIndex &&
+                        !o.isConst[c] && !o.neg[c] && ((writtenSoFar >> o.comp[c]) & 1))
+                        deferred = true;
+                }
+                writtenSoFar |= uint8_t(1u << c);
+            }
+            uint32_t target[4] = {};
+            for (int c = 0; c < 4; ++c) {
+                if (((ci.mask >> c) & 1) == 0) continue;
+                target[c] = registerRef(dstFile, ci.dstIndex, c);
+                comp[c].dst = deferred ? auxRef() : target[c];
+                cp.ops.push_back(comp[c]);
+            }
+            if (deferred)
+                for (int c = 0; c < 4; ++c) {
+                    if (((ci.mask >> c) & 1) == 0) continue;
+                    MicroOp m;
+                    m.fn = &copyKernel;
+                    m.dst = target[c];
+                    m.src[0] = comp[c].dst;
+                    cp.ops.push_back(m);
+                }
+            continue;
+        }
+        // Scalar and Dot: one rounded value into the first written component, copied into
+        // the others.  Every lane is read before it is written, so the destination may be a
+        // source.
+        MicroOp m;
+        m.fn = fn;
+        if (ci.shape == CShape::Scalar) {
+            m.src[0] = operand(ci.src[0], 0);
+            if (ci.srcCount > 1) m.src[1] = operand(ci.src[1], 0);
+        } else {
+            const int nc = ci.op == FpOpcode::DP4 ? 4 : 3;
+            for (int c = 0; c < nc; ++c) {
+                m.src[c] = operand(ci.src[0], c);
+                m.src[4 + c] = operand(ci.src[1], c);
+            }
+            if (ci.op == FpOpcode::DPH) m.src[7] = operand(ci.src[1], 3);
+        }
+        int first = -1;
+        for (int c = 0; c < 4; ++c) {
+            if (((ci.mask >> c) & 1) == 0) continue;
+            if (first < 0) {
+                first = c;
+                m.dst = registerRef(dstFile, ci.dstIndex, c);
+                cp.ops.push_back(m);
+            } else {
+                MicroOp copy;
+                copy.fn = &copyKernel;
+                copy.dst = registerRef(dstFile, ci.dstIndex, c);
+                copy.src[0] = m.dst;
+                cp.ops.push_back(copy);
+            }
+        }
+    }
 }
 
 template <class Real, FpArith A>
@@ -547,115 +881,6 @@ struct Interp {
         return buf;
     }
 
-    template <class F>
-    static void lanes(int n, double* d, bool sat, F f) {
-        if (sat) {
-            for (int l = 0; l < n; ++l) d[l] = saturate(roundTo<A>(f(l)));
-        } else {
-            for (int l = 0; l < n; ++l) d[l] = roundTo<A>(f(l));
-        }
-    }
-
-    // One component of a component-wise opcode: d[l] = round(op(a[l], b[l], c[l])).
-    void compWise(FpOpcode op, bool sat, double* d, const double* a, const double* b,
-                  const double* c) const {
-        switch (op) {
-            case FpOpcode::MOV:
-            case FpOpcode::SWZ:
-                return lanes(n, d, sat, [&](int l) { return a[l]; });
-            case FpOpcode::ABS:
-                return lanes(n, d, sat, [&](int l) { return absBits(a[l]); });
-            case FpOpcode::ADD:
-                return lanes(n, d, sat, [&](int l) { return a[l] + b[l]; });
-            case FpOpcode::SUB:
-                return lanes(n, d, sat, [&](int l) { return a[l] - b[l]; });
-            case FpOpcode::MUL:
-                return lanes(n, d, sat, [&](int l) { return a[l] * b[l]; });
-            case FpOpcode::MAD:
-                return lanes(n, d, sat, [&](int l) { return a[l] * b[l] + c[l]; });
-            case FpOpcode::LRP:
-                return lanes(n, d, sat, [&](int l) { return a[l] * b[l] + (1.0 - a[l]) * c[l]; });
-            case FpOpcode::CMP:
-                return lanes(n, d, sat, [&](int l) { return a[l] < 0.0 ? b[l] : c[l]; });
-            case FpOpcode::MIN:
-                return lanes(n, d, sat, [&](int l) { return a[l] > b[l] ? b[l] : a[l]; });
-            case FpOpcode::MAX:
-                return lanes(n, d, sat, [&](int l) { return a[l] > b[l] ? a[l] : b[l]; });
-            case FpOpcode::SLT:
-                return lanes(n, d, sat, [&](int l) { return a[l] < b[l] ? 1.0 : 0.0; });
-            case FpOpcode::SGE:
-                return lanes(n, d, sat, [&](int l) { return a[l] >= b[l] ? 1.0 : 0.0; });
-            case FpOpcode::FLR:
-                return lanes(n, d, sat, [&](int l) { return floorF64(a[l]); });
-            case FpOpcode::FRC:
-                return lanes(n, d, sat, [&](int l) { return a[l] - floorF64(a[l]); });
-            default:
-                return;
-        }
-    }
-
-    // The scalar result of a Scalar- or Dot-shaped opcode, rounded (and saturated) once.
-    void scalarOp(const CInstruction& ci, double* d, double buf[3][4][kLanes]) const {
-        if (ci.shape == CShape::Dot) {
-            const int nc = ci.op == FpOpcode::DP4 ? 4 : 3;
-            const double* a[4];
-            const double* b[4];
-            for (int c = 0; c < nc; ++c) {
-                a[c] = view(ci.src[0], c, buf[0][c]);
-                b[c] = view(ci.src[1], c, buf[1][c]);
-            }
-            if (ci.op == FpOpcode::DPH) {
-                const double* bw = view(ci.src[1], 3, buf[1][3]);
-                return lanes(n, d, ci.saturate, [&](int l) {
-                    double acc = a[0][l] * b[0][l];
-                    acc = acc + a[1][l] * b[1][l];
-                    acc = acc + a[2][l] * b[2][l];
-                    return acc + bw[l];
-                });
-            }
-            if (nc == 4)
-                return lanes(n, d, ci.saturate, [&](int l) {
-                    double acc = a[0][l] * b[0][l];
-                    acc = acc + a[1][l] * b[1][l];
-                    acc = acc + a[2][l] * b[2][l];
-                    return acc + a[3][l] * b[3][l];
-                });
-            return lanes(n, d, ci.saturate, [&](int l) {
-                double acc = a[0][l] * b[0][l];
-                acc = acc + a[1][l] * b[1][l];
-                return acc + a[2][l] * b[2][l];
-            });
-        }
-        const double* x = view(ci.src[0], 0, buf[0][0]);
-        switch (ci.op) {
-            case FpOpcode::RCP:
-                return lanes(n, d, ci.saturate, [&](int l) { return fpRcp(x[l]); });
-            case FpOpcode::RSQ: {
-                double* t = buf[2][0];
-                rsqLanes(n, x, t);
-                return lanes(n, d, ci.saturate, [&](int l) { return t[l]; });
-            }
-            case FpOpcode::EX2:
-                return lanes(n, d, ci.saturate, [&](int l) { return fpEx2(x[l]); });
-            case FpOpcode::LG2: {
-                // fpLg2 is log2F64 with NaN returned as is (log2F64 returns it too).
-                double* t = buf[2][0];
-                log2F64Lanes(x, t, n);
-                return lanes(n, d, ci.saturate, [&](int l) { return t[l]; });
-            }
-            case FpOpcode::POW: {
-                const double* y = view(ci.src[1], 0, buf[1][0]);
-                return lanes(n, d, ci.saturate, [&](int l) { return fpPow(x[l], y[l]); });
-            }
-            case FpOpcode::SIN:
-                return lanes(n, d, ci.saturate, [&](int l) { return fpSin(x[l]); });
-            case FpOpcode::COS:
-                return lanes(n, d, ci.saturate, [&](int l) { return fpCos(x[l]); });
-            default:
-                return;
-        }
-    }
-
     // TEX / TXP as `texture` and `step` compute them, with the coordinates read in place
     // and the texels rounded straight into the written components, quad by quad (a quad
     // reads only its own lanes, so a destination that is also the source is safe).
@@ -711,41 +936,18 @@ struct Interp {
         double s[3][4][kLanes];
         double res[4][kLanes];
         uint64_t kill = 0;
-        for (size_t i = 0; i < cp.code.size(); ++i) {
-            const CInstruction& ci = cp.code[i];
-            if (ci.shape == CShape::Step) {
-                step(prog.code[i], s, res, kill);
+        const Banks banks{{r.attrib, r.temp, r.out, nullptr, r.aux},
+                          {r.attrib, r.temp, r.out, cp.constLanes.data(), r.aux}};
+        for (const MicroOp& m : cp.ops) {
+            if (m.fn != nullptr) {
+                m.fn(m, banks, n);
                 continue;
             }
-            double* dstBase = ci.dstTemp ? r.temp : r.out;
-            if (ci.shape == CShape::Tex) {
-                textureCompiled(ci, dstBase, s[0]);
-                continue;
-            }
-            if (ci.shape == CShape::CompWise) {
-                for (int c = 0; c < 4; ++c) {
-                    if (((ci.mask >> c) & 1) == 0) continue;
-                    const double* a = view(ci.src[0], c, s[0][c]);
-                    const double* b = ci.srcCount > 1 ? view(ci.src[1], c, s[1][c]) : nullptr;
-                    const double* cc = ci.srcCount > 2 ? view(ci.src[2], c, s[2][c]) : nullptr;
-                    // A destination that is also a source is written after every component
-                    // has been read (as `step` does).
-                    double* d = ci.hazard ? res[c] : lanePtr(dstBase, ci.dstIndex, c);
-                    compWise(ci.op, ci.saturate != 0, d, a, b, cc);
-                }
-                if (ci.hazard)
-                    for (int c = 0; c < 4; ++c)
-                        if ((ci.mask >> c) & 1)
-                            std::memcpy(lanePtr(dstBase, ci.dstIndex, c), res[c],
-                                        sizeof(double) * size_t(n));
-                continue;
-            }
-            // Scalar and Dot: one rounded value, replicated into the written components.
-            scalarOp(ci, res[0], s);
-            for (int c = 0; c < 4; ++c)
-                if ((ci.mask >> c) & 1)
-                    std::memcpy(lanePtr(dstBase, ci.dstIndex, c), res[0],
-                                sizeof(double) * size_t(n));
+            const CInstruction& ci = cp.code[m.ins];
+            if (ci.shape == CShape::Tex)
+                textureCompiled(ci, ci.dstTemp ? r.temp : r.out, s[0]);
+            else
+                step(prog.code[m.ins], s, res, kill);
         }
         return kill;
     }
@@ -788,7 +990,7 @@ void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compi
               const std::vector<double>& table, std::span<const FragmentQuad<Real>> quads,
               const TextureAccess<Real>& tex, std::span<FragmentResult<Real>> results) {
     Scratch& r = tScratch;
-    r.ensure(prog.tempsUsed);
+    r.ensure(prog.tempsUsed, compiled ? compiled->auxSlots : 0);
     for (size_t q0 = 0; q0 < quads.size(); q0 += kQuadBatch) {
         const size_t nq = std::min<size_t>(kQuadBatch, quads.size() - q0);
         const int n = static_cast<int>(nq * 4);
@@ -874,7 +1076,7 @@ FragmentProgramStage::FragmentProgramStage(const FragmentProgram& program, const
         }
         for (size_t c = 0; c < 4; ++c) table_[i * 4 + c] = roundAny(arith_, v[c]);
     }
-    compiled_ = compileProgram(d, table_);
+    compiled_ = compileProgram(d, table_, arith_);
 }
 
 FragmentProgramStage::~FragmentProgramStage() = default;
