@@ -430,7 +430,7 @@ void scalarKernel(const MicroOp& m, const Banks& b, int n) {
 
 // Copies lanes already in the register format (replicated scalar results, deferred writes).
 void copyKernel(const MicroOp& m, const Banks& b, int n) {
-    std::memcpy(wr(b, m.dst), rd(b, m.src[0]), sizeof(double) * size_t(n));
+    std::memmove(wr(b, m.dst), rd(b, m.src[0]), sizeof(double) * size_t(n));  // MOV t.x, t.x
 }
 
 // A negated register operand (as `view` forms it).
@@ -482,6 +482,11 @@ MicroOp::Fn kernelFor(FpOpcode op) {
 }
 
 MicroOp::Fn kernelFor(FpArith a, FpOpcode op, bool sat) {
+    // Every lane array a micro-op reads holds values of the register format (attributes,
+    // parameters and texels are rounded when loaded, results when written, and the format
+    // is closed under negation), on which roundTo is the identity: MOV and SWZ without _SAT
+    // are copies.
+    if ((op == FpOpcode::MOV || op == FpOpcode::SWZ) && !sat) return &copyKernel;
     switch (a) {
         case FpArith::Binary32:
             return sat ? kernelFor<FpArith::Binary32, true>(op)

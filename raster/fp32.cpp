@@ -230,6 +230,7 @@ double log2F64(double x) {
 
 void log2F64Lanes(const double* x, double* out, int n) {
     int i = 0;
+    int outside = 0;  // some lane is outside log2F64Normal's domain
 #if defined(__SSE2__)
     // log2F64Normal (bias 1023) operation for operation.
     const __m128d one = _mm_set1_pd(1.0), half = _mm_set1_pd(0.5);
@@ -239,8 +240,14 @@ void log2F64Lanes(const double* x, double* out, int n) {
     const __m128i mantMask = _mm_set1_epi64x(0x000FFFFFFFFFFFFFll);
     const __m128i oneBits = _mm_set1_epi64x(0x3FF0000000000000ll);
     auto c = [](double v) { return _mm_set1_pd(v); };
+    const __m128d minNormal = _mm_set1_pd(0x1p-1022);
+    const __m128d maxFinite = _mm_set1_pd(std::numeric_limits<double>::max());
     for (; i + 2 <= n; i += 2) {
-        const __m128i b = _mm_castpd_si128(_mm_loadu_pd(x + i));
+        const __m128d v = _mm_loadu_pd(x + i);
+        // isPositiveNormal64 as comparisons (NaN fails both).
+        outside |= 3 & ~_mm_movemask_pd(
+                           _mm_and_pd(_mm_cmpge_pd(v, minNormal), _mm_cmple_pd(v, maxFinite)));
+        const __m128i b = _mm_castpd_si128(v);
         __m128d e = _mm_castsi128_pd(_mm_or_si128(two52Bits, _mm_srli_epi64(b, 52)));
         e = _mm_sub_pd(_mm_sub_pd(e, two52), bias);
         __m128d m = _mm_castsi128_pd(_mm_or_si128(_mm_and_si128(b, mantMask), oneBits));
@@ -268,7 +275,11 @@ void log2F64Lanes(const double* x, double* out, int n) {
         _mm_storeu_pd(out + i, _mm_add_pd(e, _mm_mul_pd(lnm, c(1.4426950408889634074))));
     }
 #endif
-    for (; i < n; ++i) out[i] = log2F64Normal(x[i]);
+    for (; i < n; ++i) {
+        out[i] = log2F64Normal(x[i]);
+        outside |= isPositiveNormal64(x[i]) ? 0 : 1;
+    }
+    if (outside == 0) return;
     // The lanes outside log2F64Normal's domain (its value there is meaningless).
     for (int k = 0; k < n; ++k)
         if (!isPositiveNormal64(x[k])) out[k] = log2F64(x[k]);
