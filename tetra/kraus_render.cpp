@@ -201,14 +201,15 @@ Image renderKraus(const RenderRequest& rq, RenderStats& st) {
         for (size_t i = b; i < e; ++i) {
             std::array<glm::dvec3, 4> p;
             std::array<double, 4> sv;
-            if (!gatherTet(mesh, drawList[i], vp, p, sv)) {
+            std::array<glm::dvec4, 4> clip;
+            if (!gatherTet(mesh, drawList[i], vp, p, sv, clip)) {
                 count[i] = 0;  // counted below; its five vertices are drawn by no index
                 std::fill_n(front.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
                 std::fill_n(back.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
                 std::fill_n(scal.begin() + std::ptrdiff_t(i * 10), 10, 0.0);
                 continue;
             }
-            const KrausSplit ks = splitTet(p, sv, vp, persp, eye, dir);
+            const KrausSplit ks = splitFromFan(classifyTet(p, sv, clip, persp, eye, dir));
             count[i] = static_cast<uint8_t>(ks.count);
             ptClass[i] = static_cast<uint8_t>(ks.ptClass);
             piece[i] = ks.piece;

@@ -35,9 +35,17 @@ PtVertex corner(const glm::dvec3& p, double s) { return {p, p, s, s, 0.0}; }
 PtFan classifyTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
                   const glm::dmat4& viewProj, bool perspective, const glm::dvec3& eye,
                   const glm::dvec3& viewDir) {
+    std::array<glm::dvec4, 4> clip;
+    for (size_t i = 0; i < 4; ++i) clip[i] = viewProj * glm::dvec4(p[i], 1.0);
+    return classifyTet(p, s, clip, perspective, eye, viewDir);
+}
+
+PtFan classifyTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
+                  const std::array<glm::dvec4, 4>& clip, bool perspective, const glm::dvec3& eye,
+                  const glm::dvec3& viewDir) {
     std::array<Proj, 4> q;
     for (size_t i = 0; i < 4; ++i) {
-        const glm::dvec4 c = viewProj * glm::dvec4(p[i], 1.0);
+        const glm::dvec4& c = clip[i];
         TETRAST_CHECK(c.w > 0.0);
         q[i] = {c.x / c.w, c.y / c.w};
     }
@@ -116,8 +124,8 @@ PtFan classifyTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4
         // Perspective: screen-linear alpha maps to object-space u through clip w.
         double u = alpha;
         if (perspective) {
-            const double wa = (viewProj * glm::dvec4(a, 1.0)).w,
-                         wb = (viewProj * glm::dvec4(b, 1.0)).w;
+            const double wa = clip[static_cast<size_t>(e[0])].w,
+                         wb = clip[static_cast<size_t>(e[1])].w;
             u = (alpha / wb) / ((1.0 - alpha) / wa + alpha / wb);
         }
         const glm::dvec3 x1 = a + (b - a) * u;

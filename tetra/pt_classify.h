@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 namespace tetrast::tetra {
 
@@ -38,6 +39,13 @@ struct PtFan {
 // in front of the eye (w > 0); the caller clips or culls tets crossing the eye plane.
 PtFan classifyTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
                   const glm::dmat4& viewProj, bool perspective, const glm::dvec3& eye,
+                  const glm::dvec3& viewDir);
+
+// The same from the vertices' clip coordinates, clip[i] = viewProj · (p[i], 1) (every w > 0,
+// checked): the renderers project each corner once for the eye-plane test and reuse it here.
+// Bit for bit the overload above, which computes the same products.
+PtFan classifyTet(const std::array<glm::dvec3, 4>& p, const std::array<double, 4>& s,
+                  const std::array<glm::dvec4, 4>& clip, bool perspective, const glm::dvec3& eye,
                   const glm::dvec3& viewDir);
 
 }  // namespace tetrast::tetra

@@ -210,7 +210,8 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
         for (size_t i = b; i < e; ++i) {
             std::array<glm::dvec3, 4> p;
             std::array<double, 4> sv;
-            if (!gatherTet(mesh, drawList[i], vp, p, sv)) {
+            std::array<glm::dvec4, 4> clip;
+            if (!gatherTet(mesh, drawList[i], vp, p, sv, clip)) {
                 fa.triCount[i] = 0;  // counted below; its five vertices are drawn by no index
                 fa.ptClass[i] = 0;
                 std::fill_n(fa.pos.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
@@ -219,7 +220,7 @@ Image renderPt(const RenderRequest& rq, RenderStats& st) {
                 if (!fa.tex.empty()) std::fill_n(fa.tex.begin() + std::ptrdiff_t(i * 15), 15, 0.0);
                 continue;
             }
-            const PtFan fan = classifyTet(p, sv, vp, persp, eye, dir);
+            const PtFan fan = classifyTet(p, sv, clip, persp, eye, dir);
             fa.triCount[i] = static_cast<uint8_t>(fan.triangleCount);
             fa.tri[i] = fan.triangle;
             fa.ptClass[i] = static_cast<uint8_t>(fan.ptClass);

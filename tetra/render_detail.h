@@ -9,6 +9,7 @@
 #include <functional>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -100,15 +101,18 @@ PreparedCells prepareCells(const RenderRequest& rq, bool orderIndependent, Rende
 // Corner positions and scalars of cell t, for the CPU-side projection of PT and its
 // variants. false when a corner is at or behind the eye plane (clip w ≤ 0): the cell is
 // skipped and counted as tetsBehindEye.
+// `clip` receives viewProj · (p, 1) per corner (for classifyTet).
 inline bool gatherTet(const TetMesh& mesh, uint32_t t, const glm::dmat4& viewProj,
-                      std::array<glm::dvec3, 4>& p, std::array<double, 4>& sv) {
+                      std::array<glm::dvec3, 4>& p, std::array<double, 4>& sv,
+                      std::array<glm::dvec4, 4>& clip) {
     const Tet& v = mesh.tets[t];
     const auto s = mesh.scalar();
     bool behind = false;
     for (size_t k = 0; k < 4; ++k) {
         p[k] = mesh.position(v[k]);
         sv[k] = s[v[k]];
-        behind = behind || !((viewProj * glm::dvec4(p[k], 1.0)).w > 0.0);
+        clip[k] = viewProj * glm::dvec4(p[k], 1.0);
+        behind = behind || !(clip[k].w > 0.0);
     }
     return !behind;
 }
