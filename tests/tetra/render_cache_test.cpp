@@ -144,6 +144,33 @@ TEST(RenderCaches, TableTexturesFollowTheTable) {
     }
 }
 
+// The parts of the draw phase are disjoint intervals inside it, the sorter build is part of
+// the sort, and JSON reports them under seconds_detail.
+TEST(RenderCaches, PhaseBreakdownAddsUpAndIsReported) {
+    Scene s = gridScene(6, {2.2, -1.5, 3.1});
+    for (const char* method : {"kraus", "classic"}) {
+        SCOPED_TRACE(method);
+        sort::clearSorterCache();
+        RenderStats st;
+        if (std::string(method) == "kraus")
+            renderKrausHilo(s, &st);
+        else
+            renderScene(s, method, "gf3", {}, &st);
+        EXPECT_GT(st.sortBuildSeconds, 0.0);  // built: the cache was cleared
+        EXPECT_LE(st.sortBuildSeconds, st.sortSeconds);
+        EXPECT_GT(st.splitSeconds, 0.0);
+        EXPECT_GT(st.setupSeconds, 0.0);
+        EXPECT_GT(st.deviceSeconds, 0.0);
+        EXPECT_LE(st.splitSeconds + st.setupSeconds + st.deviceSeconds, st.drawSeconds);
+        const nlohmann::json j = st.toJson();
+        EXPECT_EQ(j["seconds_detail"]["split"].get<double>(), st.splitSeconds);
+        EXPECT_EQ(j["seconds_detail"]["setup"].get<double>(), st.setupSeconds);
+        EXPECT_EQ(j["seconds_detail"]["device"].get<double>(), st.deviceSeconds);
+        EXPECT_EQ(j["seconds_detail"]["sort_build"].get<double>(), st.sortBuildSeconds);
+        EXPECT_EQ(j["seconds"]["draw"].get<double>(), st.drawSeconds);
+    }
+}
+
 // The parallel index builder against the serial loop it replaced.
 TEST(RenderCaches, FanIndicesEqualTheSerialLoop) {
     const size_t n = 3 * 4096 + 1234;  // several chunks, a partial last one
