@@ -103,12 +103,13 @@ inline double* lanePtr(double* base, int reg, int comp) {
 // ---- the compiled routine -------------------------------------------------------------
 // The program decoded once more, at stage construction, into what each instruction really
 // needs: the components its write mask (or its opcode) consumes from each source, constants
-// with their negation folded in, and whether the destination aliases a source.  It executes
-// the same binary64 operations on the same operands in the same order as `step`, and rounds
-// each result once into the register format as `step` does — only the work whose result is
-// never written (masked-out components, four copies of a scalar result, fetches of unused
-// source components, copies of unnegated register operands) is left out.  Opcodes outside
-// the shapes below (DST XPD LIT SCS TXB KIL) run `step` itself.
+// with their negation folded in.  It executes the same binary64 operations on the same
+// operands in the same order as `step`, and rounds each result once into the register format
+// as `step` does — only the work whose result is never written (masked-out components, four
+// copies of a scalar result, fetches of unused source components, copies of unnegated
+// register operands, rounding of values already in the format) is left out.  The ALU shapes
+// run as micro-ops (MicroOp below), TEX/TXP as textureCompiled; the other opcodes (DST XPD
+// LIT SCS TXB KIL) run `step` itself.
 enum class CShape : uint8_t { Step, CompWise, Scalar, Dot, Tex };
 
 struct COperand {
@@ -624,6 +625,28 @@ void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
     }
 }
 
+// d[k] = roundTo<A>(src[k]) for the four lanes of a quad.  binary32 into binary32 is the
+// denormal flush alone: done on the four floats at once (bit mask), then widened.
+template <class Real, FpArith A>
+inline void loadQuad(const Real* src, double* d) {
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<Real, float> && A == FpArith::Binary32) {
+        const __m128 v = _mm_loadu_ps(src);
+        const __m128i b = _mm_castps_si128(v);
+        const __m128i expMask = _mm_set1_epi32(0x7F800000);
+        const __m128i denormal = _mm_cmpeq_epi32(_mm_and_si128(b, expMask), _mm_setzero_si128());
+        // Denormal (or zero): keep only the sign bit.
+        const __m128i keep = _mm_or_si128(_mm_andnot_si128(denormal, _mm_set1_epi32(-1)),
+                                          _mm_set1_epi32(static_cast<int>(0x80000000u)));
+        const __m128 f = _mm_castsi128_ps(_mm_and_si128(b, keep));
+        _mm_storeu_pd(d, _mm_cvtps_pd(f));
+        _mm_storeu_pd(d + 2, _mm_cvtps_pd(_mm_movehl_ps(f, f)));
+        return;
+    }
+#endif
+    for (int k = 0; k < 4; ++k) d[k] = roundTo<A>(static_cast<double>(src[k]));
+}
+
 template <class Real, FpArith A>
 struct Interp {
     const DecodedFragmentProgram& prog;
@@ -896,10 +919,9 @@ struct Interp {
             if ((ci.mask >> c) & 1) d[c] = lanePtr(dstBase, ci.dstIndex, c);
         auto put = [&](int c, int b, const Real* v) {
             if (d[c] == nullptr) return;
-            for (int k = 0; k < 4; ++k) {
-                const double x = roundTo<A>(static_cast<double>(v[k]));
-                d[c][b + k] = ci.saturate ? saturate(x) : x;
-            }
+            loadQuad<Real, A>(v, d[c] + b);  // roundTo<A>
+            if (ci.saturate)
+                for (int k = 0; k < 4; ++k) d[c][b + k] = saturate(d[c][b + k]);
         };
         if (!unit.texture || unit.texture->target() != ci.target) {
             const Real zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
@@ -965,28 +987,6 @@ struct Interp {
         return kill;
     }
 };
-
-// d[k] = roundTo<A>(src[k]) for the four lanes of a quad.  binary32 into binary32 is the
-// denormal flush alone: done on the four floats at once (bit mask), then widened.
-template <class Real, FpArith A>
-inline void loadQuad(const Real* src, double* d) {
-#if defined(__SSE2__)
-    if constexpr (std::is_same_v<Real, float> && A == FpArith::Binary32) {
-        const __m128 v = _mm_loadu_ps(src);
-        const __m128i b = _mm_castps_si128(v);
-        const __m128i expMask = _mm_set1_epi32(0x7F800000);
-        const __m128i denormal = _mm_cmpeq_epi32(_mm_and_si128(b, expMask), _mm_setzero_si128());
-        // Denormal (or zero): keep only the sign bit.
-        const __m128i keep = _mm_or_si128(_mm_andnot_si128(denormal, _mm_set1_epi32(-1)),
-                                          _mm_set1_epi32(static_cast<int>(0x80000000u)));
-        const __m128 f = _mm_castsi128_ps(_mm_and_si128(b, keep));
-        _mm_storeu_pd(d, _mm_cvtps_pd(f));
-        _mm_storeu_pd(d + 2, _mm_cvtps_pd(_mm_movehl_ps(f, f)));
-        return;
-    }
-#endif
-    for (int k = 0; k < 4; ++k) d[k] = roundTo<A>(static_cast<double>(src[k]));
-}
 
 // compiled == nullptr: the generic interpreter (`step` per instruction, every attribute
 // component loaded); else the compiled routine.
