@@ -152,6 +152,45 @@ void BM_Bilinear2DHilo16(benchmark::State& state) {
 }
 BENCHMARK(BM_Bilinear2DHilo16);
 
+// The pt/kraus 3D HILO16 table lookup (e.g. 256×256×16, CLAMP_TO_EDGE, 8-bit weights,
+// 16-bit results) through sampleQuad (the SSE2 fast path) and lane by lane through
+// sampleGeneric (the specification).
+tr::Texture makeHiloVolume(int n, int depth) {
+    tr::Texture tex(tr::TexTarget::Tex3D, tr::TexFormat::HILO16, n, n, depth);
+    std::vector<uint8_t> raw(tex.texelCount() * 4);
+    std::mt19937 rng(5);
+    for (auto& b : raw) b = static_cast<uint8_t>(rng() & 0xFF);
+    tex.uploadRaw(raw);
+    return tex;
+}
+
+void BM_Trilinear3DHilo16(benchmark::State& state) {
+    const tr::Texture tex = makeHiloVolume(256, 16);
+    tr::SamplerState st;
+    st.minFilter = st.magFilter = tr::TexFilter::Linear;
+    st.wrap = {tr::WrapMode::ClampToEdge, tr::WrapMode::ClampToEdge, tr::WrapMode::ClampToEdge};
+    const auto p = tr::deriveSampler(tex, st, {}, tr::TexConsumer::FragmentProgram);
+    const auto coords = makeSliceCoords();
+    const bool generic = state.range(0) != 0;
+    tr::QuadColor<float> out{};
+    size_t i = 0;
+    for (auto _ : state) {
+        const auto& q = coords[i];
+        if (generic) {
+            for (int l = 0; l < 4; ++l)
+                benchmark::DoNotOptimize(
+                    tr::sampleGeneric<float>(p, tex, q.s[l], q.t[l], q.r[l], true));
+        } else {
+            tr::sampleQuad(p, tex, q, out);
+            benchmark::DoNotOptimize(out);
+        }
+        i = (i + 1) & 1023;
+    }
+    state.SetLabel(generic ? "sampleGeneric" : "sampleQuad");
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
+}
+BENCHMARK(BM_Trilinear3DHilo16)->Arg(0)->Arg(1);
+
 void blendBench(benchmark::State& state, bool fast,
                 tr::ColorFormat format = tr::ColorFormat::RGBA8) {
     tr::BlendState b;

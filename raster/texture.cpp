@@ -986,17 +986,20 @@ struct EdgeLaneInputs {
     const uint8_t* row[4][4];  // lane → rows (j, k) = (0,0), (1,0), (0,1), (1,1)
 };
 
-template <int L>
-inline __m128i trilinearLaneSse(const EdgeLaneInputs& in, __m128i shiftCount,
-                                __m128i half) noexcept {
+// Σ (wx·wy·wz)·byte of the 8 taps of lane L for each of the 4 bytes of a 4-byte texel, as
+// 4 × uint32 (each ≤ 255·2^(3b) < 2^32), not yet rounded. Flip: XOR 0x80 into bytes 1 and 3
+// of every texel first (the high bytes of two 16-bit components: SIGNED_HILO16 read as
+// offset-binary, see trilinearHilo16Sse).
+template <int L, bool Flip = false>
+inline __m128i trilinearLaneSums(const EdgeLaneInputs& in) noexcept {
     const __m128i zero = _mm_setzero_si128();
     const __m128i wx = pairWeights<L>(in.wx), wy = pairWeights<L>(in.wy);
     __m128i m[4];
-    for (int r = 0; r < 4; ++r)
-        m[r] = _mm_mullo_epi16(
-            _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(in.row[L][r])),
-                              zero),
-            wx);
+    for (int r = 0; r < 4; ++r) {
+        __m128i t = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in.row[L][r]));
+        if constexpr (Flip) t = _mm_xor_si128(t, _mm_set1_epi32(static_cast<int>(0x80008000u)));
+        m[r] = _mm_mullo_epi16(_mm_unpacklo_epi8(t, zero), wx);
+    }
     __m128i y[2];
     for (int k = 0; k < 2; ++k) {
         const __m128i a = m[2 * k], b = m[2 * k + 1];
@@ -1008,12 +1011,19 @@ inline __m128i trilinearLaneSse(const EdgeLaneInputs& in, __m128i shiftCount,
     const __m128i s02 = _mm_add_epi64(_mm_mul_epu32(y[0], wz0), _mm_mul_epu32(y[1], wz1));
     const __m128i s13 = _mm_add_epi64(_mm_mul_epu32(_mm_srli_epi64(y[0], 32), wz0),
                                       _mm_mul_epu32(_mm_srli_epi64(y[1], 32), wz1));
-    const __m128i s = _mm_or_si128(s02, _mm_slli_epi64(s13, 32));  // every sum < 2^32
-    return _mm_srl_epi32(_mm_add_epi32(s, half), shiftCount);
+    return _mm_or_si128(s02, _mm_slli_epi64(s13, 32));  // every sum < 2^32
 }
 
-void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
-                      uint32_t out[4], uint32_t mask) noexcept {
+template <int L>
+inline __m128i trilinearLaneSse(const EdgeLaneInputs& in, __m128i shiftCount,
+                                __m128i half) noexcept {
+    return _mm_srl_epi32(_mm_add_epi32(trilinearLaneSums<L>(in), half), shiftCount);
+}
+
+// Axes, weights and row pointers of the 4 lanes (CLAMP_TO_EDGE on every axis, 4-byte texels,
+// width ≥ 2).
+inline void edgeLaneInputs(const SamplerParams& p, const Texture& tex,
+                           const QuadCoords<float>& coords, EdgeLaneInputs& in) noexcept {
     const int b = p.weightBits;
     const EdgeAxesSse ax = edgeAxesSse(coords.s, p.size[0], b);
     const EdgeAxesSse ay = edgeAxesSse(coords.t, p.size[1], b);
@@ -1023,7 +1033,6 @@ void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoor
     const __m128i atLast = _mm_cmpeq_epi32(ax.i0, _mm_set1_epi32(p.size[0] - 1));
     const __m128i x0 = _mm_add_epi32(ax.i0, atLast);
     const __m128i wx1 = _mm_or_si128(_mm_andnot_si128(atLast, ax.a), _mm_and_si128(atLast, one));
-    EdgeLaneInputs in;
     in.wx = _mm_or_si128(_mm_sub_epi32(one, wx1), _mm_slli_epi32(wx1, 16));
     in.wy = _mm_or_si128(_mm_sub_epi32(one, ay.a), _mm_slli_epi32(ay.a, 16));
     in.wz0 = _mm_sub_epi32(one, az.a);
@@ -1045,6 +1054,13 @@ void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoor
         in.row[l][2] = px + oz[1] + oy[0];
         in.row[l][3] = px + oz[1] + oy[1];
     }
+}
+
+void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
+                      uint32_t out[4], uint32_t mask) noexcept {
+    const int b = p.weightBits;
+    EdgeLaneInputs in;
+    edgeLaneInputs(p, tex, coords, in);
     const __m128i shiftCount = _mm_cvtsi32_si128(3 * b);
     const __m128i half = _mm_set1_epi32(1 << (3 * b - 1));
     const __m128i zero = _mm_setzero_si128();
@@ -1055,6 +1071,79 @@ void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoor
     const __m128i packed =
         _mm_packus_epi16(_mm_packs_epi32(l0, l1), _mm_packs_epi32(l2, l3));  // codes ≤ 255
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out), packed);
+}
+
+// HILO16 / SIGNED_HILO16 (two 16-bit components, 4 bytes a texel) on the RGBA8 kernel: with
+// a 16-bit code c = 256·h + l split into its bytes, the exact sum the generic routine forms
+// is S = Σ w·c = 256·Σ w·h + Σ w·l, and each byte sum is the RGBA8 kernel's (< 2^32, see
+// trilinearLaneSums). S < 2^40 is formed in 64-bit lanes, then (S + 2^(3b−1)) >> 3b as in
+// sampleLinearFixed (≤ 65535: S ≤ 65535·2^(3b), so the result-grid clamp never acts).
+// SIGNED_HILO16: c + 32768 = c XOR 0x8000 is an unsigned code u, and
+// Σ w·c = Σ w·u − 32768·2^(3b) (the weights sum to 2^(3b)), a multiple of 2^(3b): the
+// rounded code is round(Σ w·u) − 32768 exactly (in [−32768, 32767], so no clamp either).
+// Returns the codes of lane L as 64-bit lanes [hi, lo].
+template <int L, bool Signed>
+inline __m128i hiloLaneCodes(const EdgeLaneInputs& in, __m128i shiftCount, __m128i half) noexcept {
+    const __m128i s = trilinearLaneSums<L, Signed>(in);  // bytes [hl, hh, ll, lh]
+    const __m128i lowBytes = _mm_and_si128(s, _mm_set_epi32(0, -1, 0, -1));
+    const __m128i highBytes = _mm_srli_epi64(s, 32);
+    const __m128i S = _mm_add_epi64(lowBytes, _mm_slli_epi64(highBytes, 8));
+    return _mm_srl_epi64(_mm_add_epi64(S, half), shiftCount);
+}
+
+// Decoded value (A·c + B)/C in binary32 (decodeCode<float>): |A·c + B| < 2^17 converts
+// exactly and DIVPS rounds correctly, as the scalar division does.
+inline __m128 decodeCodesSse(__m128i code, const FixedDecode& fd) noexcept {
+    __m128i num = fd.A == 2 ? _mm_add_epi32(code, code) : code;
+    num = _mm_add_epi32(num, _mm_set1_epi32(static_cast<int32_t>(fd.B)));
+    return _mm_div_ps(_mm_cvtepi32_ps(num), _mm_set1_ps(static_cast<float>(fd.C)));
+}
+
+template <bool Signed>
+void trilinearHilo16Sse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
+                        QuadColor<float>& out) noexcept {
+    const int b = p.weightBits;
+    EdgeLaneInputs in;
+    edgeLaneInputs(p, tex, coords, in);
+    const __m128i shiftCount = _mm_cvtsi32_si128(3 * b);
+    const __m128i half = _mm_set1_epi64x(int64_t{1} << (3 * b - 1));
+    const __m128i c0 = hiloLaneCodes<0, Signed>(in, shiftCount, half);
+    const __m128i c1 = hiloLaneCodes<1, Signed>(in, shiftCount, half);
+    const __m128i c2 = hiloLaneCodes<2, Signed>(in, shiftCount, half);
+    const __m128i c3 = hiloLaneCodes<3, Signed>(in, shiftCount, half);
+    // [h0 · l0 ·], [h1 · l1 ·] → [h0 h1 · ·] and [l0 l1 · ·] (32-bit lanes; · = 0).
+    const __m128i h01 = _mm_unpacklo_epi32(c0, c1), l01 = _mm_unpackhi_epi32(c0, c1);
+    const __m128i h23 = _mm_unpacklo_epi32(c2, c3), l23 = _mm_unpackhi_epi32(c2, c3);
+    __m128i hi = _mm_unpacklo_epi64(h01, h23), lo = _mm_unpacklo_epi64(l01, l23);
+    if constexpr (Signed) {
+        const __m128i bias = _mm_set1_epi32(32768);
+        hi = _mm_sub_epi32(hi, bias);
+        lo = _mm_sub_epi32(lo, bias);
+    }
+    const auto d = static_cast<SignedDecode>(p.signedDecode);
+    const FixedDecode fd = fixedDecode(Signed, d, 16);
+    const __m128 vh = decodeCodesSse(hi, fd), vl = decodeCodesSse(lo, fd);
+    // expandBaseFormat(Hilo, consumer, (hi, lo)).
+    switch (p.consumer) {
+        case TexConsumer::Combiner:
+            _mm_storeu_ps(out.r, _mm_setzero_ps());
+            _mm_storeu_ps(out.g, _mm_setzero_ps());
+            _mm_storeu_ps(out.b, _mm_setzero_ps());
+            _mm_storeu_ps(out.a, _mm_setzero_ps());
+            return;
+        case TexConsumer::TextureShader:
+            _mm_storeu_ps(out.r, vh);
+            _mm_storeu_ps(out.g, vl);
+            _mm_storeu_ps(out.b, _mm_setzero_ps());
+            _mm_storeu_ps(out.a, _mm_setzero_ps());
+            return;
+        case TexConsumer::FragmentProgram:
+            _mm_storeu_ps(out.r, vh);
+            _mm_storeu_ps(out.g, vl);
+            _mm_storeu_ps(out.b, _mm_set1_ps(1.f));
+            _mm_storeu_ps(out.a, _mm_set1_ps(1.f));
+            return;
+    }
 }
 
 }  // namespace
@@ -1281,7 +1370,35 @@ bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const Qua
     }
 }
 
+// The SSE2 HILO16 path of sampleQuad (LINEAR chosen for the quad): see trilinearHilo16Sse.
+bool hilo16EdgeApplies(const SamplerParams& p) noexcept {
+    return p.target != TexTarget::Rectangle && p.target != TexTarget::CubeMap &&
+           (p.format == TexFormat::HILO16 || p.format == TexFormat::SIGNED_HILO16) &&
+           p.weightBits >= 1 && p.weightBits <= 8 && p.resultBits == 16 && p.size[0] >= 2 &&
+           p.wrap[0] == WrapMode::ClampToEdge && p.wrap[1] == WrapMode::ClampToEdge &&
+           p.wrap[2] == WrapMode::ClampToEdge;
+}
+
 }  // namespace
+
+bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept {
+    return p.minLinear && p.magLinear && hilo16EdgeApplies(p);
+}
+
+void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
+                           const QuadCoords<float>& coords, QuadColor<float>& out) noexcept {
+#if defined(__SSE2__)
+    if (p.format == TexFormat::SIGNED_HILO16)
+        trilinearHilo16Sse<true>(p, tex, coords, out);
+    else
+        trilinearHilo16Sse<false>(p, tex, coords, out);
+#else
+    if (p.format == TexFormat::SIGNED_HILO16)
+        sampleLinearFixed<int16_t, 2>(p, tex, coords, out);
+    else
+        sampleLinearFixed<uint16_t, 2>(p, tex, coords, out);
+#endif
+}
 
 template <typename T>
 double quadRho2(const SamplerParams& p, const QuadCoords<T>& coords) noexcept {
@@ -1322,6 +1439,10 @@ void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>&
     if constexpr (std::is_same_v<T, float>) {
         if (linear && trilinearRgba8FastPathApplies(p)) {
             sampleTrilinearRgba8(p, tex, coords, out);
+            return;
+        }
+        if (linear && hilo16EdgeApplies(p)) {
+            sampleTrilinearHilo16(p, tex, coords, out);
             return;
         }
     }

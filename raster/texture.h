@@ -248,6 +248,14 @@ void sampleTrilinearRgba8Codes(const SamplerParams& p, const Texture& tex,
                                const QuadCoords<float>& coords, uint32_t out[4],
                                uint32_t mask = 0xF) noexcept;
 
+// Fast path used by sampleQuad when it applies: HILO16 or SIGNED_HILO16 1D/2D/3D (not
+// RECTANGLE), LINEAR (min = mag), weightBits 1..8, resultBits 16, any consumer, CLAMP_TO_EDGE
+// on every axis, width ≥ 2. SSE2 on the RGBA8 kernel (a 16-bit code is two bytes; see
+// texture.cpp), bit-identical to sampleGeneric. Exposed for tests and benchmarks.
+bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept;
+void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
+                           const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;
+
 // Expands decoded stored components (in storage order) to RGBA for the consumer (§5.1).
 template <typename T>
 std::array<T, 4> expandBaseFormat(BaseFormat base, TexConsumer consumer,

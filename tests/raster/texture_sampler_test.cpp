@@ -1,0 +1,229 @@
+// The SIMD fixed-format LINEAR samplers of raster/texture.cpp against the generic routine
+// (sampleGeneric, Int128 sums) bit for bit — random and adversarial coordinates (texel
+// centres, half-way points, weight-rounding ties and their neighbours, ±0, out of range, huge,
+// NaN, ±inf, denormals), non-power-of-two and 1-texel axes, weightBits 1..8, every consumer
+// and signed decode — plus closed-form values (cube centres with half-up ties).
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "raster/texture.h"
+
+namespace tetrast::raster {
+namespace {
+
+constexpr uint64_t kSeed = 424242;
+
+SamplerState edgeLinear() {
+    SamplerState s;
+    s.minFilter = s.magFilter = TexFilter::Linear;
+    s.wrap = {WrapMode::ClampToEdge, WrapMode::ClampToEdge, WrapMode::ClampToEdge};
+    return s;
+}
+
+Texture makeHilo(TexTarget target, TexFormat fmt, int w, int h, int d,
+                 const std::vector<uint16_t>& codes) {
+    Texture tex(target, fmt, w, h, d);
+    std::vector<uint8_t> raw(tex.texelCount() * 4);
+    EXPECT_EQ(codes.size() * 2, raw.size());
+    std::memcpy(raw.data(), codes.data(), raw.size());
+    tex.uploadRaw(raw);
+    return tex;
+}
+
+// Coordinates on one axis of n texels that stress the fixed-point axis setup: texel centres,
+// texel edges (half-way between centres), u − ½ on a weight-rounding tie k + ½ (in units of
+// 2^−bits) and the floats next to all of these, the edges of [0, 1], and specials.
+std::vector<float> adversarialCoords(int n, int bits) {
+    std::vector<float> v;
+    const float nn = static_cast<float>(n);
+    auto around = [&](float s) {
+        v.push_back(s);
+        v.push_back(std::nextafter(s, -1e9f));
+        v.push_back(std::nextafter(s, 1e9f));
+    };
+    for (int i = 0; i <= n && i < 6; ++i) {
+        around((static_cast<float>(i) + 0.5f) / nn);  // texel centre
+        around(static_cast<float>(i) / nn);           // between centres: α = ½
+        const float tie =
+            0.5f + static_cast<float>(i) +
+            (static_cast<float>(i % (1 << bits)) + 0.5f) / static_cast<float>(1 << bits);
+        around(tie / nn);
+    }
+    around(1.f - 0.5f / nn);
+    const float inf = std::numeric_limits<float>::infinity();
+    for (float s :
+         {0.f, -0.f, 1.f, -1e-30f, 1e-40f, -0.5f, 1.5f, 2.f, -3.f, 1e30f, -1e30f, 16777216.f,
+          -16777216.f, 3e38f, inf, -inf, std::numeric_limits<float>::quiet_NaN()})
+        v.push_back(s);
+    return v;
+}
+
+uint32_t bits(float x) { return std::bit_cast<uint32_t>(x); }
+
+// Samples every lane with sampleQuad and sampleTrilinearHilo16 and compares both with
+// sampleGeneric bit for bit (a −0 versus +0 difference fails too).
+void expectQuadMatchesGeneric(const SamplerParams& p, const Texture& tex,
+                              const QuadCoords<float>& c, const char* what) {
+    QuadColor<float> viaQuad{}, direct{};
+    sampleQuad(p, tex, c, viaQuad);
+    const bool applies = trilinearHilo16FastPathApplies(p);
+    if (applies) sampleTrilinearHilo16(p, tex, c, direct);
+    for (int l = 0; l < 4; ++l) {
+        const auto g = sampleGeneric<float>(p, tex, c.s[l], c.t[l], c.r[l], true);
+        const float q[4] = {viaQuad.r[l], viaQuad.g[l], viaQuad.b[l], viaQuad.a[l]};
+        const float f[4] = {direct.r[l], direct.g[l], direct.b[l], direct.a[l]};
+        for (int k = 0; k < 4; ++k) {
+            ASSERT_EQ(bits(q[k]), bits(g[static_cast<size_t>(k)]))
+                << what << " sampleQuad lane " << l << " comp " << k << " coords (" << c.s[l]
+                << ", " << c.t[l] << ", " << c.r[l] << ") got " << q[k] << " want "
+                << g[static_cast<size_t>(k)];
+            if (applies) {
+                ASSERT_EQ(bits(f[k]), bits(g[static_cast<size_t>(k)]))
+                    << what << " direct lane " << l << " comp " << k << " coords (" << c.s[l]
+                    << ", " << c.t[l] << ", " << c.r[l] << ")";
+            }
+        }
+    }
+}
+
+TEST(TextureSampler, Hilo16EdgePathIsBitIdenticalToGeneric) {
+    std::mt19937_64 rng(kSeed);
+    std::uniform_int_distribution<int> sizeDist(1, 11), bitsDist(1, 8), code(0, 65535);
+    std::uniform_real_distribution<float> coord(-0.6f, 1.6f);
+    const TexConsumer consumers[3] = {TexConsumer::Combiner, TexConsumer::TextureShader,
+                                      TexConsumer::FragmentProgram};
+    int fastCases = 0;
+    for (int trial = 0; trial < 240; ++trial) {
+        const TexFormat fmt = trial % 2 ? TexFormat::SIGNED_HILO16 : TexFormat::HILO16;
+        const TexTarget target = trial % 6 < 3   ? TexTarget::Tex3D
+                                 : trial % 6 < 5 ? TexTarget::Tex2D
+                                                 : TexTarget::Tex1D;
+        const int w = trial % 17 == 0 ? 1 : sizeDist(rng);
+        const int h = target == TexTarget::Tex1D ? 1 : sizeDist(rng);
+        const int d = target == TexTarget::Tex3D ? (trial % 7 == 0 ? 1 : sizeDist(rng)) : 1;
+        std::vector<uint16_t> codes(static_cast<size_t>(w * h * d) * 2);
+        const int mode = trial % 5;
+        for (size_t i = 0; i < codes.size(); ++i) {
+            switch (mode) {
+                case 0:  // extremes: 0 / 0xFFFF checkerboard (unsigned max, signed −1)
+                    codes[i] = (i / 2 + i) % 2 ? 0xFFFF : 0;
+                    break;
+                case 1:  // the signed boundary 0x7FFF / 0x8000
+                    codes[i] = (code(rng) & 1) ? 0x8000 : 0x7FFF;
+                    break;
+                case 2:  // all maximal
+                    codes[i] = 0xFFFF;
+                    break;
+                default:
+                    codes[i] = static_cast<uint16_t>(code(rng));
+                    break;
+            }
+        }
+        const Texture tex = makeHilo(target, fmt, w, h, d, codes);
+        TextureKnobs k;
+        k.weightBits = 1 + trial % 8;
+        k.signedDecode = (trial / 2) % 2 ? SignedDecode::Gl : SignedDecode::Nvidia;
+        const SamplerParams p = deriveSampler(tex, edgeLinear(), k, consumers[trial % 3]);
+        EXPECT_EQ(trilinearHilo16FastPathApplies(p), w >= 2) << w;
+        fastCases += trilinearHilo16FastPathApplies(p) ? 1 : 0;
+        const std::vector<float> adv[3] = {adversarialCoords(w, k.weightBits),
+                                           adversarialCoords(h, k.weightBits),
+                                           adversarialCoords(d, k.weightBits)};
+        for (int i = 0; i < 60; ++i) {
+            QuadCoords<float> c{};
+            for (int l = 0; l < 4; ++l) {
+                float* axes[3] = {c.s, c.t, c.r};
+                for (int a = 0; a < 3; ++a) {
+                    const auto& list = adv[a];
+                    axes[a][l] = (i + l + a) % 3 == 0
+                                     ? coord(rng)
+                                     : list[static_cast<size_t>(rng() % list.size())];
+                }
+            }
+            expectQuadMatchesGeneric(p, tex, c, toString(fmt));
+            if (HasFatalFailure()) return;
+        }
+        (void)bitsDist;
+    }
+    EXPECT_GT(fastCases, 200);
+}
+
+// Closed form: at the centre of a 2×2×2 volume every weight is 2^(3b−3)·… = W/8, so the
+// filtered code is ⌊Σc/8 + ½⌋ (half up, also for negative signed sums), decoded c/65535
+// (unsigned), c/32768 (NVIDIA signed) or (2c+1)/65535 (GL signed).
+TEST(TextureSampler, Hilo16CubeCentreRoundsHalfUp) {
+    // hi sums: 8·1000 + 4 (a tie: 1000.5 → 1001); lo sums 4·65535 + 4·65534 (65534.5 → 65535).
+    std::vector<uint16_t> u = {1000, 65535, 1000, 65534, 1000, 65535, 1000, 65534,
+                               1001, 65535, 1001, 65534, 1001, 65535, 1001, 65534};
+    for (int bitsW = 1; bitsW <= 8; ++bitsW) {
+        TextureKnobs k;
+        k.weightBits = bitsW;
+        const Texture tex = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, 2, 2, 2, u);
+        const SamplerParams p = deriveSampler(tex, edgeLinear(), k, TexConsumer::FragmentProgram);
+        ASSERT_TRUE(trilinearHilo16FastPathApplies(p));
+        QuadCoords<float> c{};
+        for (int l = 0; l < 4; ++l) c.s[l] = c.t[l] = c.r[l] = 0.5f;
+        c.s[3] = std::numeric_limits<float>::quiet_NaN();  // NaN → 0 → the x = 0 edge texel
+        QuadColor<float> out{};
+        sampleQuad(p, tex, c, out);
+        EXPECT_EQ(out.r[0], 1001.f / 65535.f) << bitsW;
+        EXPECT_EQ(out.g[0], 65535.f / 65535.f) << bitsW;
+        EXPECT_EQ(out.b[0], 1.f);
+        EXPECT_EQ(out.a[0], 1.f);
+        // Lane 3 at x = texel 0: hi codes 1000,1000,1001,1001 → 1000.5 → 1001; lo all 65535.
+        EXPECT_EQ(out.r[3], 1001.f / 65535.f) << bitsW;
+        EXPECT_EQ(out.g[3], 1.f) << bitsW;
+    }
+    // Signed: hi Σ = −12 over 8 texels (−1.5 → −1), lo Σ = −4 (−0.5 → 0).
+    const int16_t hs[8] = {-2, -2, -2, -2, -1, -1, -1, -1};
+    const int16_t ls[8] = {-1, -1, -1, -1, 0, 0, 0, 0};
+    std::vector<uint16_t> sc(16);
+    for (int i = 0; i < 8; ++i) {
+        sc[static_cast<size_t>(2 * i)] = static_cast<uint16_t>(hs[i]);
+        sc[static_cast<size_t>(2 * i + 1)] = static_cast<uint16_t>(ls[i]);
+    }
+    for (SignedDecode sd : {SignedDecode::Nvidia, SignedDecode::Gl}) {
+        TextureKnobs k;
+        k.signedDecode = sd;
+        const Texture tex = makeHilo(TexTarget::Tex3D, TexFormat::SIGNED_HILO16, 2, 2, 2, sc);
+        const SamplerParams p = deriveSampler(tex, edgeLinear(), k, TexConsumer::TextureShader);
+        ASSERT_TRUE(trilinearHilo16FastPathApplies(p));
+        QuadCoords<float> c{};
+        for (int l = 0; l < 4; ++l) c.s[l] = c.t[l] = c.r[l] = 0.5f;
+        QuadColor<float> out{};
+        sampleQuad(p, tex, c, out);
+        const float hiWant = sd == SignedDecode::Nvidia ? -1.f / 32768.f : -1.f / 65535.f;
+        const float loWant = sd == SignedDecode::Nvidia ? 0.f : 1.f / 65535.f;
+        EXPECT_EQ(out.r[1], hiWant);
+        EXPECT_EQ(bits(out.g[1]), bits(loWant));
+        EXPECT_EQ(out.b[1], 0.f);
+        EXPECT_EQ(out.a[1], 0.f);
+    }
+}
+
+TEST(TextureSampler, Hilo16FastPathScope) {
+    const std::vector<uint16_t> codes(2 * 4 * 4 * 4, 7);
+    const Texture tex = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, 4, 4, 4, codes);
+    EXPECT_TRUE(trilinearHilo16FastPathApplies(deriveSampler(tex, edgeLinear(), {})));
+    SamplerState repeat = edgeLinear();
+    repeat.wrap[2] = WrapMode::Repeat;
+    EXPECT_FALSE(trilinearHilo16FastPathApplies(deriveSampler(tex, repeat, {})));
+    TextureKnobs exact;
+    exact.weightBits = 0;
+    EXPECT_FALSE(trilinearHilo16FastPathApplies(deriveSampler(tex, edgeLinear(), exact)));
+    TextureKnobs grid;
+    grid.resultBits16 = 12;
+    EXPECT_FALSE(trilinearHilo16FastPathApplies(deriveSampler(tex, edgeLinear(), grid)));
+    const Texture rect =
+        makeHilo(TexTarget::Rectangle, TexFormat::HILO16, 4, 4, 1, std::vector<uint16_t>(32, 7));
+    EXPECT_FALSE(trilinearHilo16FastPathApplies(deriveSampler(rect, edgeLinear(), {})));
+}
+
+}  // namespace
+}  // namespace tetrast::raster
