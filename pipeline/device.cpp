@@ -101,10 +101,9 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
         q.pos[2][k] = raster::interpolate3(lam, k, t.z[0], t.z[1], t.z[2]);
         q.pos[3][k] = invW[k];
     }
-    const int stride = ctx.nslots * 4;
-    const Real* a0 = t.attr;
-    const Real* a1 = a0 + stride;
-    const Real* a2 = a1 + stride;
+    const Real* a0 = t.attr[0];
+    const Real* a1 = t.attr[1];
+    const Real* a2 = t.attr[2];
     for (int j = 0; j < ctx.nslots; ++j) {
         const int g = ctx.slotGroup[j];
         const auto& w = ctx.slotLinear[j] ? lam : p;
@@ -212,10 +211,9 @@ template <bool kTextured, bool kReplace = false>
 void fastTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const Rect& tile,
               TileStats& st) {
     const float* table = unorm8Table().v;
-    const int stride = ctx.nslots * 4;
-    const float* a0 = t.attr;
-    const float* a1 = a0 + stride;
-    const float* a2 = a1 + stride;
+    const float* a0 = t.attr[0];
+    const float* a1 = t.attr[1];
+    const float* a2 = t.attr[2];
     // Slot 0 = COL0, slot 1 = TEX0 (groups in ascending order).
     const auto& unit = ctx.tex.units[0];
     raster::traverseQuads(
@@ -313,31 +311,99 @@ Routine chooseRoutine(const FragmentKey& k, bool fastPaths) {
     return generic;
 }
 
+// std::vector without the zero-fill of resize(): every element the draw reads it wrote first.
+template <class T>
+struct UninitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = UninitAllocator<U>;
+    };
+    UninitAllocator() = default;
+    template <class U>
+    UninitAllocator(const UninitAllocator<U>&) noexcept {}
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        if constexpr (sizeof...(Args) == 0)
+            ::new (static_cast<void*>(p)) U;  // default-initialised: POD left as is
+        else
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+template <class T>
+using UninitVector = std::vector<T, UninitAllocator<T>>;
+
 template <class Real>
 struct PrimOut {
-    std::vector<RasterTri<Real>> tris;
-    std::vector<Real> attr;
+    UninitVector<RasterTri<Real>> tris;
+    UninitVector<Real> attr;  // clipped vertices' varyings (3 × nslots × 4 per triangle)
     DrawStats stats;
 };
 
-// Buffers reused from draw to draw (no page faults on every draw).
+// Buffers of one draw. They are large (the Kraus Blunt Fin draw: ~32 MB of post-transform
+// vertices, ~70 MB of triangle records) and the renderers create a Device per frame, so they
+// live in a process-wide pool (ScratchPool) and keep their capacity from draw to draw: no
+// page faults and no zero-fill in the steady state.
 template <class Real>
 struct Scratch {
-    std::vector<uint32_t> dense, usedList;
-    std::vector<Real> post;
+    UninitVector<uint32_t> dense, usedList;
+    UninitVector<Real> post;
     std::vector<PrimOut<Real>> chunks;
-    std::vector<const RasterTri<Real>*> tris;
-    std::vector<uint32_t> binCount, binStart, binFill, activeTiles;
-    std::vector<const RasterTri<Real>*> binItems;
+    UninitVector<uint32_t> chunkBins;  // [chunk][tile] counts, then fill positions
+    UninitVector<uint32_t> binStart, activeTiles;
+    UninitVector<const RasterTri<Real>*> binItems;
     std::vector<TileStats> tileStats;
+};
+
+// Thread-safe free list of Scratch objects shared by all Devices (several may draw at once;
+// each draw holds its own Scratch for its duration). LIFO, so a render loop keeps reusing the
+// same, already faulted-in buffers; at most kMaxFree idle ones are kept.
+template <class Real>
+class ScratchPool {
+  public:
+    static ScratchPool& instance() {
+        static ScratchPool pool;
+        return pool;
+    }
+    std::unique_ptr<Scratch<Real>> acquire() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (!free_.empty()) {
+                std::unique_ptr<Scratch<Real>> s = std::move(free_.back());
+                free_.pop_back();
+                return s;
+            }
+        }
+        return std::make_unique<Scratch<Real>>();
+    }
+    void release(std::unique_ptr<Scratch<Real>> s) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (free_.size() < kMaxFree) free_.push_back(std::move(s));
+    }
+
+  private:
+    static constexpr size_t kMaxFree = 4;
+    std::mutex mutex_;
+    std::vector<std::unique_ptr<Scratch<Real>>> free_;
+};
+
+// Holds a pooled Scratch for the duration of one draw (returned on exceptions too).
+template <class Real>
+class ScratchLease {
+  public:
+    ScratchLease() : s_(ScratchPool<Real>::instance().acquire()) {}
+    ~ScratchLease() { ScratchPool<Real>::instance().release(std::move(s_)); }
+    ScratchLease(const ScratchLease&) = delete;
+    ScratchLease& operator=(const ScratchLease&) = delete;
+    Scratch<Real>& operator*() { return *s_; }
+
+  private:
+    std::unique_ptr<Scratch<Real>> s_;
 };
 
 }  // namespace
 
 struct Device::Impl {
     std::vector<std::pair<FragmentKey, Routine>> cache;
-    Scratch<float> scratchF;
-    Scratch<double> scratchD;
 };
 
 // ---- Device state ----------------------------------------------------------------------------
@@ -425,8 +491,8 @@ constexpr size_t kTriangleChunk = 4096;
 template <class Real>
 void runVertices(const DrawInputs& in, const VertexArrays& va,
                  const std::array<std::array<double, 4>, kVertexAttribs>& current,
-                 const std::vector<uint32_t>& usedList, int nslots, const int* slotGroup,
-                 std::vector<Real>& post) {
+                 const UninitVector<uint32_t>& usedList, int nslots, const int* slotGroup,
+                 UninitVector<Real>& post) {
     const size_t nUsed = usedList.size();
     const size_t stride = 4 + size_t(nslots) * 4;
     post.resize(nUsed * stride);
@@ -496,20 +562,57 @@ void runVertices(const DrawInputs& in, const VertexArrays& va,
     });
 }
 
+// Assembly, clipping, window transform and setup of triangles [t0, t1), appended to `out`
+// in submission order. A triangle no plane cuts (nearly all of them) uses its vertices in
+// place: toWindow of the vertex itself, varyings read from `post` (no copy).
 template <class Real>
-void processTriangles(const DrawInputs& in, const std::vector<Real>& post, int nslots,
-                      const std::vector<uint32_t>& dense, std::span<const uint32_t> indices,
+void processTriangles(const DrawInputs& in, const UninitVector<Real>& post, int nslots,
+                      const UninitVector<uint32_t>& dense, std::span<const uint32_t> indices,
                       size_t t0, size_t t1, PrimOut<Real>& out) {
     const int stride = 4 + nslots * 4;
     const size_t vstride = size_t(nslots) * 4;
     raster::ClipPolygon<Real> poly;
+    // Sets up window triangle (w[0], w[1], w[2]); attr(k) gives the varyings of its vertex k.
+    auto emit = [&](const raster::WindowVertex<Real>* const w[3], auto&& attr) -> RasterTri<Real>* {
+        ++out.stats.trianglesClipped;
+        const int64_t X[3] = {w[0]->X, w[1]->X, w[2]->X};
+        const int64_t Y[3] = {w[0]->Y, w[1]->Y, w[2]->Y};
+        RasterTri<Real>& rt = out.tris.emplace_back();
+        const raster::SetupResult sr = raster::setupTriangle(X, Y, in.rs, rt.s);
+        if (sr != raster::SetupResult::Ok) {
+            out.tris.pop_back();
+            if (sr == raster::SetupResult::Culled) ++out.stats.culled;
+            if (sr == raster::SetupResult::Degenerate) ++out.stats.degenerate;
+            if (sr == raster::SetupResult::Empty) ++out.stats.offscreen;
+            return nullptr;
+        }
+        ++out.stats.rasterized;
+        rt.rArea = Real(1) / static_cast<Real>(rt.s.area);
+        rt.arenaOffset = -1;
+        for (int k = 0; k < 3; ++k) {
+            const int src = rt.s.order[k];
+            rt.z[k] = w[src]->z;
+            rt.iw[k] = w[src]->invW;
+            rt.attr[k] = attr(src);
+        }
+        return &rt;
+    };
     for (size_t t = t0; t < t1; ++t) {
         ++out.stats.triangles;
         const Real* v[3];
         for (int k = 0; k < 3; ++k)
             v[k] = &post[size_t(dense[indices[t * 3 + size_t(k)]]) * size_t(stride)];
-        const raster::ClipResult cr =
-            raster::clipTriangle(v[0], v[1], v[2], stride, in.guard, poly);
+        raster::ClipResult cr = raster::classifyTriangle(v[0], v[1], v[2], in.guard);
+        if (cr == raster::ClipResult::Inside) {
+            const raster::WindowVertex<Real> wv[3] = {raster::toWindow<Real>(v[0], in.rs),
+                                                      raster::toWindow<Real>(v[1], in.rs),
+                                                      raster::toWindow<Real>(v[2], in.rs)};
+            const raster::WindowVertex<Real>* const w[3] = {&wv[0], &wv[1], &wv[2]};
+            emit(w, [&](int k) { return v[k] + 4; });
+            continue;
+        }
+        if (cr == raster::ClipResult::Clipped)
+            cr = raster::clipTriangle(v[0], v[1], v[2], stride, in.guard, poly);
         if (cr == raster::ClipResult::Outside) {
             ++out.stats.clippedAway;
             continue;
@@ -521,36 +624,17 @@ void processTriangles(const DrawInputs& in, const std::vector<Real>& post, int n
         raster::WindowVertex<Real> wv[raster::kMaxClipPolygon];
         for (int i = 0; i < poly.count; ++i) wv[i] = raster::toWindow<Real>(poly.v[i], in.rs);
         for (int i = 1; i + 1 < poly.count; ++i) {
-            ++out.stats.trianglesClipped;
             const int pv[3] = {0, i, i + 1};
-            const int64_t X[3] = {wv[0].X, wv[i].X, wv[i + 1].X};
-            const int64_t Y[3] = {wv[0].Y, wv[i].Y, wv[i + 1].Y};
-            RasterTri<Real> rt;
-            const raster::SetupResult sr = raster::setupTriangle(X, Y, in.rs, rt.s);
-            if (sr == raster::SetupResult::Culled) {
-                ++out.stats.culled;
-                continue;
-            }
-            if (sr == raster::SetupResult::Degenerate) {
-                ++out.stats.degenerate;
-                continue;
-            }
-            if (sr == raster::SetupResult::Empty) {
-                ++out.stats.offscreen;
-                continue;
-            }
-            ++out.stats.rasterized;
-            rt.rArea = Real(1) / static_cast<Real>(rt.s.area);
-            rt.attrOffset = static_cast<uint32_t>(out.attr.size());
-            rt.attr = nullptr;
+            const raster::WindowVertex<Real>* const w[3] = {&wv[0], &wv[i], &wv[i + 1]};
+            RasterTri<Real>* rt = emit(w, [](int) { return static_cast<const Real*>(nullptr); });
+            if (!rt) continue;
+            // Clipped vertices are not in `post`: copy their varyings to the chunk arena
+            // (pointers resolved once it stops growing).
+            rt->arenaOffset = static_cast<int32_t>(out.attr.size());
             for (int k = 0; k < 3; ++k) {
-                const int src = pv[rt.s.order[k]];
-                rt.z[k] = wv[src].z;
-                rt.iw[k] = wv[src].invW;
-                const Real* a = poly.v[src] + 4;
+                const Real* a = poly.v[pv[rt->s.order[k]]] + 4;
                 out.attr.insert(out.attr.end(), a, a + vstride);
             }
-            out.tris.push_back(rt);
         }
     }
 }
@@ -564,21 +648,36 @@ DrawStats drawT(const DrawInputs& in, DrawContext<Real>& ctx, TileFn<Real> routi
     // Used vertices, in ascending index order.
     auto& dense = sc.dense;
     auto& usedList = sc.usedList;
-    dense.assign(va.count, kUnused);
-    usedList.clear();
+    dense.resize(va.count);
+    std::fill(dense.begin(), dense.end(), kUnused);
     for (uint32_t i : indices) dense[i] = 0;
+    usedList.resize(va.count);
+    uint32_t nUsed = 0;
     for (size_t i = 0; i < va.count; ++i)
         if (dense[i] != kUnused) {
-            dense[i] = static_cast<uint32_t>(usedList.size());
-            usedList.push_back(static_cast<uint32_t>(i));
+            dense[i] = nUsed;
+            usedList[nUsed++] = static_cast<uint32_t>(i);
         }
-    stats.vertices = usedList.size();
+    usedList.resize(nUsed);
+    stats.vertices = nUsed;
     runVertices<Real>(in, va, current, usedList, ctx.nslots, ctx.slotGroup, sc.post);
 
-    // Assembly, clipping and setup in parallel chunks, kept in submission order.
+    // Assembly, clipping and setup in parallel chunks, kept in submission order; then each
+    // chunk counts its triangles per tile (binning in parallel, submission order kept: a
+    // tile's list is chunk by chunk, each chunk's triangles in order).
+    const int tilesX = (fb.width() + kTileSize - 1) / kTileSize;
+    const int tilesY = (fb.height() + kTileSize - 1) / kTileSize;
+    const size_t nTiles = size_t(tilesX) * size_t(tilesY);
     const size_t nTris = indices.size() / 3;
     const size_t nChunks = (nTris + kTriangleChunk - 1) / kTriangleChunk;
     if (sc.chunks.size() < nChunks) sc.chunks.resize(nChunks);
+    sc.chunkBins.resize(nChunks * nTiles);
+    auto forTiles = [&](const RasterTri<Real>& t, auto&& f) {
+        const raster::Rect& b = t.s.bbox;
+        for (int ty = b.y0 / kTileSize; ty <= (b.y1 - 1) / kTileSize; ++ty)
+            for (int tx = b.x0 / kTileSize; tx <= (b.x1 - 1) / kTileSize; ++tx)
+                f(size_t(ty * tilesX + tx));
+    };
     parallelFor(nChunks, 1, [&](size_t cb, size_t ce) {
         for (size_t c = cb; c < ce; ++c) {
             PrimOut<Real>& out = sc.chunks[c];
@@ -586,47 +685,46 @@ DrawStats drawT(const DrawInputs& in, DrawContext<Real>& ctx, TileFn<Real> routi
             out.attr.clear();
             // Most triangles stay one triangle: reserve for that (capacity is kept).
             out.tris.reserve(kTriangleChunk);
-            out.attr.reserve(kTriangleChunk * 3 * size_t(ctx.nslots) * 4);
             out.stats = DrawStats{};
             processTriangles<Real>(in, sc.post, ctx.nslots, dense, indices, c * kTriangleChunk,
                                    std::min(nTris, (c + 1) * kTriangleChunk), out);
-            for (auto& t : out.tris) t.attr = out.attr.data() + t.attrOffset;
+            uint32_t* counts = &sc.chunkBins[c * nTiles];
+            std::fill(counts, counts + nTiles, 0u);
+            for (auto& t : out.tris) {
+                if (t.arenaOffset >= 0)
+                    for (int k = 0; k < 3; ++k)
+                        t.attr[k] = out.attr.data() + size_t(t.arenaOffset) +
+                                    size_t(k) * size_t(ctx.nslots) * 4;
+                forTiles(t, [&](size_t tile) { ++counts[tile]; });
+            }
         }
     });
-    auto& tris = sc.tris;
-    tris.clear();
-    for (size_t c = 0; c < nChunks; ++c) {
-        for (const auto& t : sc.chunks[c].tris) tris.push_back(&t);
-        stats += sc.chunks[c].stats;
-    }
+    for (size_t c = 0; c < nChunks; ++c) stats += sc.chunks[c].stats;
 
-    // Binning to tiles in submission order.
-    const int tilesX = (fb.width() + kTileSize - 1) / kTileSize;
-    const int tilesY = (fb.height() + kTileSize - 1) / kTileSize;
-    const size_t nTiles = size_t(tilesX) * size_t(tilesY);
-    auto& binCount = sc.binCount;
-    binCount.assign(nTiles, 0);
-    for (const RasterTri<Real>* t : tris) {
-        const raster::Rect& b = t->s.bbox;
-        for (int ty = b.y0 / kTileSize; ty <= (b.y1 - 1) / kTileSize; ++ty)
-            for (int tx = b.x0 / kTileSize; tx <= (b.x1 - 1) / kTileSize; ++tx)
-                ++binCount[size_t(ty * tilesX + tx)];
-    }
+    // Bin offsets, tile-major then chunk: chunkBins becomes each chunk's fill position.
     auto& binStart = sc.binStart;
-    binStart.assign(nTiles + 1, 0);
-    for (size_t i = 0; i < nTiles; ++i) binStart[i + 1] = binStart[i] + binCount[i];
-    sc.binItems.resize(binStart.back());
-    sc.binFill.assign(binStart.begin(), binStart.end() - 1);
-    for (const RasterTri<Real>* t : tris) {
-        const raster::Rect& b = t->s.bbox;
-        for (int ty = b.y0 / kTileSize; ty <= (b.y1 - 1) / kTileSize; ++ty)
-            for (int tx = b.x0 / kTileSize; tx <= (b.x1 - 1) / kTileSize; ++tx)
-                sc.binItems[sc.binFill[size_t(ty * tilesX + tx)]++] = t;
-    }
+    binStart.resize(nTiles + 1);
     auto& activeTiles = sc.activeTiles;
     activeTiles.clear();
-    for (size_t i = 0; i < nTiles; ++i)
-        if (binCount[i]) activeTiles.push_back(static_cast<uint32_t>(i));
+    uint32_t pos = 0;
+    for (size_t tile = 0; tile < nTiles; ++tile) {
+        binStart[tile] = pos;
+        for (size_t c = 0; c < nChunks; ++c) {
+            const uint32_t n = sc.chunkBins[c * nTiles + tile];
+            sc.chunkBins[c * nTiles + tile] = pos;
+            pos += n;
+        }
+        if (pos != binStart[tile]) activeTiles.push_back(static_cast<uint32_t>(tile));
+    }
+    binStart[nTiles] = pos;
+    sc.binItems.resize(pos);
+    parallelFor(nChunks, 1, [&](size_t cb, size_t ce) {
+        for (size_t c = cb; c < ce; ++c) {
+            uint32_t* fill = &sc.chunkBins[c * nTiles];
+            for (const auto& t : sc.chunks[c].tris)
+                forTiles(t, [&](size_t tile) { sc.binItems[fill[tile]++] = &t; });
+        }
+    });
     stats.tilesTouched = activeTiles.size();
 
     sc.tileStats.assign(activeTiles.size(), TileStats{});
@@ -822,8 +920,9 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
         ctx.tex.generic = !fastPaths_;
         ctx.write = fastPaths_ ? raster::chooseColorWrite<double>(cw)
                                : &raster::writeColorQuadGeneric<double>;
+        ScratchLease<double> scratch;
         return drawT<double>(in, ctx, chosen.f64 ? chosen.f64 : &genericTile<double>, va, current_,
-                             indices, fb_, impl_->scratchD);
+                             indices, fb_, *scratch);
     }
     DrawContext<float> ctx;
     setupCtx(ctx);
@@ -834,8 +933,9 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
     ctx.inlineOver8 =
         fastPaths_ && isOver8(cw.format, cw.blend, cw.eqRgb, cw.eqAlpha, cw.srcRgb, cw.srcAlpha,
                               cw.dstRgb, cw.dstAlpha, cw.colorMask, cw.dither, cw.arith8, cw.tie);
+    ScratchLease<float> scratch;
     return drawT<float>(in, ctx, useFused ? chosen.f32Fused : chosen.f32, va, current_, indices,
-                        fb_, impl_->scratchF);
+                        fb_, *scratch);
 }
 
 }  // namespace tetrast::pipeline

@@ -97,10 +97,9 @@ void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const R
     const __m128 rArea = _mm_set1_ps(t.rArea);
     const __m128 iw[3] = {_mm_set1_ps(t.iw[0]), _mm_set1_ps(t.iw[1]), _mm_set1_ps(t.iw[2])};
     const __m128 one = _mm_set1_ps(1.f);
-    const int stride = ctx.nslots * 4;
-    const float* a0 = t.attr;
-    const float* a1 = a0 + stride;
-    const float* a2 = a1 + stride;
+    const float* a0 = t.attr[0];
+    const float* a1 = t.attr[1];
+    const float* a2 = t.attr[2];
     const auto& unit = ctx.tex.units[0];
     raster::Framebuffer& fb = *ctx.fb;
     const int fbW = fb.width(), fbH = fb.height();

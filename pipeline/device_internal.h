@@ -18,13 +18,17 @@ struct TileStats {
 };
 
 // A triangle ready for traversal: setup plus per-vertex interpolation data in setup order.
+// attr[k] points at the nslots × 4 varyings of setup vertex k: straight into the
+// post-transform vertex buffer for a triangle no plane cut (no copy), else into its chunk's
+// attribute arena of clipped vertices (arenaOffset ≥ 0 until resolved, once the arena no
+// longer grows).
 template <class Real>
 struct RasterTri {
     raster::TriangleSetup s;
     Real rArea;
     Real z[3], iw[3];
-    uint32_t attrOffset;  // of 3 × nslots × 4 Reals in its chunk's attribute arena
-    const Real* attr;     // resolved once the arena no longer grows
+    int32_t arenaOffset;  // of 3 × nslots × 4 Reals in the chunk arena, or −1
+    const Real* attr[3];
 };
 
 template <class Real>

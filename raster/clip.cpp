@@ -42,7 +42,26 @@ void copyVertex(const Real* src, int stride, Real* dst) {
     for (int k = 0; k < stride; ++k) dst[k] = src[k];
 }
 
+// Outcode of one vertex: bit p set when it is outside plane p.
+template <class Real>
+unsigned outcode(const Real* v, Real gx, Real gy) {
+    unsigned code = 0;
+    for (int p = 0; p < kClipPlaneCount; ++p)
+        if (!(clipDistance(v, p, gx, gy) >= Real(0))) code |= 1u << p;
+    return code;
+}
+
 }  // namespace
+
+template <class Real>
+ClipResult classifyTriangle(const Real* a, const Real* b, const Real* c, const GuardBand& guard) {
+    if (!finite4(a) || !finite4(b) || !finite4(c)) return ClipResult::Invalid;
+    const Real gx = static_cast<Real>(guard.gx), gy = static_cast<Real>(guard.gy);
+    const unsigned ca = outcode(a, gx, gy), cb = outcode(b, gx, gy), cc = outcode(c, gx, gy);
+    if ((ca & cb & cc) != 0) return ClipResult::Outside;
+    if ((ca | cb | cc) == 0) return ClipResult::Inside;
+    return ClipResult::Clipped;
+}
 
 template <class Real>
 ClipResult clipTriangle(const Real* a, const Real* b, const Real* c, int stride,
@@ -52,10 +71,7 @@ ClipResult clipTriangle(const Real* a, const Real* b, const Real* c, int stride,
     const Real* tri[3] = {a, b, c};
 
     // Outcodes: trivial accept / reject.
-    unsigned codes[3] = {0, 0, 0};
-    for (int i = 0; i < 3; ++i)
-        for (int p = 0; p < kClipPlaneCount; ++p)
-            if (!(clipDistance(tri[i], p, gx, gy) >= Real(0))) codes[i] |= 1u << p;
+    const unsigned codes[3] = {outcode(a, gx, gy), outcode(b, gx, gy), outcode(c, gx, gy)};
     if ((codes[0] & codes[1] & codes[2]) != 0) return ClipResult::Outside;
     if ((codes[0] | codes[1] | codes[2]) == 0) {
         out.count = 3;
@@ -98,6 +114,10 @@ ClipResult clipTriangle(const Real* a, const Real* b, const Real* c, int stride,
 
 template float clipDistance<float>(const float*, int, float, float);
 template double clipDistance<double>(const double*, int, double, double);
+template ClipResult classifyTriangle<float>(const float*, const float*, const float*,
+                                            const GuardBand&);
+template ClipResult classifyTriangle<double>(const double*, const double*, const double*,
+                                             const GuardBand&);
 template ClipResult clipTriangle<float>(const float*, const float*, const float*, int,
                                         const GuardBand&, ClipPolygon<float>&);
 template ClipResult clipTriangle<double>(const double*, const double*, const double*, int,

@@ -45,6 +45,13 @@ template <class Real>
 ClipResult clipTriangle(const Real* a, const Real* b, const Real* c, int stride,
                         const GuardBand& guard, ClipPolygon<Real>& out);
 
+// The outcome clipTriangle would have without building the polygon: Inside (no plane cuts
+// it: the polygon would be a, b, c), Outside only when all three vertices are outside one
+// plane (trivial reject), Invalid, or Clipped = "a plane cuts it; call clipTriangle" (which
+// may still find nothing inside). Lets callers use the vertices in place when nothing is cut.
+template <class Real>
+ClipResult classifyTriangle(const Real* a, const Real* b, const Real* c, const GuardBand& guard);
+
 // Signed distance of a clip-space position to plane `plane` (0 near, 1 far, 2 left,
 // 3 right, 4 bottom, 5 top); ≥ 0 inside. Exposed for tests.
 template <class Real>

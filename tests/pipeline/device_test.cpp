@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <glm/gtc/matrix_transform.hpp>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -380,6 +381,31 @@ TEST(Device, FramebuffersAreBitIdenticalForOneTwoAndEightThreads) {
             EXPECT_TRUE(f1 == f8) << p.name << " textured " << textured;
         }
     }
+}
+
+TEST(Device, PooledScratchGivesTheSameImagesAcrossDevicesAndConcurrentDraws) {
+    // Draw buffers come from a process-wide pool and keep their old contents: a draw after a
+    // bigger one (more vertices, triangles and varying slots) and draws running at the same
+    // time in several Devices must give exactly the images of the first, lone draws.
+    const RandomScene small = makeScene(41, false, 200);
+    const RandomScene big = makeScene(42, true, 900);
+    const Profile p = Profile::gf3();
+    auto render = [&](const RandomScene& s) {
+        Device dev(p);
+        drawScene(dev, s, 160, 120);
+        return dev.framebuffer();
+    };
+    const raster::Framebuffer smallRef = render(small);
+    const raster::Framebuffer bigRef = render(big);
+    EXPECT_TRUE(render(small) == smallRef);
+    EXPECT_FALSE(smallRef == bigRef);
+    std::vector<raster::Framebuffer> got(6);
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < got.size(); ++i)
+        threads.emplace_back([&, i] { got[i] = render(i % 2 ? big : small); });
+    for (auto& t : threads) t.join();
+    for (size_t i = 0; i < got.size(); ++i)
+        EXPECT_TRUE(got[i] == (i % 2 ? bigRef : smallRef)) << "thread " << i;
 }
 
 TEST(Device, StatisticsCountEachStage) {

@@ -151,5 +151,42 @@ TEST(Clip, NonFinitePositionsAreInvalid) {
     EXPECT_EQ(clipTriangle(b, c, d, 4, GuardBand{}, poly), ClipResult::Invalid);
 }
 
+TEST(Clip, ClassifyTriangleAgreesWithClipTriangle) {
+    // The Device uses classifyTriangle to take vertices in place when nothing is cut: Inside
+    // must be exactly clipTriangle's Inside (and then its polygon is the input), Outside and
+    // Invalid must be clipTriangle's too, and Clipped must be a real cut (Clipped or a
+    // non-trivial Outside).
+    std::mt19937 rng(2024);
+    std::uniform_real_distribution<float> u(-2.5f, 2.5f);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const GuardBand guard{1.7, 2.1};
+    int counts[4] = {0, 0, 0, 0};
+    for (int n = 0; n < 20000; ++n) {
+        float v[3][6];
+        for (auto& vert : v) {
+            for (int c = 0; c < 3; ++c) vert[c] = u(rng);
+            vert[3] = 0.25f + std::abs(u(rng));  // w > 0
+            vert[4] = u(rng);
+            vert[5] = u(rng);
+        }
+        if (n % 97 == 0) v[n % 3][n % 4] = nan;
+        ClipPolygon<float> poly;
+        const ClipResult k = classifyTriangle(v[0], v[1], v[2], guard);
+        const ClipResult c = clipTriangle(v[0], v[1], v[2], 6, guard, poly);
+        ++counts[int(k)];
+        if (k == ClipResult::Clipped) {
+            EXPECT_TRUE(c == ClipResult::Clipped || c == ClipResult::Outside) << n;
+            continue;
+        }
+        ASSERT_EQ(k, c) << n;
+        if (k == ClipResult::Inside) {
+            ASSERT_EQ(poly.count, 3);
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 6; ++j) EXPECT_EQ(poly.v[i][j], v[i][j]);
+        }
+    }
+    for (int r = 0; r < 4; ++r) EXPECT_GT(counts[r], 100) << "result " << r;  // all exercised
+}
+
 }  // namespace
 }  // namespace tetrast::raster
