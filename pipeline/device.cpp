@@ -104,19 +104,25 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
     const Real* a0 = t.attr[0];
     const Real* a1 = t.attr[1];
     const Real* a2 = t.attr[2];
+    // Component-major with the lane loop innermost, so the compiler keeps the four lanes in
+    // one vector; every value is the scalar interpolate3 / projectiveDivide / quantizeUnorm
+    // of raster/interpolate.h in the same operation order.
     for (int j = 0; j < ctx.nslots; ++j) {
         const int g = ctx.slotGroup[j];
         const auto& w = ctx.slotLinear[j] ? lam : p;
-        for (int k = 0; k < 4; ++k) {
-            Real v[4];
+        const Real* f0 = a0 + j * 4;
+        const Real* f1 = a1 + j * 4;
+        const Real* f2 = a2 + j * 4;
+        Real(&v)[4][4] = q.v[g];
+        for (int c = 0; c < 4; ++c)
+            for (int k = 0; k < 4; ++k) v[c][k] = raster::interpolate3(w, k, f0[c], f1[c], f2[c]);
+        if (ctx.slotProjective[j])
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 4; ++k) v[c][k] = v[c][k] / v[3][k];
+        if (ctx.slotQuant[j])
             for (int c = 0; c < 4; ++c)
-                v[c] = raster::interpolate3(w, k, a0[j * 4 + c], a1[j * 4 + c], a2[j * 4 + c]);
-            if (ctx.slotProjective[j]) raster::projectiveDivide(v);
-            if (ctx.slotQuant[j])
-                for (int c = 0; c < 4; ++c)
-                    v[c] = raster::quantizeUnorm(v[c], ctx.slotQuant[j], ctx.colorTie);
-            for (int c = 0; c < 4; ++c) q.v[g][c][k] = v[c];
-        }
+                for (int k = 0; k < 4; ++k)
+                    v[c][k] = raster::quantizeUnorm(v[c][k], ctx.slotQuant[j], ctx.colorTie);
     }
 }
 
@@ -137,7 +143,14 @@ void fragmentOps(const DrawContext<Real>& ctx, const FragmentQuad<Real>& q,
         m = m2;
     }
     if (m) {
-        ctx.write(ctx.cw, *ctx.fb, q.x, q.y, r.color, m);
+        if constexpr (sizeof(Real) == sizeof(float)) {
+            if (ctx.inlineOver8)
+                writeOver8Quad(*ctx.fb, q.x, q.y, r.color, m);
+            else
+                ctx.write(ctx.cw, *ctx.fb, q.x, q.y, r.color, m);
+        } else {
+            ctx.write(ctx.cw, *ctx.fb, q.x, q.y, r.color, m);
+        }
         st.written += pop(m);
     }
 }
@@ -185,26 +198,6 @@ inline float quantize8(float c, const float* table) {
     if (!(c > 0.f)) return 0.f;
     if (c >= 1.f) return 1.f;
     return table[static_cast<int>(static_cast<double>(c) * 255.0 + 0.5)];
-}
-
-// = raster::encodeUnorm8(c, NearestHalfUp): c·255 + ½ is exact in binary64.
-inline int toUnorm8(float c) {
-    if (!(c > 0.f)) return 0;
-    if (c >= 1.f) return 255;
-    return static_cast<int>(static_cast<double>(c) * 255.0 + 0.5);
-}
-
-// = raster::writeColorQuadGeneric for RGBA8, ONE/ONE_MINUS_SRC_ALPHA, ADD, exact blender,
-// tie half up, no dither, full colour mask (raster::blend8OneInvSrcAlpha).
-inline void writeOver8(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
-                       unsigned mask) {
-    for (int l = 0; l < 4; ++l) {
-        if (!(mask & (1u << l))) continue;
-        uint8_t* dst = fb.rgba8(x + (l & 1), y + (l >> 1));
-        const int s[4] = {toUnorm8(c.r[l]), toUnorm8(c.g[l]), toUnorm8(c.b[l]), toUnorm8(c.a[l])};
-        for (int k = 0; k < 4; ++k)
-            dst[k] = static_cast<uint8_t>(raster::blend8OneInvSrcAlpha(s[k], dst[k], s[3]));
-    }
 }
 
 template <bool kTextured, bool kReplace = false>
@@ -255,7 +248,7 @@ void fastTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const Re
                 }
             }
             if (ctx.inlineOver8) {
-                writeOver8(*ctx.fb, qx, qy, col, mask);
+                writeOver8Quad(*ctx.fb, qx, qy, col, mask);
             } else {
                 ctx.write(ctx.cw, *ctx.fb, qx, qy, col, mask);
             }
@@ -264,7 +257,7 @@ void fastTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const Re
 }
 
 // RGBA8, ONE/ONE_MINUS_SRC_ALPHA for both, ADD, full colour mask, no dither, exact blender,
-// half up: raster::blend8OneInvSrcAlpha (writeOver8 and the fused routines).
+// half up: raster::blend8OneInvSrcAlpha (writeOver8Quad and the fused routines).
 bool isOver8(raster::ColorFormat format, uint8_t blend, raster::BlendEquation eqRgb,
              raster::BlendEquation eqAlpha, raster::BlendFactor srcRgb,
              raster::BlendFactor srcAlpha, raster::BlendFactor dstRgb, raster::BlendFactor dstAlpha,

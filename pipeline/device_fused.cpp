@@ -71,6 +71,60 @@ inline __m128i div255(__m128i x) {
     return _mm_srli_epi16(_mm_add_epi16(t, _mm_srli_epi16(t, 8)), 8);
 }
 
+// Component codes per channel (4 lanes each, 32-bit) → lane-major 16-bit
+// [r0 g0 b0 a0 r1 g1 b1 a1] and [lanes 2, 3].
+inline void laneMajor(__m128i cr, __m128i cg, __m128i cb, __m128i ca, __m128i& col01,
+                      __m128i& col23) {
+    const __m128i rg = _mm_packs_epi32(cr, cg);  // r0..r3 g0..g3
+    const __m128i ba = _mm_packs_epi32(cb, ca);
+    const __m128i lo = _mm_unpacklo_epi16(rg, ba);  // r0 b0 r1 b1 ...
+    const __m128i hi = _mm_unpackhi_epi16(rg, ba);  // g0 a0 g1 a1 ...
+    col01 = _mm_unpacklo_epi16(lo, hi);
+    col23 = _mm_unpackhi_epi16(lo, hi);
+}
+
+// The RGBA8 "over" write of one quad at (qx, qy): source codes src01/src23 (laneMajor)
+// blended into the framebuffer for the lanes in `mask` (lanes outside the framebuffer are
+// never in it).
+inline void blendStoreOver8(raster::Framebuffer& fb, int qx, int qy, __m128i src01, __m128i src23,
+                            unsigned mask) {
+    const int fbW = fb.width(), fbH = fb.height();
+    const __m128i zero = _mm_setzero_si128();
+    // Blend: v = s + div255(d·(255 − a_s)), saturated to 255
+    // (raster::blend8OneInvSrcAlpha).
+    const bool inside = qx + 1 < fbW && qy + 1 < fbH;
+    uint8_t* row0 = fb.rgba8(qx, qy);
+    uint8_t* row1 = qy + 1 < fbH ? fb.rgba8(qx, qy + 1) : row0;
+    __m128i dst;
+    alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
+    if (inside) {
+        dst = _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row0)),
+                                 _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row1)));
+    } else {  // lanes outside the framebuffer are never in the mask
+        for (int l = 0; l < 4; ++l)
+            if (mask & (1u << l)) std::memcpy(&lanes[l], (l < 2 ? row0 : row1) + (l & 1) * 4, 4);
+        dst = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
+    }
+    const __m128i k255 = _mm_set1_epi16(255);
+    auto blend = [&](__m128i src, __m128i d) {
+        const __m128i as = _mm_shufflehi_epi16(_mm_shufflelo_epi16(src, _MM_SHUFFLE(3, 3, 3, 3)),
+                                               _MM_SHUFFLE(3, 3, 3, 3));
+        return _mm_add_epi16(src, div255(_mm_mullo_epi16(d, _mm_sub_epi16(k255, as))));
+    };
+    const __m128i out = _mm_packus_epi16(blend(src01, _mm_unpacklo_epi8(dst, zero)),
+                                         blend(src23, _mm_unpackhi_epi8(dst, zero)));
+    const __m128i lm = _mm_load_si128(reinterpret_cast<const __m128i*>(kLaneMasks.m[mask]));
+    const __m128i res = _mm_or_si128(_mm_and_si128(lm, out), _mm_andnot_si128(lm, dst));
+    if (inside) {
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(row0), res);
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(row1), _mm_srli_si128(res, 8));
+    } else {
+        _mm_store_si128(reinterpret_cast<__m128i*>(lanes), res);
+        for (int l = 0; l < 4; ++l)
+            if (mask & (1u << l)) std::memcpy((l < 2 ? row0 : row1) + (l & 1) * 4, &lanes[l], 4);
+    }
+}
+
 template <FusedKind kKind>
 void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const Rect& tile,
                TileStats& st) {
@@ -102,7 +156,6 @@ void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const R
     const float* a2 = t.attr[2];
     const auto& unit = ctx.tex.units[0];
     raster::Framebuffer& fb = *ctx.fb;
-    const int fbW = fb.width(), fbH = fb.height();
     const __m128i zero = _mm_setzero_si128();
     for (int qy = qy0; qy < y1; qy += 2) {
         const unsigned rowMask = (qy >= y0 ? 0x3u : 0u) | (qy + 1 < y1 ? 0xCu : 0u);
@@ -131,16 +184,10 @@ void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const R
                 __m128i src01, src23;
                 __m128i col01 = zero, col23 = zero;
                 if constexpr (kKind != FusedKind::ReplaceTex3d) {
-                    const __m128i cr = quantizeCode(interp(p, a0, a1, a2, 0));
-                    const __m128i cg = quantizeCode(interp(p, a0, a1, a2, 1));
-                    const __m128i cb = quantizeCode(interp(p, a0, a1, a2, 2));
-                    const __m128i ca = quantizeCode(interp(p, a0, a1, a2, 3));
-                    const __m128i rg = _mm_packs_epi32(cr, cg);  // r0..r3 g0..g3
-                    const __m128i ba = _mm_packs_epi32(cb, ca);
-                    const __m128i lo = _mm_unpacklo_epi16(rg, ba);  // r0 b0 r1 b1 ...
-                    const __m128i hi = _mm_unpackhi_epi16(rg, ba);  // g0 a0 g1 a1 ...
-                    col01 = _mm_unpacklo_epi16(lo, hi);
-                    col23 = _mm_unpackhi_epi16(lo, hi);
+                    laneMajor(quantizeCode(interp(p, a0, a1, a2, 0)),
+                              quantizeCode(interp(p, a0, a1, a2, 1)),
+                              quantizeCode(interp(p, a0, a1, a2, 2)),
+                              quantizeCode(interp(p, a0, a1, a2, 3)), col01, col23);
                 }
                 if constexpr (kKind == FusedKind::Col0) {
                     src01 = col01;  // encode(decode(k)) = k
@@ -164,43 +211,7 @@ void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const R
                         src23 = div255(_mm_mullo_epi16(col23, t23));
                     }
                 }
-                // Blend: v = s + div255(d·(255 − a_s)), saturated to 255
-                // (raster::blend8OneInvSrcAlpha).
-                const bool inside = qx + 1 < fbW && qy + 1 < fbH;
-                uint8_t* row0 = fb.rgba8(qx, qy);
-                uint8_t* row1 = qy + 1 < fbH ? fb.rgba8(qx, qy + 1) : row0;
-                __m128i dst;
-                alignas(16) uint32_t lanes[4] = {0, 0, 0, 0};
-                if (inside) {
-                    dst =
-                        _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row0)),
-                                           _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row1)));
-                } else {  // lanes outside the framebuffer are never in the mask
-                    for (int l = 0; l < 4; ++l)
-                        if (mask & (1u << l))
-                            std::memcpy(&lanes[l], (l < 2 ? row0 : row1) + (l & 1) * 4, 4);
-                    dst = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
-                }
-                const __m128i k255 = _mm_set1_epi16(255);
-                auto blend = [&](__m128i src, __m128i d) {
-                    const __m128i as = _mm_shufflehi_epi16(
-                        _mm_shufflelo_epi16(src, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(3, 3, 3, 3));
-                    return _mm_add_epi16(src, div255(_mm_mullo_epi16(d, _mm_sub_epi16(k255, as))));
-                };
-                const __m128i out = _mm_packus_epi16(blend(src01, _mm_unpacklo_epi8(dst, zero)),
-                                                     blend(src23, _mm_unpackhi_epi8(dst, zero)));
-                const __m128i lm =
-                    _mm_load_si128(reinterpret_cast<const __m128i*>(kLaneMasks.m[mask]));
-                const __m128i res = _mm_or_si128(_mm_and_si128(lm, out), _mm_andnot_si128(lm, dst));
-                if (inside) {
-                    _mm_storel_epi64(reinterpret_cast<__m128i*>(row0), res);
-                    _mm_storel_epi64(reinterpret_cast<__m128i*>(row1), _mm_srli_si128(res, 8));
-                } else {
-                    _mm_store_si128(reinterpret_cast<__m128i*>(lanes), res);
-                    for (int l = 0; l < 4; ++l)
-                        if (mask & (1u << l))
-                            std::memcpy((l < 2 ? row0 : row1) + (l & 1) * 4, &lanes[l], 4);
-                }
+                blendStoreOver8(fb, qx, qy, src01, src23, mask);
                 st.written += pop(mask);
             }
             for (int i = 0; i < 3; ++i) {
@@ -217,6 +228,15 @@ void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const R
 
 }  // namespace
 
+void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
+                    unsigned mask) {
+    // encodeUnorm8(·, half up) = quantizeCode: ⌊clamp(c, 0, 1)·255 + ½⌋, NaN → 0.
+    __m128i src01, src23;
+    laneMajor(quantizeCode(_mm_loadu_ps(c.r)), quantizeCode(_mm_loadu_ps(c.g)),
+              quantizeCode(_mm_loadu_ps(c.b)), quantizeCode(_mm_loadu_ps(c.a)), src01, src23);
+    blendStoreOver8(fb, x, y, src01, src23, mask);
+}
+
 TileFn<float> fusedOver8Routine(FusedKind kind) {
     switch (kind) {
         case FusedKind::Col0:
@@ -229,6 +249,18 @@ TileFn<float> fusedOver8Routine(FusedKind kind) {
     return nullptr;
 }
 #else
+void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
+                    unsigned mask) {
+    for (int l = 0; l < 4; ++l) {
+        if (!(mask & (1u << l))) continue;
+        uint8_t* dst = fb.rgba8(x + (l & 1), y + (l >> 1));
+        const int s[4] = {raster::encodeUnorm8(c.r[l]), raster::encodeUnorm8(c.g[l]),
+                          raster::encodeUnorm8(c.b[l]), raster::encodeUnorm8(c.a[l])};
+        for (int k = 0; k < 4; ++k)
+            dst[k] = static_cast<uint8_t>(raster::blend8OneInvSrcAlpha(s[k], dst[k], s[3]));
+    }
+}
+
 TileFn<float> fusedOver8Routine(FusedKind) { return nullptr; }
 #endif
 

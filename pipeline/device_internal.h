@@ -77,4 +77,10 @@ inline constexpr int kFusedMaxSubpixelBits = 11;
 // nullptr when the build has no SSE2.
 TileFn<float> fusedOver8Routine(FusedKind kind);
 
+// The RGBA8 "over" colour write (DrawContext::inlineOver8) of one binary32 quad: exactly
+// raster::chooseColorWrite's writeRgba8Blend for it (encodeUnorm8 half up, then
+// raster::blend8OneInvSrcAlpha), SSE2 when available.
+void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
+                    unsigned mask);
+
 }  // namespace tetrast::pipeline::device_detail

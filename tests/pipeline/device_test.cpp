@@ -574,6 +574,76 @@ TEST(Device, CustomStagesPlugIntoTheDrawLoop) {
     EXPECT_EQ(dev.framebuffer().rgba8(5, 10)[3], 0);  // killed
 }
 
+// A fragment stage reading COL0, projective TEX0 and screen-linear TEX1 that outputs colours
+// partly outside [0, 1] (and NaN in some lanes) and kills some lanes: the programmable path's
+// colour write under the RGBA8 "over" blend (SSE2 writeOver8Quad with fast paths on) must
+// equal the generic write.
+class MixFragmentStage final : public FragmentStage {
+  public:
+    const char* name() const override { return "mix fs"; }
+    VaryingSpec inputs() const override {
+        VaryingSpec s;
+        s.groups =
+            varyingBit(Varying::Col0) | varyingBit(Varying::Tex0) | varyingBit(Varying::Tex1);
+        s.linear = varyingBit(Varying::Tex1);
+        s.projective = varyingBit(Varying::Tex0);
+        return s;
+    }
+    template <class Real>
+    void runT(std::span<const FragmentQuad<Real>> q, std::span<FragmentResult<Real>> r) const {
+        for (size_t i = 0; i < q.size(); ++i) {
+            const auto& v = q[i].v;
+            r[i].kill = (q[i].x / 2 + q[i].y / 2) % 5 == 0 ? 0x6u : 0u;
+            for (int k = 0; k < 4; ++k) {
+                const Real s = v[int(Varying::Tex0)][0][k], t = v[int(Varying::Tex0)][1][k];
+                r[i].color.r[k] = v[int(Varying::Col0)][0][k] * Real(1.5) - t;
+                r[i].color.g[k] = s * v[int(Varying::Col0)][1][k];
+                r[i].color.b[k] = (q[i].x + k) % 7 == 0 ? std::numeric_limits<Real>::quiet_NaN()
+                                                        : Real(1) - s * t;
+                r[i].color.a[k] = v[int(Varying::Col0)][3][k] + v[int(Varying::Tex1)][0][k];
+            }
+        }
+    }
+    void run(std::span<const FragmentQuad<float>> q, const TextureAccess<float>&,
+             std::span<FragmentResult<float>> r) const override {
+        runT(q, r);
+    }
+    void run(std::span<const FragmentQuad<double>> q, const TextureAccess<double>&,
+             std::span<FragmentResult<double>> r) const override {
+        runT(q, r);
+    }
+};
+
+TEST(Device, ProgrammableOverBlendWriteEqualsTheGenericWrite) {
+    for (uint32_t seed = 60; seed < 66; ++seed) {
+        RandomScene s = makeScene(seed, true, 300);
+        s.blend = raster::BlendState{};
+        s.blend.enabled = true;
+        s.blend.srcRgb = s.blend.srcAlpha = BlendFactor::One;
+        s.blend.dstRgb = s.blend.dstAlpha = BlendFactor::OneMinusSrcAlpha;
+        Profile p = Profile::gf3();
+        p.raster.subpixelBits = 4 + int(seed % 9);
+        Device fast(p), generic(p);
+        generic.setFastPaths(false);
+        for (Device* d : {&fast, &generic}) {
+            d->setFragmentStage(std::make_shared<MixFragmentStage>());
+            d->setCurrentAttrib(kAttribTex0 + 1, {0.25, 0.5, 0, 1});
+        }
+        drawScene(fast, s, 170, 90);
+        drawScene(generic, s, 170, 90);
+        EXPECT_TRUE(fast.framebuffer() == generic.framebuffer()) << "seed " << seed;
+        // drawScene clears to (0.1, 0.2, 0.3, 0.4); count the pixels the draw changed.
+        const uint8_t clear[4] = {
+            uint8_t(raster::encodeUnorm(0.1, 8)), uint8_t(raster::encodeUnorm(0.2, 8)),
+            uint8_t(raster::encodeUnorm(0.3, 8)), uint8_t(raster::encodeUnorm(0.4, 8))};
+        int touched = 0;
+        for (int y = 0; y < 90; ++y)
+            for (int x = 0; x < 170; ++x)
+                if (std::memcmp(fast.framebuffer().rgba8(x, y), clear, 4) != 0) ++touched;
+        EXPECT_GT(touched, 1000) << "seed " << seed;
+    }
+}
+
 TEST(Device, EdgeCasesNeverCrash) {
     Device dev(Profile::gf3());
     dev.resize(32, 32);
