@@ -11,6 +11,10 @@
 #include "raster/clip.h"
 #include "raster/interpolate.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tetrast::pipeline {
 
 using raster::Rect;
@@ -104,9 +108,36 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
     const Real* a0 = t.attr[0];
     const Real* a1 = t.attr[1];
     const Real* a2 = t.attr[2];
-    // Component-major with the lane loop innermost, so the compiler keeps the four lanes in
-    // one vector; every value is the scalar interpolate3 / projectiveDivide / quantizeUnorm
-    // of raster/interpolate.h in the same operation order.
+#if defined(__SSE2__)
+    if constexpr (sizeof(Real) == sizeof(float)) {
+        // The loop below with the four lanes in one register: the same binary32 products,
+        // sums (in interpolate3's order) and ÷q (no FMA: -ffp-contract=off, intrinsics).
+        for (int j = 0; j < ctx.nslots; ++j) {
+            const int g = ctx.slotGroup[j];
+            const auto& w = ctx.slotLinear[j] ? lam : p;
+            const __m128 w0 = _mm_loadu_ps(w[0]), w1 = _mm_loadu_ps(w[1]), w2 = _mm_loadu_ps(w[2]);
+            const Real* f0 = a0 + j * 4;
+            const Real* f1 = a1 + j * 4;
+            const Real* f2 = a2 + j * 4;
+            __m128 v[4];
+            for (int c = 0; c < 4; ++c)
+                v[c] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, _mm_set1_ps(f0[c])),
+                                             _mm_mul_ps(w1, _mm_set1_ps(f1[c]))),
+                                  _mm_mul_ps(w2, _mm_set1_ps(f2[c])));
+            if (ctx.slotProjective[j])
+                for (int c = 0; c < 3; ++c) v[c] = _mm_div_ps(v[c], v[3]);
+            for (int c = 0; c < 4; ++c) _mm_storeu_ps(q.v[g][c], v[c]);
+            if (ctx.slotQuant[j])
+                for (int c = 0; c < 4; ++c)
+                    for (int k = 0; k < 4; ++k)
+                        q.v[g][c][k] =
+                            raster::quantizeUnorm(q.v[g][c][k], ctx.slotQuant[j], ctx.colorTie);
+        }
+        return;
+    }
+#endif
+    // Component-major, lanes innermost; every value is the scalar interpolate3 /
+    // projectiveDivide / quantizeUnorm of raster/interpolate.h in the same operation order.
     for (int j = 0; j < ctx.nslots; ++j) {
         const int g = ctx.slotGroup[j];
         const auto& w = ctx.slotLinear[j] ? lam : p;
