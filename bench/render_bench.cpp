@@ -119,6 +119,9 @@ TETRAST_KRAUS_ROW(t1_hilo, "nv3x", {"lut=hilo16", "lut_scale=uniform"});
 TETRAST_KRAUS_ROW(t1_log_total8, "nv3x", {"lut=hilo16", "lut_scale=log"});
 TETRAST_KRAUS_ROW(t1_dither, "nv3x", {"lut=hilo16", "lut_scale=log", "dither=alpha"});
 TETRAST_KRAUS_ROW(t1_fp16_nv40, "nv40", {"lut=hilo16", "lut_scale=log", "fb=rgba16f"});
+// The paper drew all 187,318 cells; by default we skip the 86.5 K whose scalar range the TF
+// maps to nothing (same image). This row draws every cell, for the like-for-like time.
+TETRAST_KRAUS_ROW(t1_log_total8_nocull, "nv3x", {"lut=hilo16", "lut_scale=log", "cull=off"});
 
 }  // namespace
 
