@@ -132,6 +132,10 @@ struct CInstruction {
     uint8_t srcCount = 0;
     uint8_t unit = 0;                   // Tex
     FpTarget target = FpTarget::Tex2D;  // Tex
+    // Tex: the next instruction is a TEX/TXP of the same opcode and target on another unit
+    // with the same source operand, which this one's destination does not alias: the two may
+    // share the coordinate setup (texturePairCompiled, if the samplers allow it at run time).
+    uint8_t pairNext = 0;
     COperand src[3];
 };
 
@@ -305,6 +309,24 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
                 cp->colorWritten |= m;
         }
         cp->code.push_back(ci);
+    }
+    for (size_t i = 0; i + 1 < d.code.size(); ++i) {
+        const FpInstruction& a = d.code[i];
+        const FpInstruction& b = d.code[i + 1];
+        if ((a.op != FpOpcode::TEX && a.op != FpOpcode::TXP) || b.op != a.op || a.unit == b.unit ||
+            a.target != b.target)
+            continue;
+        const VpSrc& sa = a.src[0];
+        const VpSrc& sb = b.src[0];
+        const bool sameSource = sa.file == sb.file && sa.index == sb.index &&
+                                sa.offset == sb.offset && sa.arraySize == sb.arraySize &&
+                                sa.negate == sb.negate &&
+                                std::equal(sa.swizzle, sa.swizzle + 4, sb.swizzle);
+        // The first lookup writing (any component of) the register the second reads would
+        // change the second's coordinates: no sharing.
+        const bool aliases =
+            a.dst.file == VpFile::Temp && sb.file == VpFile::Temp && a.dst.index == sb.index;
+        if (sameSource && !aliases) cp->code[i].pairNext = 1;
     }
     buildMicroOps(*cp, arith);
     return cp;
@@ -909,35 +931,42 @@ struct Interp {
         return buf;
     }
 
-    // TEX / TXP as `texture` and `step` compute them, with the coordinates read in place
-    // and the texels rounded straight into the written components, quad by quad (a quad
-    // reads only its own lanes, so a destination that is also the source is safe).
-    void textureCompiled(const CInstruction& ci, double* dstBase, double buf[4][kLanes]) const {
-        const auto& unit = tex.units[ci.unit];
+    // Where a compiled TEX / TXP writes: the written components' lane arrays, texels rounded
+    // into the register format (and saturated under _SAT) as `step` writes them.
+    struct TexDst {
         double* d[4] = {nullptr, nullptr, nullptr, nullptr};
-        for (int c = 0; c < 4; ++c)
-            if ((ci.mask >> c) & 1) d[c] = lanePtr(dstBase, ci.dstIndex, c);
-        auto put = [&](int c, int b, const Real* v) {
+        bool sat = false;
+        void put(int c, int b, const Real* v) const {
             if (d[c] == nullptr) return;
             loadQuad<Real, A>(v, d[c] + b);  // roundTo<A>
-            if (ci.saturate)
+            if (sat)
                 for (int k = 0; k < 4; ++k) d[c][b + k] = saturate(d[c][b + k]);
-        };
-        if (!unit.texture || unit.texture->target() != ci.target) {
-            const Real zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
-            for (int b = 0; b < n; b += 4)
-                for (int c = 0; c < 4; ++c) put(c, b, c == 3 ? one : zero);
-            return;
         }
-        SamplerParams p = unit.params;
-        p.consumer = raster::TexConsumer::FragmentProgram;
-        const bool projective = ci.op == FpOpcode::TXP;
-        const double* x = view(ci.src[0], 0, buf[0]);
-        const double* y = view(ci.src[0], 1, buf[1]);
-        const double* z = view(ci.src[0], 2, buf[2]);
-        const double* w = projective ? view(ci.src[0], 3, buf[3]) : nullptr;
-        for (int b = 0; b < n; b += 4) {
-            QuadCoords<Real> qc;
+        void putQuad(int b, const QuadColor<Real>& out) const {
+            put(0, b, out.r);
+            put(1, b, out.g);
+            put(2, b, out.b);
+            put(3, b, out.a);
+        }
+    };
+    TexDst texDst(const CInstruction& ci) const {
+        TexDst t;
+        double* dstBase = ci.dstTemp ? r.temp : r.out;
+        for (int c = 0; c < 4; ++c)
+            if ((ci.mask >> c) & 1) t.d[c] = lanePtr(dstBase, ci.dstIndex, c);
+        t.sat = ci.saturate != 0;
+        return t;
+    }
+
+    // The source operand of a compiled TEX / TXP as lane arrays (x, y, z; w for TXP only).
+    struct TexCoordLanes {
+        const double* x;
+        const double* y;
+        const double* z;
+        const double* w;
+        bool projective;
+        // Quad b's coordinates as `texture` forms them (TXP: each divided by q, rounded).
+        void quad(int b, QuadCoords<Real>& qc) const {
             for (int k = 0; k < 4; ++k) {
                 double cx = x[b + k], cy = y[b + k], cz = z[b + k];
                 if (projective) {
@@ -950,12 +979,73 @@ struct Interp {
                 qc.t[k] = static_cast<Real>(cy);
                 qc.r[k] = static_cast<Real>(cz);
             }
+        }
+    };
+    TexCoordLanes texCoords(const CInstruction& ci, double buf[4][kLanes]) const {
+        const bool projective = ci.op == FpOpcode::TXP;
+        return {view(ci.src[0], 0, buf[0]), view(ci.src[0], 1, buf[1]), view(ci.src[0], 2, buf[2]),
+                projective ? view(ci.src[0], 3, buf[3]) : nullptr, projective};
+    }
+
+    // TEX / TXP as `texture` and `step` compute them, with the coordinates read in place
+    // and the texels rounded straight into the written components, quad by quad (a quad
+    // reads only its own lanes, so a destination that is also the source is safe).
+    void textureCompiled(const CInstruction& ci, double buf[4][kLanes]) const {
+        const auto& unit = tex.units[ci.unit];
+        const TexDst dst = texDst(ci);
+        if (!unit.texture || unit.texture->target() != ci.target) {
+            const Real zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
+            for (int b = 0; b < n; b += 4)
+                for (int c = 0; c < 4; ++c) dst.put(c, b, c == 3 ? one : zero);
+            return;
+        }
+        SamplerParams p = unit.params;
+        p.consumer = raster::TexConsumer::FragmentProgram;
+        const TexCoordLanes co = texCoords(ci, buf);
+        for (int b = 0; b < n; b += 4) {
+            QuadCoords<Real> qc;
+            co.quad(b, qc);
             QuadColor<Real> out;
             raster::sampleQuad<Real>(p, *unit.texture, qc, out, 0xF);
-            put(0, b, out.r);
-            put(1, b, out.g);
-            put(2, b, out.b);
-            put(3, b, out.a);
+            dst.putQuad(b, out);
+        }
+    }
+
+    // Two consecutive lookups a, b marked pairNext (same source, same opcode and target,
+    // a's destination not b's source) when both units hold complete HILO16 textures that
+    // raster::hilo16PairApplies to: the coordinates are formed once per quad and the filter
+    // setup is shared (raster::sampleTrilinearHilo16Pair, bit-identical to the two
+    // sampleQuad calls textureCompiled makes). a's texels are written before b's, as in
+    // program order; b's coordinates are read before either write, which is what b reads
+    // unfused too (a does not write them). Returns false (nothing done) otherwise.
+    bool texturePairCompiled(const CInstruction& a, const CInstruction& b,
+                             double buf[4][kLanes]) const {
+        if constexpr (!std::is_same_v<Real, float>) {
+            (void)a;
+            (void)b;
+            (void)buf;
+            return false;
+        } else {
+            const auto& ua = tex.units[a.unit];
+            const auto& ub = tex.units[b.unit];
+            if (!ua.texture || ua.texture->target() != a.target || !ub.texture ||
+                ub.texture->target() != b.target)
+                return false;
+            SamplerParams pa = ua.params, pb = ub.params;
+            pa.consumer = raster::TexConsumer::FragmentProgram;
+            pb.consumer = raster::TexConsumer::FragmentProgram;
+            if (!raster::hilo16PairApplies(pa, pb)) return false;
+            const TexDst da = texDst(a), db = texDst(b);
+            const TexCoordLanes co = texCoords(a, buf);
+            for (int q = 0; q < n; q += 4) {
+                QuadCoords<float> qc;
+                co.quad(q, qc);
+                QuadColor<float> oa, ob;
+                raster::sampleTrilinearHilo16Pair(pa, *ua.texture, pb, *ub.texture, qc, oa, ob);
+                da.putQuad(q, oa);
+                db.putQuad(q, ob);
+            }
+            return true;
         }
     }
 
@@ -965,16 +1055,23 @@ struct Interp {
         uint64_t kill = 0;
         const Banks banks{{r.attrib, r.temp, r.out, nullptr, r.aux},
                           {r.attrib, r.temp, r.out, cp.constLanes.data(), r.aux}};
-        for (const MicroOp& m : cp.ops) {
+        for (size_t j = 0; j < cp.ops.size(); ++j) {
+            const MicroOp& m = cp.ops[j];
             if (m.fn != nullptr) {
                 m.fn(m, banks, n);
                 continue;
             }
             const CInstruction& ci = cp.code[m.ins];
-            if (ci.shape == CShape::Tex)
-                textureCompiled(ci, ci.dstTemp ? r.temp : r.out, s[0]);
-            else
+            if (ci.shape != CShape::Tex) {
                 step(prog.code[m.ins], s, res, kill);
+                continue;
+            }
+            // A Tex instruction is a single micro-op, so the next one is instruction ins + 1.
+            if (ci.pairNext && texturePairCompiled(ci, cp.code[size_t(m.ins) + 1], s[0])) {
+                ++j;
+                continue;
+            }
+            textureCompiled(ci, s[0]);
         }
         return kill;
     }

@@ -1099,12 +1099,11 @@ inline __m128 decodeCodesSse(__m128i code, const FixedDecode& fd) noexcept {
     return _mm_div_ps(_mm_cvtepi32_ps(num), _mm_set1_ps(static_cast<float>(fd.C)));
 }
 
+// The fetch, accumulate and decode of trilinearHilo16Sse on lane inputs already set up.
 template <bool Signed>
-void trilinearHilo16Sse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
-                        QuadColor<float>& out) noexcept {
+void hilo16FromInputs(const SamplerParams& p, const EdgeLaneInputs& in,
+                      QuadColor<float>& out) noexcept {
     const int b = p.weightBits;
-    EdgeLaneInputs in;
-    edgeLaneInputs(p, tex, coords, in);
     const __m128i shiftCount = _mm_cvtsi32_si128(3 * b);
     const __m128i half = _mm_set1_epi64x(int64_t{1} << (3 * b - 1));
     const __m128i c0 = hiloLaneCodes<0, Signed>(in, shiftCount, half);
@@ -1144,6 +1143,22 @@ void trilinearHilo16Sse(const SamplerParams& p, const Texture& tex, const QuadCo
             _mm_storeu_ps(out.a, _mm_set1_ps(1.f));
             return;
     }
+}
+
+template <bool Signed>
+void trilinearHilo16Sse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
+                        QuadColor<float>& out) noexcept {
+    EdgeLaneInputs in;
+    edgeLaneInputs(p, tex, coords, in);
+    hilo16FromInputs<Signed>(p, in, out);
+}
+
+void hilo16FromInputsAny(const SamplerParams& p, const EdgeLaneInputs& in,
+                         QuadColor<float>& out) noexcept {
+    if (p.format == TexFormat::SIGNED_HILO16)
+        hilo16FromInputs<true>(p, in, out);
+    else
+        hilo16FromInputs<false>(p, in, out);
 }
 
 }  // namespace
@@ -1397,6 +1412,35 @@ void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
         sampleLinearFixed<int16_t, 2>(p, tex, coords, out);
     else
         sampleLinearFixed<uint16_t, 2>(p, tex, coords, out);
+#endif
+}
+
+bool hilo16PairApplies(const SamplerParams& p0, const SamplerParams& p1) noexcept {
+    return trilinearHilo16FastPathApplies(p0) && trilinearHilo16FastPathApplies(p1) &&
+           p0.target == p1.target && p0.dims == p1.dims && p0.weightBits == p1.weightBits &&
+           p0.size == p1.size && p0.wrap == p1.wrap;
+}
+
+void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
+                               const SamplerParams& p1, const Texture& tex1,
+                               const QuadCoords<float>& coords, QuadColor<float>& out0,
+                               QuadColor<float>& out1) noexcept {
+#if defined(__SSE2__)
+    // The axes, weights and texel offsets depend only on the coordinates, the size and the
+    // weight bits (the same for both); only the texel base differs (same size, same 4-byte
+    // texels, so the same offsets address tex1).
+    EdgeLaneInputs in0;
+    edgeLaneInputs(p0, tex0, coords, in0);
+    EdgeLaneInputs in1 = in0;
+    const uint8_t* base0 = tex0.raw().data();
+    const uint8_t* base1 = tex1.raw().data();
+    for (int l = 0; l < 4; ++l)
+        for (int r = 0; r < 4; ++r) in1.row[l][r] = base1 + (in0.row[l][r] - base0);
+    hilo16FromInputsAny(p0, in0, out0);
+    hilo16FromInputsAny(p1, in1, out1);
+#else
+    sampleTrilinearHilo16(p0, tex0, coords, out0);
+    sampleTrilinearHilo16(p1, tex1, coords, out1);
 #endif
 }
 

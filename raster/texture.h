@@ -255,6 +255,16 @@ void sampleTrilinearRgba8Codes(const SamplerParams& p, const Texture& tex,
 bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept;
 void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
                            const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;
+// Two lookups at the same coordinates into two textures whose samplers both take the HILO16
+// fast path with the same target, dims, size, wraps and weight bits (hilo16PairApplies):
+// the coordinate setup (clamp, floor, weights, texel offsets) is done once. Bit-identical to
+// sampleTrilinearHilo16(p0, tex0, coords, out0); sampleTrilinearHilo16(p1, tex1, coords, out1).
+// Format (HILO16 / SIGNED_HILO16), signed decode and consumer may differ between the two.
+bool hilo16PairApplies(const SamplerParams& p0, const SamplerParams& p1) noexcept;
+void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
+                               const SamplerParams& p1, const Texture& tex1,
+                               const QuadCoords<float>& coords, QuadColor<float>& out0,
+                               QuadColor<float>& out1) noexcept;
 
 // Expands decoded stored components (in storage order) to RGBA for the consumer (§5.1).
 template <typename T>

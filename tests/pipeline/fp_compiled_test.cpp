@@ -268,6 +268,77 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterWithIncompleteTextures)
     compareRandomPrograms(texF, texD, 60, 77);
 }
 
+// Two lookups with the same coordinates into two HILO16 units (the kraus lut=hilo shape): the
+// compiled routine shares the filter setup when the samplers allow it
+// (raster::sampleTrilinearHilo16Pair) and must equal the generic interpreter bit for bit —
+// also where it must not share: the first lookup writes the coordinate register, the source
+// operands differ in swizzle or negation, TXP, destinations overlapping each other or the
+// source of the second, and (second table) a unit of another size.
+TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnPairedHiloLookups) {
+    using raster::TexFormat;
+    using raster::TexTarget;
+    raster::Texture h0{TexTarget::Tex3D, TexFormat::HILO16, 5, 4, 3};
+    raster::Texture h1{TexTarget::Tex3D, TexFormat::SIGNED_HILO16, 5, 4, 3};
+    raster::Texture h2{TexTarget::Tex3D, TexFormat::HILO16, 4, 4, 3};
+    std::mt19937_64 r(99);
+    for (raster::Texture* t : {&h0, &h1, &h2}) {
+        std::vector<float> v(t->texelCount() * 2);
+        for (float& x : v) x = float(r() % 65536) / 65535.0f;
+        t->uploadFloat(v);
+    }
+    raster::SamplerState ss;
+    ss.minFilter = ss.magFilter = raster::TexFilter::Linear;
+    ss.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
+               raster::WrapMode::ClampToEdge};
+    const std::string head =
+        "!!ARBfp1.0\nTEMP t0, t1, t2;\nPARAM m = {0.75, 0.125, -0.5, 2};\n"
+        "MAD t0, fragment.texcoord[0], m.x, m.y;\n";
+    const std::string tail = "ADD t2, t1, t2;\nMOV result.color, t2;\nEND\n";
+    const std::vector<std::string> bodies = {
+        "TEX t1, t0, texture[0], 3D;\nTEX t2, t0, texture[1], 3D;\n",
+        "TEX_SAT t1.xy, t0, texture[0], 3D;\nTEX t2.yw, t0, texture[1], 3D;\n",
+        "TEX t1, -t0.yzxw, texture[1], 3D;\nTEX t2, -t0.yzxw, texture[0], 3D;\n",
+        // the first writes the coordinates: must not share
+        "TEX t0, t0, texture[0], 3D;\nTEX t2, t0, texture[1], 3D;\nMOV t1, t0;\n",
+        "TEX t0.z, t0, texture[0], 3D;\nTEX t2, t0, texture[1], 3D;\nMOV t1, t0;\n",
+        // the second writes the coordinates (may share), both write one register
+        "TEX t1, t0, texture[0], 3D;\nTEX t0, t0, texture[1], 3D;\nMOV t2, t0;\n",
+        "TEX t2.xz, t0, texture[0], 3D;\nTEX t2.zw, t0, texture[1], 3D;\nMOV t1, t0;\n",
+        // different operands or units: no sharing
+        "TEX t1, t0, texture[0], 3D;\nTEX t2, t0.yzxw, texture[1], 3D;\n",
+        "TEX t1, t0, texture[0], 3D;\nTEX t2, -t0, texture[1], 3D;\n",
+        "TEX t1, t0, texture[1], 3D;\nTEX t2, t0, texture[1], 3D;\n",
+        "TXP t1, t0, texture[0], 3D;\nTXP t2, t0, texture[1], 3D;\n",
+        "TEX t1, fragment.texcoord[1], texture[0], 3D;\n"
+        "TEX t2, fragment.texcoord[1], texture[1], 3D;\n",
+    };
+    for (int table = 0; table < 2; ++table) {
+        const raster::Texture& second = table == 0 ? h1 : h2;
+        TextureAccess<float> texF;
+        TextureAccess<double> texD;
+        texF.units[0] = {&h0, raster::deriveSampler(h0, ss, {})};
+        texF.units[1] = {&second, raster::deriveSampler(second, ss, {})};
+        texD.units[0] = {&h0, texF.units[0].params};
+        texD.units[1] = {&second, texF.units[1].params};
+        EXPECT_EQ(raster::hilo16PairApplies(texF.units[0].params, texF.units[1].params),
+                  table == 0);
+        std::mt19937_64 rng(5 + uint64_t(table));
+        for (const std::string& body : bodies) {
+            const std::string src = head + body + tail;
+            SCOPED_TRACE(src);
+            for (FpArith a : kAllArith) {
+                FpEnvironment env;
+                const FragmentProgramStage stage(FragmentProgram::assemble(src, "pair.fp"), env,
+                                                 knobs(a));
+                SCOPED_TRACE(fpArithName(a));
+                compareOnRandomInputs<float>(stage, texF, rng, src);
+                compareOnRandomInputs<double>(stage, texD, rng, src);
+                if (HasFatalFailure()) return;
+            }
+        }
+    }
+}
+
 // Components of result.color a program never writes are (0, 0, 0, 1) in both routines, also
 // right after a program that wrote other values there on this thread (the register file is
 // per thread and reused; the compiled routine fills only the unwritten components).

@@ -225,5 +225,94 @@ TEST(TextureSampler, Hilo16FastPathScope) {
     EXPECT_FALSE(trilinearHilo16FastPathApplies(deriveSampler(rect, edgeLinear(), {})));
 }
 
+// The shared-setup pair: two lookups at the same coordinates into two textures of the same
+// size (random formats HILO16 / SIGNED_HILO16, weight bits, decodes, consumers, codes) equal
+// two single sampleTrilinearHilo16 calls bit for bit, and those equal sampleGeneric.
+TEST(TextureSampler, Hilo16PairEqualsTwoSingleLookups) {
+    std::mt19937_64 rng(kSeed + 11);
+    std::uniform_int_distribution<int> sizeDist(2, 9), code(0, 65535);
+    std::uniform_real_distribution<float> coord(-0.6f, 1.6f);
+    const TexConsumer consumers[3] = {TexConsumer::Combiner, TexConsumer::TextureShader,
+                                      TexConsumer::FragmentProgram};
+    for (int trial = 0; trial < 60; ++trial) {
+        const TexTarget target = trial % 4 == 3 ? TexTarget::Tex2D : TexTarget::Tex3D;
+        const int w = sizeDist(rng), h = sizeDist(rng);
+        const int d = target == TexTarget::Tex3D ? sizeDist(rng) : 1;
+        const TexFormat f0 = (trial & 1) ? TexFormat::SIGNED_HILO16 : TexFormat::HILO16;
+        const TexFormat f1 = (trial & 2) ? TexFormat::SIGNED_HILO16 : TexFormat::HILO16;
+        std::vector<uint16_t> c0(static_cast<size_t>(w * h * d) * 2), c1(c0.size());
+        for (auto& v : c0) v = static_cast<uint16_t>(code(rng));
+        for (auto& v : c1) v = static_cast<uint16_t>(code(rng));
+        const Texture t0 = makeHilo(target, f0, w, h, d, c0);
+        const Texture t1 = makeHilo(target, f1, w, h, d, c1);
+        TextureKnobs k0, k1;
+        k0.weightBits = k1.weightBits = 1 + trial % 8;
+        k0.signedDecode = (trial / 4) % 2 ? SignedDecode::Gl : SignedDecode::Nvidia;
+        k1.signedDecode = (trial / 8) % 2 ? SignedDecode::Gl : SignedDecode::Nvidia;
+        const SamplerParams p0 = deriveSampler(t0, edgeLinear(), k0, consumers[trial % 3]);
+        const SamplerParams p1 = deriveSampler(t1, edgeLinear(), k1, consumers[(trial / 3) % 3]);
+        ASSERT_TRUE(hilo16PairApplies(p0, p1));
+        const std::vector<float> adv[3] = {adversarialCoords(w, k0.weightBits),
+                                           adversarialCoords(h, k0.weightBits),
+                                           adversarialCoords(d, k0.weightBits)};
+        for (int i = 0; i < 40; ++i) {
+            QuadCoords<float> c{};
+            float* axes[3] = {c.s, c.t, c.r};
+            for (int l = 0; l < 4; ++l)
+                for (int a = 0; a < 3; ++a)
+                    axes[a][l] = (i + l + a) % 3 == 0
+                                     ? coord(rng)
+                                     : adv[a][static_cast<size_t>(rng() % adv[a].size())];
+            QuadColor<float> pa{}, pb{}, sa{}, sb{};
+            sampleTrilinearHilo16Pair(p0, t0, p1, t1, c, pa, pb);
+            sampleTrilinearHilo16(p0, t0, c, sa);
+            sampleTrilinearHilo16(p1, t1, c, sb);
+            for (int l = 0; l < 4; ++l) {
+                const auto g0 = sampleGeneric<float>(p0, t0, c.s[l], c.t[l], c.r[l], true);
+                const auto g1 = sampleGeneric<float>(p1, t1, c.s[l], c.t[l], c.r[l], true);
+                const float got[2][4] = {{pa.r[l], pa.g[l], pa.b[l], pa.a[l]},
+                                         {pb.r[l], pb.g[l], pb.b[l], pb.a[l]}};
+                const float single[2][4] = {{sa.r[l], sa.g[l], sa.b[l], sa.a[l]},
+                                            {sb.r[l], sb.g[l], sb.b[l], sb.a[l]}};
+                for (int k = 0; k < 4; ++k) {
+                    const auto kk = static_cast<size_t>(k);
+                    ASSERT_EQ(bits(got[0][k]), bits(single[0][k])) << trial << " lane " << l;
+                    ASSERT_EQ(bits(got[1][k]), bits(single[1][k])) << trial << " lane " << l;
+                    ASSERT_EQ(bits(got[0][k]), bits(g0[kk])) << trial << " lane " << l;
+                    ASSERT_EQ(bits(got[1][k]), bits(g1[kk])) << trial << " lane " << l;
+                }
+            }
+        }
+    }
+}
+
+// The pair needs both samplers on the fast path with the same target, dims, size, wraps and
+// weight bits; format, decode and consumer may differ.
+TEST(TextureSampler, Hilo16PairScope) {
+    const std::vector<uint16_t> codes(2 * 4 * 4 * 4, 7);
+    const Texture a = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, 4, 4, 4, codes);
+    const Texture b = makeHilo(TexTarget::Tex3D, TexFormat::SIGNED_HILO16, 4, 4, 4, codes);
+    const Texture wider = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, 8, 4, 2, codes);
+    const Texture flat =
+        makeHilo(TexTarget::Tex2D, TexFormat::HILO16, 4, 4, 1, std::vector<uint16_t>(32, 7));
+    const SamplerParams pa = deriveSampler(a, edgeLinear(), {});
+    TextureKnobs gl;
+    gl.signedDecode = SignedDecode::Gl;
+    EXPECT_TRUE(
+        hilo16PairApplies(pa, deriveSampler(b, edgeLinear(), gl, TexConsumer::TextureShader)));
+    EXPECT_FALSE(hilo16PairApplies(pa, deriveSampler(wider, edgeLinear(), {})));
+    EXPECT_FALSE(hilo16PairApplies(pa, deriveSampler(flat, edgeLinear(), {})));
+    TextureKnobs fewer;
+    fewer.weightBits = 4;
+    EXPECT_FALSE(hilo16PairApplies(pa, deriveSampler(b, edgeLinear(), fewer)));
+    SamplerState repeat = edgeLinear();
+    repeat.wrap[0] = WrapMode::Repeat;
+    EXPECT_FALSE(hilo16PairApplies(pa, deriveSampler(b, repeat, {})));
+    EXPECT_FALSE(hilo16PairApplies(deriveSampler(b, repeat, {}), pa));
+    SamplerState nearest = edgeLinear();
+    nearest.minFilter = TexFilter::Nearest;
+    EXPECT_FALSE(hilo16PairApplies(pa, deriveSampler(b, nearest, {})));
+}
+
 }  // namespace
 }  // namespace tetrast::raster
