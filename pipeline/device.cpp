@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <mutex>
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/scratch_pool.h"
 #include "pipeline/device_internal.h"
 #include "raster/clip.h"
 #include "raster/interpolate.h"
@@ -378,51 +378,13 @@ struct Scratch {
     std::vector<TileStats> tileStats;
 };
 
-// Thread-safe free list of Scratch objects shared by all Devices (several may draw at once;
-// each draw holds its own Scratch for its duration). LIFO, so a render loop keeps reusing the
-// same, already faulted-in buffers; at most kMaxFree idle ones are kept.
+// Scratch objects shared by all Devices (several may draw at once; each draw leases its own
+// Scratch for its duration, returned on exceptions too).
 template <class Real>
-class ScratchPool {
-  public:
-    static ScratchPool& instance() {
-        static ScratchPool pool;
-        return pool;
-    }
-    std::unique_ptr<Scratch<Real>> acquire() {
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            if (!free_.empty()) {
-                std::unique_ptr<Scratch<Real>> s = std::move(free_.back());
-                free_.pop_back();
-                return s;
-            }
-        }
-        return std::make_unique<Scratch<Real>>();
-    }
-    void release(std::unique_ptr<Scratch<Real>> s) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (free_.size() < kMaxFree) free_.push_back(std::move(s));
-    }
-
-  private:
-    static constexpr size_t kMaxFree = 4;
-    std::mutex mutex_;
-    std::vector<std::unique_ptr<Scratch<Real>>> free_;
-};
-
-// Holds a pooled Scratch for the duration of one draw (returned on exceptions too).
-template <class Real>
-class ScratchLease {
-  public:
-    ScratchLease() : s_(ScratchPool<Real>::instance().acquire()) {}
-    ~ScratchLease() { ScratchPool<Real>::instance().release(std::move(s_)); }
-    ScratchLease(const ScratchLease&) = delete;
-    ScratchLease& operator=(const ScratchLease&) = delete;
-    Scratch<Real>& operator*() { return *s_; }
-
-  private:
-    std::unique_ptr<Scratch<Real>> s_;
-};
+ScratchPool<Scratch<Real>, 4>& scratchPool() {
+    static ScratchPool<Scratch<Real>, 4> pool;
+    return pool;
+}
 
 }  // namespace
 
@@ -944,7 +906,7 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
         ctx.tex.generic = !fastPaths_;
         ctx.write = fastPaths_ ? raster::chooseColorWrite<double>(cw)
                                : &raster::writeColorQuadGeneric<double>;
-        ScratchLease<double> scratch;
+        const auto scratch = scratchPool<double>().acquire();
         return drawT<double>(in, ctx, chosen.f64 ? chosen.f64 : &genericTile<double>, va, current_,
                              indices, fb_, *scratch);
     }
@@ -957,7 +919,7 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
     ctx.inlineOver8 =
         fastPaths_ && isOver8(cw.format, cw.blend, cw.eqRgb, cw.eqAlpha, cw.srcRgb, cw.srcAlpha,
                               cw.dstRgb, cw.dstAlpha, cw.colorMask, cw.dither, cw.arith8, cw.tie);
-    ScratchLease<float> scratch;
+    const auto scratch = scratchPool<float>().acquire();
     return drawT<float>(in, ctx, useFused ? chosen.f32Fused : chosen.f32, va, current_, indices,
                         fb_, *scratch);
 }

@@ -11,12 +11,12 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <memory>
-#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/image.h"
+#include "core/scratch_pool.h"
 #include "raster/texture.h"
 #include "tetra/preint.h"
 #include "tetra/render.h"
@@ -27,57 +27,6 @@ using Clock = std::chrono::steady_clock;
 inline double since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-// Per-frame arrays reused from render to render: fresh allocations of their size (tens of
-// MB for Blunt Fin) cost page faults and zero-filling every frame. A process-wide free list,
-// not thread_local storage, so two renders never share one object — neither renders on
-// several threads nor a render that TBB starts on a thread while another render on it waits
-// inside a parallel loop. At most kMaxFree idle objects are kept.
-template <class T>
-class ScratchPool {
-  public:
-    static constexpr size_t kMaxFree = 2;
-    class Lease {
-      public:
-        Lease() = default;
-        Lease(Lease&& o) noexcept : pool_(o.pool_), obj_(std::move(o.obj_)) {}
-        Lease& operator=(Lease&& o) noexcept {
-            if (this != &o) {
-                giveBack();
-                pool_ = o.pool_;
-                obj_ = std::move(o.obj_);
-            }
-            return *this;
-        }
-        ~Lease() { giveBack(); }
-        T& operator*() const { return *obj_; }
-        T* operator->() const { return obj_.get(); }
-
-      private:
-        friend class ScratchPool;
-        Lease(ScratchPool* p, std::unique_ptr<T> o) : pool_(p), obj_(std::move(o)) {}
-        void giveBack() {
-            if (obj_) pool_->release(std::move(obj_));
-        }
-        ScratchPool* pool_ = nullptr;
-        std::unique_ptr<T> obj_;
-    };
-    Lease acquire() {
-        std::lock_guard lock(m_);
-        if (free_.empty()) return Lease(this, std::make_unique<T>());
-        std::unique_ptr<T> o = std::move(free_.back());
-        free_.pop_back();
-        return Lease(this, std::move(o));
-    }
-
-  private:
-    void release(std::unique_ptr<T> o) {
-        std::lock_guard lock(m_);
-        if (free_.size() < kMaxFree) free_.push_back(std::move(o));
-    }
-    std::mutex m_;
-    std::vector<std::unique_ptr<T>> free_;
-};
 
 // The cells an algorithm draws, in drawing order, and the ranges its tables need.
 struct PreparedCells {
