@@ -186,9 +186,13 @@ void fragmentOps(const DrawContext<Real>& ctx, const FragmentQuad<Real>& q,
     }
 }
 
+// Quads are batched across the tile's triangles: the fragment stage computes each quad from
+// its own inputs (it never reads the framebuffer, and a quad carries its facing), so running
+// it on up to kQuadBatch quads of several triangles, then the per-fragment operations quad by
+// quad in rasterisation order, writes what one triangle at a time would.
 template <class Real>
-void genericTile(const DrawContext<Real>& ctx, const RasterTri<Real>& t, const Rect& tile,
-                 TileStats& st) {
+void genericTile(const DrawContext<Real>& ctx, std::span<const RasterTri<Real>* const> tris,
+                 const Rect& tile, TileStats& st) {
     FragmentQuad<Real> quads[kQuadBatch];
     FragmentResult<Real> results[kQuadBatch];
     size_t n = 0;
@@ -198,12 +202,13 @@ void genericTile(const DrawContext<Real>& ctx, const RasterTri<Real>& t, const R
         for (size_t i = 0; i < n; ++i) fragmentOps(ctx, quads[i], results[i], st);
         n = 0;
     };
-    raster::traverseQuads(t.s, tile, ctx.bits,
-                          [&](int qx, int qy, unsigned mask, const raster::QuadEdges& qe) {
-                              st.fragments += pop(mask);
-                              interpolateQuad(ctx, t, qx, qy, mask, qe, quads[n]);
-                              if (++n == kQuadBatch) flush();
-                          });
+    for (const RasterTri<Real>* t : tris)
+        raster::traverseQuads(t->s, tile, ctx.bits,
+                              [&](int qx, int qy, unsigned mask, const raster::QuadEdges& qe) {
+                                  st.fragments += pop(mask);
+                                  interpolateQuad(ctx, *t, qx, qy, mask, qe, quads[n]);
+                                  if (++n == kQuadBatch) flush();
+                              });
     if (n) flush();
 }
 
@@ -320,17 +325,19 @@ Routine chooseRoutine(const FragmentKey& k, bool fastPaths) {
         return r;
     };
     if (k.groups == col0 && !k.unit[0].enabled)
-        return with(Routine{"fast:col0", &fastTile<false>, nullptr}, FusedKind::Col0,
-                    "fused:col0>over8");
+        return with(Routine{"fast:col0", &eachTriangle<float, &fastTile<false>>, nullptr},
+                    FusedKind::Col0, "fused:col0>over8");
     if (k.groups == (col0 | tex0) && k.projective == tex0 && k.unit[0].enabled &&
         k.unit[0].env == TexEnvMode::Modulate && k.unit[0].base == raster::BaseFormat::Rgba &&
         k.unit[0].trilinearRgba8)
-        return with(Routine{"fast:col0*tex3d_rgba8", &fastTile<true>, nullptr},
-                    FusedKind::Col0TimesTex3d, "fused:col0*tex3d_rgba8>over8");
+        return with(
+            Routine{"fast:col0*tex3d_rgba8", &eachTriangle<float, &fastTile<true>>, nullptr},
+            FusedKind::Col0TimesTex3d, "fused:col0*tex3d_rgba8>over8");
     if (k.groups == (col0 | tex0) && k.projective == tex0 && k.unit[0].enabled &&
         k.unit[0].env == TexEnvMode::Replace && k.unit[0].base == raster::BaseFormat::Rgba &&
         k.unit[0].trilinearRgba8)
-        return with(Routine{"fast:replace(tex3d_rgba8)", &fastTile<true, true>, nullptr},
+        return with(Routine{"fast:replace(tex3d_rgba8)",
+                            &eachTriangle<float, &fastTile<true, true>>, nullptr},
                     FusedKind::ReplaceTex3d, "fused:replace(tex3d_rgba8)>over8");
     return generic;
 }
@@ -724,9 +731,10 @@ DrawStats drawT(const DrawInputs& in, DrawContext<Real>& ctx, TileFn<Real> routi
             r.y0 = std::max(r.y0, in.rs.scissor.y0);
             r.x1 = std::min(r.x1, in.rs.scissor.x1);
             r.y1 = std::min(r.y1, in.rs.scissor.y1);
-            TileStats& ts = sc.tileStats[i];
-            for (uint32_t k = binStart[tile]; k < binStart[tile + 1]; ++k)
-                routine(ctx, *sc.binItems[k], r, ts);
+            routine(ctx,
+                    std::span<const RasterTri<Real>* const>(sc.binItems.data() + binStart[tile],
+                                                            binStart[tile + 1] - binStart[tile]),
+                    r, sc.tileStats[i]);
         }
     });
     for (const auto& ts : sc.tileStats) {

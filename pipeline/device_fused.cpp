@@ -240,11 +240,11 @@ void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadCol
 TileFn<float> fusedOver8Routine(FusedKind kind) {
     switch (kind) {
         case FusedKind::Col0:
-            return &fusedTile<FusedKind::Col0>;
+            return &eachTriangle<float, &fusedTile<FusedKind::Col0>>;
         case FusedKind::Col0TimesTex3d:
-            return &fusedTile<FusedKind::Col0TimesTex3d>;
+            return &eachTriangle<float, &fusedTile<FusedKind::Col0TimesTex3d>>;
         case FusedKind::ReplaceTex3d:
-            return &fusedTile<FusedKind::ReplaceTex3d>;
+            return &eachTriangle<float, &fusedTile<FusedKind::ReplaceTex3d>>;
     }
     return nullptr;
 }

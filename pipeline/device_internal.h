@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "pipeline/stages.h"
 #include "raster/fragment_ops.h"
@@ -51,8 +52,21 @@ struct DrawContext {
     bool inlineOver8 = false;  // RGBA8, ONE/ONE_MINUS_SRC_ALPHA, ADD, exact, half up, no dither
 };
 
+// A tile routine draws the triangles binned to one tile, in submission order, clipped to
+// the tile's rectangle.
 template <class Real>
-using TileFn = void (*)(const DrawContext<Real>&, const RasterTri<Real>&, const Rect&, TileStats&);
+using TileFn = void (*)(const DrawContext<Real>&, std::span<const RasterTri<Real>* const>,
+                        const Rect&, TileStats&);
+
+// A routine that draws one triangle at a time, as a TileFn.
+template <class Real>
+using TriangleFn = void (*)(const DrawContext<Real>&, const RasterTri<Real>&, const Rect&,
+                            TileStats&);
+template <class Real, TriangleFn<Real> F>
+void eachTriangle(const DrawContext<Real>& ctx, std::span<const RasterTri<Real>* const> tris,
+                  const Rect& tile, TileStats& st) {
+    for (const RasterTri<Real>* t : tris) F(ctx, *t, tile, st);
+}
 
 struct Routine {
     const char* name = "";

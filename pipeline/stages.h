@@ -181,7 +181,9 @@ class FragmentStage {
     virtual const char* name() const = 0;
     virtual VaryingSpec inputs() const = 0;
     virtual bool writesDepth() const { return false; }
-    // quads and results have the same length (≤ kQuadBatch), all quads of one triangle.
+    // quads and results have the same length (≤ kQuadBatch). The quads may come from several
+    // triangles (the device batches a tile's quads in rasterisation order): a stage computes
+    // each quad from its own inputs only (FragmentQuad carries position, varyings, facing).
     virtual void run(std::span<const FragmentQuad<float>> quads, const TextureAccess<float>& tex,
                      std::span<FragmentResult<float>> results) const = 0;
     virtual void run(std::span<const FragmentQuad<double>> quads, const TextureAccess<double>& tex,
