@@ -157,33 +157,123 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
     }
 }
 
+// Alpha test, depth test and colour write of the quad at (x, y) with coverage `mask`;
+// z: its interpolated window depths.
 template <class Real>
-void fragmentOps(const DrawContext<Real>& ctx, const FragmentQuad<Real>& q,
+void fragmentOps(const DrawContext<Real>& ctx, int x, int y, uint32_t mask, const Real* zq,
                  const FragmentResult<Real>& r, TileStats& st) {
-    uint32_t m = q.mask & ~r.kill;
-    st.killedStage += pop(q.mask & r.kill);
+    uint32_t m = mask & ~r.kill;
+    st.killedStage += pop(mask & r.kill);
     if (ctx.alpha.enabled && m) {
         const uint32_t m2 = raster::alphaTestQuad<Real>(ctx.alpha, r.color.a, m);
         st.killedAlpha += pop(m) - pop(m2);
         m = m2;
     }
     if (ctx.depth.enabled && m) {
-        const Real* z = ctx.stageWritesDepth ? r.depth : q.pos[2];
-        const uint32_t m2 = raster::depthTestQuad<Real>(ctx.depth, *ctx.fb, q.x, q.y, z, m);
+        const Real* z = ctx.stageWritesDepth ? r.depth : zq;
+        const uint32_t m2 = raster::depthTestQuad<Real>(ctx.depth, *ctx.fb, x, y, z, m);
         st.killedDepth += pop(m) - pop(m2);
         m = m2;
     }
     if (m) {
         if constexpr (sizeof(Real) == sizeof(float)) {
             if (ctx.inlineOver8)
-                writeOver8Quad(*ctx.fb, q.x, q.y, r.color, m);
+                writeOver8Quad(*ctx.fb, x, y, r.color, m);
             else
-                ctx.write(ctx.cw, *ctx.fb, q.x, q.y, r.color, m);
+                ctx.write(ctx.cw, *ctx.fb, x, y, r.color, m);
         } else {
-            ctx.write(ctx.cw, *ctx.fb, q.x, q.y, r.color, m);
+            ctx.write(ctx.cw, *ctx.fb, x, y, r.color, m);
         }
         st.written += pop(m);
     }
+}
+
+// Lane k of quad `src` into lane l of quad `dst`: position and the draw's varyings.
+template <class Real>
+inline void copyLane(const DrawContext<Real>& ctx, const FragmentQuad<Real>& src, int k,
+                     FragmentQuad<Real>& dst, int l) {
+    for (int c = 0; c < 4; ++c) dst.pos[c][l] = src.pos[c][k];
+    for (int j = 0; j < ctx.nslots; ++j) {
+        const int g = ctx.slotGroup[j];
+        for (int c = 0; c < 4; ++c) dst.v[g][c][l] = src.v[g][c][k];
+    }
+}
+
+// The generic routine for a stage whose lanes are independent (DrawContext::compactLanes):
+// only covered fragments are run, packed four to a "quad" in rasterisation order (about
+// half the lanes of small triangles are helper lanes). The results are unpacked to their
+// quads, whose per-fragment operations then run in rasterisation order: the same pixels.
+template <class Real>
+void compactTile(const DrawContext<Real>& ctx, std::span<const RasterTri<Real>* const> tris,
+                 const Rect& tile, TileStats& st) {
+    constexpr int kLanes = kQuadBatch * 4;
+    struct Pending {
+        int x, y;
+        uint32_t mask;
+        Real z[4];
+    };
+    FragmentQuad<Real> q;
+    FragmentQuad<Real> packed[kQuadBatch];
+    FragmentResult<Real> results[kQuadBatch];
+    Pending pending[kLanes];  // a quad has at least one covered lane
+    int nLanes = 0, nPending = 0;
+    auto flush = [&] {
+        const int nq = (nLanes + 3) / 4;
+        // The last quad's unused lanes repeat its first fragment (valid inputs, unused).
+        for (int l = nLanes; l < nq * 4; ++l)
+            copyLane(ctx, packed[nq - 1], 0, packed[nq - 1], l & 3);
+        ctx.stage->run(std::span<const FragmentQuad<Real>>(packed, size_t(nq)), ctx.tex,
+                       std::span<FragmentResult<Real>>(results, size_t(nq)));
+        int l = 0;
+        for (int i = 0; i < nPending; ++i) {
+            const Pending& p = pending[i];
+            FragmentResult<Real> r;
+            r.kill = 0;
+            for (int k = 0; k < 4; ++k) {
+                if (!((p.mask >> k) & 1u)) {
+                    r.color.r[k] = r.color.g[k] = r.color.b[k] = r.color.a[k] = Real(0);
+                    r.depth[k] = Real(0);
+                    continue;
+                }
+                const FragmentResult<Real>& s = results[l >> 2];
+                const int sl = l & 3;
+                r.color.r[k] = s.color.r[sl];
+                r.color.g[k] = s.color.g[sl];
+                r.color.b[k] = s.color.b[sl];
+                r.color.a[k] = s.color.a[sl];
+                r.depth[k] = ctx.stageWritesDepth ? s.depth[sl] : Real(0);
+                r.kill |= ((s.kill >> sl) & 1u) << k;
+                ++l;
+            }
+            fragmentOps(ctx, p.x, p.y, p.mask, p.z, r, st);
+        }
+        nLanes = nPending = 0;
+    };
+    for (const RasterTri<Real>* t : tris)
+        raster::traverseQuads(t->s, tile, ctx.bits,
+                              [&](int qx, int qy, unsigned mask, const raster::QuadEdges& qe) {
+                                  st.fragments += pop(mask);
+                                  interpolateQuad(ctx, *t, qx, qy, mask, qe, q);
+                                  Pending& p = pending[nPending++];
+                                  p.x = qx;
+                                  p.y = qy;
+                                  p.mask = mask;
+                                  for (int k = 0; k < 4; ++k) p.z[k] = q.pos[2][k];
+                                  for (int k = 0; k < 4; ++k) {
+                                      if (!((mask >> k) & 1u)) continue;
+                                      FragmentQuad<Real>& d = packed[nLanes >> 2];
+                                      if ((nLanes & 3) == 0) {
+                                          d.x = qx;
+                                          d.y = qy;
+                                          d.mask = 0xF;
+                                          d.front = q.front;
+                                      }
+                                      copyLane(ctx, q, k, d, nLanes & 3);
+                                      ++nLanes;
+                                  }
+                                  if (nLanes > kLanes - 4) flush();
+                              });
+    if (nPending) flush();
 }
 
 // Quads are batched across the tile's triangles: the fragment stage computes each quad from
@@ -193,13 +283,16 @@ void fragmentOps(const DrawContext<Real>& ctx, const FragmentQuad<Real>& q,
 template <class Real>
 void genericTile(const DrawContext<Real>& ctx, std::span<const RasterTri<Real>* const> tris,
                  const Rect& tile, TileStats& st) {
+    if (ctx.compactLanes) return compactTile(ctx, tris, tile, st);
     FragmentQuad<Real> quads[kQuadBatch];
     FragmentResult<Real> results[kQuadBatch];
     size_t n = 0;
     auto flush = [&] {
         ctx.stage->run(std::span<const FragmentQuad<Real>>(quads, n), ctx.tex,
                        std::span<FragmentResult<Real>>(results, n));
-        for (size_t i = 0; i < n; ++i) fragmentOps(ctx, quads[i], results[i], st);
+        for (size_t i = 0; i < n; ++i)
+            fragmentOps(ctx, quads[i].x, quads[i].y, quads[i].mask, quads[i].pos[2], results[i],
+                        st);
         n = 0;
     };
     for (const RasterTri<Real>* t : tris)
@@ -912,24 +1005,28 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
         setupCtx(ctx);
         ctx.tex = texD;
         ctx.tex.generic = !fastPaths_;
+        ctx.compactLanes = fastPaths_ && in.fstage->lanesIndependent(ctx.tex);
+        const TileFn<double> routine = chosen.f64 ? chosen.f64 : &genericTile<double>;
+        if (ctx.compactLanes && routine == &genericTile<double>) lastRoutine_ = "generic:compact";
         ctx.write = fastPaths_ ? raster::chooseColorWrite<double>(cw)
                                : &raster::writeColorQuadGeneric<double>;
         const auto scratch = scratchPool<double>().acquire();
-        return drawT<double>(in, ctx, chosen.f64 ? chosen.f64 : &genericTile<double>, va, current_,
-                             indices, fb_, *scratch);
+        return drawT<double>(in, ctx, routine, va, current_, indices, fb_, *scratch);
     }
     DrawContext<float> ctx;
     setupCtx(ctx);
     ctx.tex = texF;
     ctx.tex.generic = !fastPaths_;
+    ctx.compactLanes = fastPaths_ && in.fstage->lanesIndependent(ctx.tex);
+    const TileFn<float> routine = useFused ? chosen.f32Fused : chosen.f32;
+    if (ctx.compactLanes && routine == &genericTile<float>) lastRoutine_ = "generic:compact";
     ctx.write =
         fastPaths_ ? raster::chooseColorWrite<float>(cw) : &raster::writeColorQuadGeneric<float>;
     ctx.inlineOver8 =
         fastPaths_ && isOver8(cw.format, cw.blend, cw.eqRgb, cw.eqAlpha, cw.srcRgb, cw.srcAlpha,
                               cw.dstRgb, cw.dstAlpha, cw.colorMask, cw.dither, cw.arith8, cw.tie);
     const auto scratch = scratchPool<float>().acquire();
-    return drawT<float>(in, ctx, useFused ? chosen.f32Fused : chosen.f32, va, current_, indices,
-                        fb_, *scratch);
+    return drawT<float>(in, ctx, routine, va, current_, indices, fb_, *scratch);
 }
 
 }  // namespace tetrast::pipeline

@@ -50,6 +50,8 @@ struct DrawContext {
     raster::ColorWriteParams cw{};
     raster::ColorWriteFn<Real> write = nullptr;
     bool inlineOver8 = false;  // RGBA8, ONE/ONE_MINUS_SRC_ALPHA, ADD, exact, half up, no dither
+    // The generic routine packs covered fragments densely (FragmentStage::lanesIndependent).
+    bool compactLanes = false;
 };
 
 // A tile routine draws the triangles binned to one tile, in submission order, clipped to

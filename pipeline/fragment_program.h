@@ -193,6 +193,14 @@ class FragmentProgramStage final : public FragmentStage {
              std::span<FragmentResult<float>> results) const override;
     void run(std::span<const FragmentQuad<double>> quads, const TextureAccess<double>& tex,
              std::span<FragmentResult<double>> results) const override;
+    // ARB_fragment_program has no derivative instructions; only a lookup whose unit can pick
+    // minification or magnification (min filter ≠ mag filter) reads the quad's other lanes.
+    bool lanesIndependent(const TextureAccess<float>& tex) const override {
+        return lanesIndependentT(tex);
+    }
+    bool lanesIndependent(const TextureAccess<double>& tex) const override {
+        return lanesIndependentT(tex);
+    }
 
     const DecodedFragmentProgram& decoded() const { return *decoded_; }
     FpArith arith() const { return arith_; }
@@ -203,6 +211,18 @@ class FragmentProgramStage final : public FragmentStage {
     template <class Real>
     void runT(std::span<const FragmentQuad<Real>> quads, const TextureAccess<Real>& tex,
               std::span<FragmentResult<Real>> results) const;
+    template <class Real>
+    bool lanesIndependentT(const TextureAccess<Real>& tex) const {
+        for (const FpInstruction& ins : decoded_->code) {
+            if (ins.op != FpOpcode::TEX && ins.op != FpOpcode::TXP && ins.op != FpOpcode::TXB)
+                continue;
+            const auto& u = tex.units[static_cast<size_t>(ins.unit)];
+            if (u.texture && u.texture->target() == ins.target &&
+                u.params.minLinear != u.params.magLinear)
+                return false;
+        }
+        return true;
+    }
     std::shared_ptr<const DecodedFragmentProgram> decoded_;
     FpArith arith_;
     std::vector<double> table_;

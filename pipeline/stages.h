@@ -186,6 +186,12 @@ class FragmentStage {
     // each quad from its own inputs only (FragmentQuad carries position, varyings, facing).
     virtual void run(std::span<const FragmentQuad<float>> quads, const TextureAccess<float>& tex,
                      std::span<FragmentResult<float>> results) const = 0;
+    // true when, with these texture units, every lane's result depends only on that lane's
+    // pos and varyings: not on the other lanes of its quad (no derivative, no LOD choice)
+    // nor on the quad's x, y, mask or facing. The device may then pack the covered fragments
+    // of several quads into the lanes it hands over, and not run helper lanes at all.
+    virtual bool lanesIndependent(const TextureAccess<float>&) const { return false; }
+    virtual bool lanesIndependent(const TextureAccess<double>&) const { return false; }
     virtual void run(std::span<const FragmentQuad<double>> quads, const TextureAccess<double>& tex,
                      std::span<FragmentResult<double>> results) const = 0;
 };

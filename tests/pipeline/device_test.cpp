@@ -16,6 +16,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "pipeline/fragment_program.h"
 #include "raster/interpolate.h"
 
 namespace tetrast::pipeline {
@@ -642,6 +643,51 @@ TEST(Device, ProgrammableOverBlendWriteEqualsTheGenericWrite) {
                 if (std::memcmp(fast.framebuffer().rgba8(x, y), clear, 4) != 0) ++touched;
         EXPECT_GT(touched, 1000) << "seed " << seed;
     }
+}
+
+// An ARB fragment program whose lanes are independent (min filter = mag filter) runs on the
+// covered fragments only, packed across quads and triangles ("generic:compact"); with
+// min ≠ mag the LOD reads the quad's other lanes and the device keeps whole quads. Either way
+// the pixels (colour and depth, under order-dependent blending, KIL, alpha and depth tests,
+// with and without result.depth) equal the generic routine's.
+TEST(Device, CompactedProgramLanesEqualTheGenericRoutine) {
+    const char* kBody =
+        "TEMP a, b;\n"
+        "TXP a, fragment.texcoord[0], texture[0], 3D;\n"
+        "MAD b, fragment.position, 0.01, -0.5;\n"
+        "SUB b.w, fragment.color.x, 0.2;\n"
+        "KIL b.wwww;\n"
+        "MUL b.xyz, a, fragment.color;\n"
+        "MAD result.color, b, 1.5, -0.1;\n"
+        "MOV result.color.w, a.w;\n";
+    int compacted = 0;
+    for (uint32_t seed = 80; seed < 92; ++seed) {
+        RandomScene s = makeScene(seed, true, 250);
+        const bool sameFilters = seed % 3 != 0;
+        s.sampler.minFilter = sameFilters ? raster::TexFilter::Linear : raster::TexFilter::Nearest;
+        s.sampler.magFilter = raster::TexFilter::Linear;
+        const bool writesDepth = seed % 2 == 0;
+        const std::string src = std::string("!!ARBfp1.0\n") + kBody +
+                                (writesDepth ? "MUL result.depth.z, a.x, 0.9;\n" : "") + "END\n";
+        Profile p = Profile::nv3x();
+        p.raster.subpixelBits = 4 + int(seed % 9);
+        Device fast(p), generic(p);
+        generic.setFastPaths(false);
+        for (Device* d : {&fast, &generic}) {
+            d->setFragmentStage(std::make_shared<FragmentProgramStage>(
+                FragmentProgram::assemble(src), FpEnvironment{}, p.fp));
+            if (seed % 4 < 2) d->setDepthTest({true, raster::CompareFunc::Less, true});
+            if (seed % 5 < 2) d->setAlphaTest({true, raster::CompareFunc::Greater, 0.3f});
+        }
+        drawScene(fast, s, 170, 90);
+        drawScene(generic, s, 170, 90);
+        EXPECT_EQ(generic.lastRoutine(), "generic");
+        EXPECT_EQ(fast.lastRoutine(), sameFilters ? "generic:compact" : "generic")
+            << "seed " << seed;
+        compacted += fast.lastRoutine() == "generic:compact";
+        EXPECT_TRUE(fast.framebuffer() == generic.framebuffer()) << "seed " << seed;
+    }
+    EXPECT_EQ(compacted, 8);
 }
 
 TEST(Device, EdgeCasesNeverCrash) {
