@@ -15,6 +15,7 @@
 #include "pipeline/fp_math.h"
 #include "raster/formats.h"
 #include "raster/fp32.h"
+#include "raster/fp32_sse2.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -161,6 +162,9 @@ struct MicroOp {
     using Fn = void (*)(const MicroOp&, const Banks&, int n);
     Fn fn = nullptr;   // nullptr: instruction `ins` runs through textureCompiled or step
     uint16_t ins = 0;  // the instruction (fallbacks)
+    // A run of `group` consecutive micro-ops with the same fn (set on the first of the run
+    // by groupMicroOps): one call of fn runs them all, in order (see grouped).
+    uint8_t group = 1;
     uint32_t dst = 0;
     uint32_t src[8] = {};  // DP4: a.xyzw, b.xyzw; DP3/DPH: a.xyz -, b.xyz(w)
 };
@@ -357,6 +361,74 @@ inline void lanesTo(double* d, int n, F f) {
     }
 }
 
+#if defined(__SSE2__)
+// lanesTo for binary32 on packed doubles: f(l) gives the binary64 results of lanes l and
+// l + 1 (the same operations as the scalar lambdas), four lanes per iteration rounded by
+// roundF32FlushPd4 (= roundTo<Binary32> lane by lane) and saturated by saturatePd
+// (= saturate).  n is a multiple of 4 (whole quads); d may be a source (lanes are read
+// before they are written).
+template <bool Sat, class F>
+inline void lanesTo32(double* d, int n, F f) {
+    for (int l = 0; l < n; l += 4) {
+        __m128d v0 = f(l), v1 = f(l + 2);
+        roundF32FlushPd4(v0, v1);
+        if constexpr (Sat) {
+            v0 = saturatePd(v0);
+            v1 = saturatePd(v1);
+        }
+        _mm_storeu_pd(d + l, v0);
+        _mm_storeu_pd(d + l + 2, v1);
+    }
+}
+
+// The component-wise opcodes with a packed form (FLR and FRC keep the scalar floorF64).
+template <FpOpcode Op>
+constexpr bool kPackedComp =
+    Op == FpOpcode::MOV || Op == FpOpcode::SWZ || Op == FpOpcode::ABS || Op == FpOpcode::ADD ||
+    Op == FpOpcode::SUB || Op == FpOpcode::MUL || Op == FpOpcode::MAD || Op == FpOpcode::LRP ||
+    Op == FpOpcode::CMP || Op == FpOpcode::MIN || Op == FpOpcode::MAX || Op == FpOpcode::SLT ||
+    Op == FpOpcode::SGE;
+
+// compKernel's operation on lanes l, l + 1.  MIN = x > y ? y : x is minpd(y, x) (minpd(a, b)
+// = a < b ? a : b), MAX = x > y ? x : y is maxpd(x, y): the same operand for NaN and ±0.
+// SLT / SGE: cmpltpd / cmpgepd are false for NaN, as < and >=.
+template <FpOpcode Op>
+inline __m128d packedComp(const double* x, const double* y, const double* z, int l) {
+    const __m128d a = _mm_loadu_pd(x + l);
+    if constexpr (Op == FpOpcode::MOV || Op == FpOpcode::SWZ) {
+        return a;
+    } else if constexpr (Op == FpOpcode::ABS) {
+        return _mm_and_pd(a, _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll)));
+    } else {
+        const __m128d b = _mm_loadu_pd(y + l);
+        if constexpr (Op == FpOpcode::ADD) {
+            return _mm_add_pd(a, b);
+        } else if constexpr (Op == FpOpcode::SUB) {
+            return _mm_sub_pd(a, b);
+        } else if constexpr (Op == FpOpcode::MUL) {
+            return _mm_mul_pd(a, b);
+        } else if constexpr (Op == FpOpcode::MAD) {
+            return _mm_add_pd(_mm_mul_pd(a, b), _mm_loadu_pd(z + l));
+        } else if constexpr (Op == FpOpcode::LRP) {
+            return _mm_add_pd(_mm_mul_pd(a, b),
+                              _mm_mul_pd(_mm_sub_pd(_mm_set1_pd(1.0), a), _mm_loadu_pd(z + l)));
+        } else if constexpr (Op == FpOpcode::CMP) {
+            const __m128d neg = _mm_cmplt_pd(a, _mm_setzero_pd());
+            return _mm_or_pd(_mm_and_pd(neg, b), _mm_andnot_pd(neg, _mm_loadu_pd(z + l)));
+        } else if constexpr (Op == FpOpcode::MIN) {
+            return _mm_min_pd(b, a);
+        } else if constexpr (Op == FpOpcode::MAX) {
+            return _mm_max_pd(a, b);
+        } else if constexpr (Op == FpOpcode::SLT) {
+            return _mm_and_pd(_mm_cmplt_pd(a, b), _mm_set1_pd(1.0));
+        } else {
+            static_assert(Op == FpOpcode::SGE);
+            return _mm_and_pd(_mm_cmpge_pd(a, b), _mm_set1_pd(1.0));
+        }
+    }
+}
+#endif
+
 // One component of a component-wise opcode: d[l] = round(op(x[l], y[l], z[l])); the same
 // binary64 operations as `step`.  d may be one of the sources (lane l is read before it is
 // written).
@@ -366,6 +438,12 @@ void compKernel(const MicroOp& m, const Banks& b, int n) {
     const double* x = rd(b, m.src[0]);
     const double* y = rd(b, m.src[1]);
     const double* z = rd(b, m.src[2]);
+#if defined(__SSE2__)
+    if constexpr (A == FpArith::Binary32 && kPackedComp<Op>) {
+        lanesTo32<Sat>(d, n, [&](int l) { return packedComp<Op>(x, y, z, l); });
+        return;
+    }
+#endif
     if constexpr (Op == FpOpcode::MOV || Op == FpOpcode::SWZ) {
         lanesTo<A, Sat>(d, n, [&](int l) { return x[l]; });
     } else if constexpr (Op == FpOpcode::ABS) {
@@ -402,6 +480,45 @@ template <FpArith A, FpOpcode Op, bool Sat>
 void scalarKernel(const MicroOp& m, const Banks& b, int n) {
     double* d = wr(b, m.dst);
     const double* x = rd(b, m.src[0]);
+#if defined(__SSE2__)
+    // Binary32: the same operations two lanes at a time (fpRcp = 1/x; fpRsq as rsqLanes;
+    // the dot products summed left to right), rounded by lanesTo32.
+    if constexpr (A == FpArith::Binary32 && Op == FpOpcode::RCP) {
+        const __m128d one = _mm_set1_pd(1.0);
+        lanesTo32<Sat>(d, n, [&](int l) { return _mm_div_pd(one, _mm_loadu_pd(x + l)); });
+        return;
+    } else if constexpr (A == FpArith::Binary32 && Op == FpOpcode::RSQ) {
+        const __m128d one = _mm_set1_pd(1.0);
+        const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll));
+        lanesTo32<Sat>(d, n, [&](int l) {
+            const __m128d v = _mm_loadu_pd(x + l);
+            const __m128d r = _mm_div_pd(one, _mm_sqrt_pd(_mm_and_pd(v, magnitude)));
+            const __m128d nan = _mm_cmpunord_pd(v, v);  // NaN stays as is
+            return _mm_or_pd(_mm_and_pd(nan, v), _mm_andnot_pd(nan, r));
+        });
+        return;
+    } else if constexpr (A == FpArith::Binary32 && Op == FpOpcode::LG2) {
+        double t[kLanes];
+        log2F64Lanes(x, t, n);
+        lanesTo32<Sat>(d, n, [&](int l) { return _mm_loadu_pd(t + l); });
+        return;
+    } else if constexpr (A == FpArith::Binary32 &&
+                         (Op == FpOpcode::DP3 || Op == FpOpcode::DP4 || Op == FpOpcode::DPH)) {
+        const double *a0 = x, *a1 = rd(b, m.src[1]), *a2 = rd(b, m.src[2]);
+        const double *b0 = rd(b, m.src[4]), *b1 = rd(b, m.src[5]), *b2 = rd(b, m.src[6]);
+        const double *a3 = rd(b, m.src[3]), *b3 = rd(b, m.src[7]);
+        lanesTo32<Sat>(d, n, [&](int l) {
+            auto ld = [l](const double* p) { return _mm_loadu_pd(p + l); };
+            __m128d acc = _mm_mul_pd(ld(a0), ld(b0));
+            acc = _mm_add_pd(acc, _mm_mul_pd(ld(a1), ld(b1)));
+            acc = _mm_add_pd(acc, _mm_mul_pd(ld(a2), ld(b2)));
+            if constexpr (Op == FpOpcode::DP4) acc = _mm_add_pd(acc, _mm_mul_pd(ld(a3), ld(b3)));
+            if constexpr (Op == FpOpcode::DPH) acc = _mm_add_pd(acc, ld(b3));
+            return acc;
+        });
+        return;
+    }
+#endif
     if constexpr (Op == FpOpcode::RCP) {
         lanesTo<A, Sat>(d, n, [&](int l) { return fpRcp(x[l]); });
     } else if constexpr (Op == FpOpcode::RSQ) {
@@ -463,12 +580,23 @@ void negKernel(const MicroOp& m, const Banks& b, int n) {
     for (int l = 0; l < n; ++l) d[l] = -x[l];
 }
 
+// The registered form of a kernel: micro-op m and the group − 1 that follow it (same kernel),
+// one after the other exactly as separate calls would run them — one indirect call per run
+// of equal kernels (the components of an instruction, consecutive RCPs, ...).
+template <void (*One)(const MicroOp&, const Banks&, int)>
+void grouped(const MicroOp& m, const Banks& b, int n) {
+    const MicroOp* p = &m;
+    for (int j = 0; j < m.group; ++j) One(p[j], b, n);
+}
+constexpr MicroOp::Fn kCopyOp = &grouped<&copyKernel>;
+constexpr MicroOp::Fn kNegOp = &grouped<&negKernel>;
+
 template <FpArith A, bool Sat>
 MicroOp::Fn kernelFor(FpOpcode op) {
     switch (op) {
 #define TETRAST_FP_COMP(OP) \
     case FpOpcode::OP:      \
-        return &compKernel<A, FpOpcode::OP, Sat>;
+        return &grouped<&compKernel<A, FpOpcode::OP, Sat>>;
         TETRAST_FP_COMP(MOV)
         TETRAST_FP_COMP(SWZ)
         TETRAST_FP_COMP(ABS)
@@ -487,7 +615,7 @@ MicroOp::Fn kernelFor(FpOpcode op) {
 #undef TETRAST_FP_COMP
 #define TETRAST_FP_SCALAR(OP) \
     case FpOpcode::OP:        \
-        return &scalarKernel<A, FpOpcode::OP, Sat>;
+        return &grouped<&scalarKernel<A, FpOpcode::OP, Sat>>;
         TETRAST_FP_SCALAR(RCP)
         TETRAST_FP_SCALAR(RSQ)
         TETRAST_FP_SCALAR(EX2)
@@ -509,7 +637,7 @@ MicroOp::Fn kernelFor(FpArith a, FpOpcode op, bool sat) {
     // parameters and texels are rounded when loaded, results when written, and the format
     // is closed under negation), on which roundTo is the identity: MOV and SWZ without _SAT
     // are copies.
-    if ((op == FpOpcode::MOV || op == FpOpcode::SWZ) && !sat) return &copyKernel;
+    if ((op == FpOpcode::MOV || op == FpOpcode::SWZ) && !sat) return kCopyOp;
     switch (a) {
         case FpArith::Binary32:
             return sat ? kernelFor<FpArith::Binary32, true>(op)
@@ -558,7 +686,7 @@ void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
         const uint32_t ref = registerRef(o.file, o.index, o.comp[c]);
         if (!o.neg[c]) return ref;
         MicroOp m;
-        m.fn = &negKernel;
+        m.fn = kNegOp;
         m.dst = auxRef();
         m.src[0] = ref;
         cp.ops.push_back(m);
@@ -606,7 +734,7 @@ void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
                 for (int c = 0; c < 4; ++c) {
                     if (((ci.mask >> c) & 1) == 0) continue;
                     MicroOp m;
-                    m.fn = &copyKernel;
+                    m.fn = kCopyOp;
                     m.dst = target[c];
                     m.src[0] = comp[c].dst;
                     cp.ops.push_back(m);
@@ -638,12 +766,21 @@ void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
                 cp.ops.push_back(m);
             } else {
                 MicroOp copy;
-                copy.fn = &copyKernel;
+                copy.fn = kCopyOp;
                 copy.dst = registerRef(dstFile, ci.dstIndex, c);
                 copy.src[0] = m.dst;
                 cp.ops.push_back(copy);
             }
         }
+    }
+    // Runs of equal kernels become groups (a group runs its micro-ops in program order, so
+    // any run may be grouped, across instructions too).
+    for (size_t i = 0; i < cp.ops.size();) {
+        size_t j = i + 1;
+        if (cp.ops[i].fn != nullptr)
+            while (j < cp.ops.size() && cp.ops[j].fn == cp.ops[i].fn && j - i < 255) ++j;
+        cp.ops[i].group = static_cast<uint8_t>(j - i);
+        i = j;
     }
 }
 
@@ -1059,6 +1196,7 @@ struct Interp {
             const MicroOp& m = cp.ops[j];
             if (m.fn != nullptr) {
                 m.fn(m, banks, n);
+                j += m.group - 1u;
                 continue;
             }
             const CInstruction& ci = cp.code[m.ins];

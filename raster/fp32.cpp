@@ -228,52 +228,63 @@ double log2F64(double x) {
     return log2F64Normal(x);
 }
 
-void log2F64Lanes(const double* x, double* out, int n) {
-    int i = 0;
-    int outside = 0;  // some lane is outside log2F64Normal's domain
 #if defined(__SSE2__)
-    // log2F64Normal (bias 1023) operation for operation.
+namespace {
+// log2F64Normal (bias 1023) operation for operation on K vectors of two lanes each, the K
+// dependency chains (a division and a 15-step Horner recurrence each) written interleaved
+// so that they overlap in the pipeline: one chain alone is latency bound.  Returns the
+// movemask bits of the lanes outside log2F64Normal's domain.
+template <size_t K>
+inline int log2Vectors(const double* x, double* out) {
     const __m128d one = _mm_set1_pd(1.0), half = _mm_set1_pd(0.5);
     const __m128d two52 = _mm_set1_pd(4503599627370496.0), bias = _mm_set1_pd(1023.0);
     const __m128d sqrt2 = _mm_set1_pd(1.4142135623730951);
     const __m128i two52Bits = _mm_set1_epi64x(0x4330000000000000ll);
     const __m128i mantMask = _mm_set1_epi64x(0x000FFFFFFFFFFFFFll);
     const __m128i oneBits = _mm_set1_epi64x(0x3FF0000000000000ll);
-    auto c = [](double v) { return _mm_set1_pd(v); };
     const __m128d minNormal = _mm_set1_pd(0x1p-1022);
     const __m128d maxFinite = _mm_set1_pd(std::numeric_limits<double>::max());
-    for (; i + 2 <= n; i += 2) {
-        const __m128d v = _mm_loadu_pd(x + i);
+    int outside = 0;
+    __m128d e[K], t[K], s2[K], sum[K];
+    for (size_t k = 0; k < K; ++k) {
+        const __m128d v = _mm_loadu_pd(x + 2 * k);
         // isPositiveNormal64 as comparisons (NaN fails both).
         outside |= 3 & ~_mm_movemask_pd(
                            _mm_and_pd(_mm_cmpge_pd(v, minNormal), _mm_cmple_pd(v, maxFinite)));
         const __m128i b = _mm_castpd_si128(v);
-        __m128d e = _mm_castsi128_pd(_mm_or_si128(two52Bits, _mm_srli_epi64(b, 52)));
-        e = _mm_sub_pd(_mm_sub_pd(e, two52), bias);
+        e[k] = _mm_castsi128_pd(_mm_or_si128(two52Bits, _mm_srli_epi64(b, 52)));
+        e[k] = _mm_sub_pd(_mm_sub_pd(e[k], two52), bias);
         __m128d m = _mm_castsi128_pd(_mm_or_si128(_mm_and_si128(b, mantMask), oneBits));
         const __m128d high = _mm_cmpgt_pd(m, sqrt2);
         m = _mm_mul_pd(m, _mm_or_pd(_mm_and_pd(high, half), _mm_andnot_pd(high, one)));
-        e = _mm_add_pd(e, _mm_and_pd(high, one));
-        const __m128d t = _mm_div_pd(_mm_sub_pd(m, one), _mm_add_pd(m, one));
-        const __m128d s2 = _mm_mul_pd(t, t);
-        __m128d sum = c(1.0 / 29.0);
-        sum = _mm_add_pd(c(1.0 / 27.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 25.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 23.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 21.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 19.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 17.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 15.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 13.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 11.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 9.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 7.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 5.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(c(1.0 / 3.0), _mm_mul_pd(s2, sum));
-        sum = _mm_add_pd(one, _mm_mul_pd(s2, sum));
-        const __m128d lnm = _mm_mul_pd(_mm_mul_pd(c(2.0), t), sum);
-        _mm_storeu_pd(out + i, _mm_add_pd(e, _mm_mul_pd(lnm, c(1.4426950408889634074))));
+        e[k] = _mm_add_pd(e[k], _mm_and_pd(high, one));
+        t[k] = _mm_div_pd(_mm_sub_pd(m, one), _mm_add_pd(m, one));
+        s2[k] = _mm_mul_pd(t[k], t[k]);
+        sum[k] = _mm_set1_pd(1.0 / 29.0);
     }
+    static constexpr double kCoef[14] = {1.0 / 27.0, 1.0 / 25.0, 1.0 / 23.0, 1.0 / 21.0, 1.0 / 19.0,
+                                         1.0 / 17.0, 1.0 / 15.0, 1.0 / 13.0, 1.0 / 11.0, 1.0 / 9.0,
+                                         1.0 / 7.0,  1.0 / 5.0,  1.0 / 3.0,  1.0};
+    for (size_t j = 0; j < 14; ++j) {
+        const __m128d cj = _mm_set1_pd(kCoef[j]);
+        for (size_t k = 0; k < K; ++k) sum[k] = _mm_add_pd(cj, _mm_mul_pd(s2[k], sum[k]));
+    }
+    for (size_t k = 0; k < K; ++k) {
+        const __m128d lnm = _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(2.0), t[k]), sum[k]);
+        _mm_storeu_pd(out + 2 * k,
+                      _mm_add_pd(e[k], _mm_mul_pd(lnm, _mm_set1_pd(1.4426950408889634074))));
+    }
+    return outside;
+}
+}  // namespace
+#endif
+
+void log2F64Lanes(const double* x, double* out, int n) {
+    int i = 0;
+    int outside = 0;  // some lane is outside log2F64Normal's domain
+#if defined(__SSE2__)
+    for (; i + 8 <= n; i += 8) outside |= log2Vectors<4>(x + i, out + i);
+    for (; i + 2 <= n; i += 2) outside |= log2Vectors<1>(x + i, out + i);
 #endif
     for (; i < n; ++i) {
         out[i] = log2F64Normal(x[i]);
