@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #ifdef __GLIBC__
@@ -59,6 +60,20 @@ void parallelFor(size_t n, size_t grain, const std::function<void(size_t, size_t
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, n, grain),
         [&](const tbb::blocked_range<size_t>& r) { fn(r.begin(), r.end()); },
+        tbb::simple_partitioner());
+}
+
+void parallelForDynamic(size_t n, const std::function<void(size_t)>& fn) {
+    if (n == 0) return;
+    std::atomic<size_t> next{0};
+    const size_t workers =
+        std::min(n, static_cast<size_t>(std::max(1, tbb::this_task_arena::max_concurrency())));
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, workers, 1),
+        [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t w = r.begin(); w < r.end(); ++w)
+                for (size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) fn(i);
+        },
         tbb::simple_partitioner());
 }
 

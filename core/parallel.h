@@ -16,6 +16,11 @@ int threadCount();
 // Calls fn(begin, end) on disjoint chunks of [0, n) of at most `grain` items.
 void parallelFor(size_t n, size_t grain, const std::function<void(size_t, size_t)>& fn);
 
+// Calls fn(i) for every i in [0, n): the workers claim items one at a time in ascending
+// order as they become free (list scheduling). Given heaviest first, the longest item is
+// started first instead of perhaps last. fn's outputs must be disjoint per item.
+void parallelForDynamic(size_t n, const std::function<void(size_t)>& fn);
+
 // Prints a progress bar to stderr when it is a terminal; silent otherwise.
 class Progress {
   public:

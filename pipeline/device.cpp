@@ -473,7 +473,7 @@ struct Scratch {
     UninitVector<Real> post;
     std::vector<PrimOut<Real>> chunks;
     UninitVector<uint32_t> chunkBins;  // [chunk][tile] counts, then fill positions
-    UninitVector<uint32_t> binStart, activeTiles;
+    UninitVector<uint32_t> binStart, activeTiles, schedule;
     UninitVector<const RasterTri<Real>*> binItems;
     std::vector<TileStats> tileStats;
 };
@@ -813,22 +813,31 @@ DrawStats drawT(const DrawInputs& in, DrawContext<Real>& ctx, TileFn<Real> routi
     });
     stats.tilesTouched = activeTiles.size();
 
+    // Tiles are independent (own pixels, own statistics): drawn in any order, the busiest
+    // first (binned triangles as the cost estimate) so that no long tile starts last.
+    auto& schedule = sc.schedule;
+    schedule.resize(activeTiles.size());
+    for (uint32_t i = 0; i < schedule.size(); ++i) schedule[i] = i;
+    auto binned = [&](uint32_t i) {
+        return binStart[activeTiles[i] + 1] - binStart[activeTiles[i]];
+    };
+    std::stable_sort(schedule.begin(), schedule.end(),
+                     [&](uint32_t a, uint32_t b) { return binned(a) > binned(b); });
     sc.tileStats.assign(activeTiles.size(), TileStats{});
-    parallelFor(activeTiles.size(), 1, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) {
-            const uint32_t tile = activeTiles[i];
-            const int tx = int(tile) % tilesX, ty = int(tile) / tilesX;
-            Rect r{tx * kTileSize, ty * kTileSize, std::min((tx + 1) * kTileSize, fb.width()),
-                   std::min((ty + 1) * kTileSize, fb.height())};
-            r.x0 = std::max(r.x0, in.rs.scissor.x0);
-            r.y0 = std::max(r.y0, in.rs.scissor.y0);
-            r.x1 = std::min(r.x1, in.rs.scissor.x1);
-            r.y1 = std::min(r.y1, in.rs.scissor.y1);
-            routine(ctx,
-                    std::span<const RasterTri<Real>* const>(sc.binItems.data() + binStart[tile],
-                                                            binStart[tile + 1] - binStart[tile]),
-                    r, sc.tileStats[i]);
-        }
+    parallelForDynamic(schedule.size(), [&](size_t j) {
+        const size_t i = schedule[j];
+        const uint32_t tile = activeTiles[i];
+        const int tx = int(tile) % tilesX, ty = int(tile) / tilesX;
+        Rect r{tx * kTileSize, ty * kTileSize, std::min((tx + 1) * kTileSize, fb.width()),
+               std::min((ty + 1) * kTileSize, fb.height())};
+        r.x0 = std::max(r.x0, in.rs.scissor.x0);
+        r.y0 = std::max(r.y0, in.rs.scissor.y0);
+        r.x1 = std::min(r.x1, in.rs.scissor.x1);
+        r.y1 = std::min(r.y1, in.rs.scissor.y1);
+        routine(ctx,
+                std::span<const RasterTri<Real>* const>(sc.binItems.data() + binStart[tile],
+                                                        binStart[tile + 1] - binStart[tile]),
+                r, sc.tileStats[i]);
     });
     for (const auto& ts : sc.tileStats) {
         stats.fragments += ts.fragments;
