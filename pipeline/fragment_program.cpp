@@ -232,11 +232,12 @@ CShape shapeOf(FpOpcode op) {
     }
 }
 
-// Source components instruction `ins` of shape `sh` reads from source i.
-uint8_t componentsRead(const FpInstruction& ins, CShape sh, int i) {
+// Source components instruction `ins` of shape `sh` reads from source i when it writes the
+// components `mask`.
+uint8_t componentsRead(const FpInstruction& ins, CShape sh, int i, uint8_t mask) {
     switch (sh) {
         case CShape::CompWise:
-            return ins.dst.mask;
+            return mask;
         case CShape::Scalar:
             return 0x1;
         case CShape::Dot:
@@ -252,6 +253,43 @@ uint8_t componentsRead(const FpInstruction& ins, CShape sh, int i) {
 
 void buildMicroOps(FpCompiledProgram& cp, FpArith arith);
 
+// Per instruction, the components of its destination the compiled routine computes: for a
+// temporary written by a compiled shape, those some later instruction reads before they are
+// written again (temporaries die at END, so the others never reach an output); all written
+// components otherwise.  A backward liveness pass over the straight-line code, with the reads
+// of `componentsRead` (a `step` instruction fetches all four swizzled components).
+std::vector<uint8_t> liveWriteMasks(const DecodedFragmentProgram& d) {
+    std::vector<uint8_t> masks(d.code.size());
+    std::vector<uint8_t> live(size_t(d.tempsUsed), 0);
+    for (size_t k = d.code.size(); k-- > 0;) {
+        const FpInstruction& ins = d.code[k];
+        const CShape sh = shapeOf(ins.op);
+        uint8_t mask = ins.dst.mask;
+        if (ins.op != FpOpcode::KIL && ins.dst.file == VpFile::Temp) {
+            uint8_t surely = mask;  // XPD keeps w, SCS keeps z and w
+            if (ins.op == FpOpcode::XPD) surely &= 0x7;
+            if (ins.op == FpOpcode::SCS) surely &= 0x3;
+            if (sh != CShape::Step) mask &= live[ins.dst.index];
+            live[ins.dst.index] &= uint8_t(~surely);
+        }
+        masks[k] = mask;
+        // An ALU instruction left with nothing to write reads nothing either.
+        if (mask == 0 && (sh == CShape::CompWise || sh == CShape::Scalar || sh == CShape::Dot))
+            continue;
+        for (int i = 0; i < ins.srcCount; ++i) {
+            const VpSrc& src = ins.src[i];
+            if (src.file != VpFile::Temp) continue;
+            const uint8_t need = componentsRead(ins, sh, i, mask);
+            for (int c = 0; c < 4; ++c) {
+                const uint8_t sel = src.swizzle[c];
+                if ((need >> c & 1) && sel != kSelZero && sel != kSelOne)
+                    live[src.index] |= uint8_t(1u << sel);
+            }
+        }
+    }
+    return masks;
+}
+
 std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentProgram& d,
                                                         const std::vector<double>& table,
                                                         FpArith arith) {
@@ -259,12 +297,14 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
     cp->attribComps.assign(kFpAttribs, 0);
     cp->tempZero.assign(size_t(d.tempsUsed), 0);
     std::vector<uint8_t> written(size_t(d.tempsUsed), 0);
-    for (const FpInstruction& ins : d.code) {
+    const std::vector<uint8_t> liveMasks = liveWriteMasks(d);
+    for (size_t k = 0; k < d.code.size(); ++k) {
+        const FpInstruction& ins = d.code[k];
         CInstruction ci;
         ci.shape = shapeOf(ins.op);
         ci.op = ins.op;
         ci.saturate = ins.saturate;
-        ci.mask = ins.dst.mask;
+        ci.mask = liveMasks[k];
         ci.dstTemp = ins.dst.file == VpFile::Temp ? 1 : 0;
         ci.dstIndex = ins.dst.index;
         ci.srcCount = ins.srcCount;
@@ -275,7 +315,7 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
             COperand& o = ci.src[i];
             o.file = s.file;
             o.index = s.index;
-            const uint8_t need = componentsRead(ins, ci.shape, i);
+            const uint8_t need = componentsRead(ins, ci.shape, i, ci.mask);
             for (int c = 0; c < 4; ++c) {
                 const uint8_t sel = s.swizzle[c];
                 const bool neg = ((s.negate >> c) & 1) != 0;
@@ -1104,6 +1144,20 @@ struct Interp {
         bool projective;
         // Quad b's coordinates as `texture` forms them (TXP: each divided by q, rounded).
         void quad(int b, QuadCoords<Real>& qc) const {
+#if defined(__SSE2__)
+            if constexpr (std::is_same_v<Real, float>) {
+                if (!projective) {  // static_cast<float> four lanes at a time (cvtpd2ps)
+                    auto narrow = [b](const double* p, float* out) {
+                        _mm_storeu_ps(out, _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(p + b)),
+                                                         _mm_cvtpd_ps(_mm_loadu_pd(p + b + 2))));
+                    };
+                    narrow(x, qc.s);
+                    narrow(y, qc.t);
+                    narrow(z, qc.r);
+                    return;
+                }
+            }
+#endif
             for (int k = 0; k < 4; ++k) {
                 double cx = x[b + k], cy = y[b + k], cz = z[b + k];
                 if (projective) {

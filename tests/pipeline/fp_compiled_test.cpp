@@ -339,6 +339,56 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnPairedHiloLookups) {
     }
 }
 
+// The compiled routine computes only the components of a temporary some later instruction
+// reads before overwriting them (temporaries die at END).  Programs with dead writes next to
+// every way a component stays live: read by a later compiled instruction, fetched whole by a
+// `step` instruction (LIT, XPD, DST, TXB, KIL read all four swizzled components), read by a
+// scalar or dot product, partly overwritten, a whole instruction dead, lookups with dead
+// components (the kraus lut=hilo shape) — bit for bit against the generic interpreter.
+TEST(FragmentProgramCompiled, DeadTemporaryWritesAreSkippedWithoutChangingResults) {
+    const Textures tx;
+    TextureAccess<float> texF;
+    TextureAccess<double> texD;
+    texF.units[0] = {&tx.t2, raster::deriveSampler(tx.t2, tx.ss, {})};
+    texF.units[1] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
+    texD.units[0] = {&tx.t2, texF.units[0].params};
+    texD.units[1] = {&tx.t3, texF.units[1].params};
+    const std::string head =
+        "!!ARBfp1.0\nTEMP t0, t1, t2;\nPARAM m = {0.75, 0.125, -0.5, 2};\n"
+        "MAD t0, fragment.texcoord[0], m.x, m.y;\n";
+    const std::vector<std::string> bodies = {
+        "TEX t1, t0, texture[1], 3D;\nTEX t2, t0, texture[1], 3D;\nMOV t1.zw, t2.xxxy;\n"
+        "MUL result.color, t1, m;\n",
+        "MUL t1, t0, m;\nMOV t1.x, m.w;\nLIT t2, t1;\nMOV result.color, t2;\n",
+        "ADD t1, t0, m;\nMOV t1.xy, m;\nXPD t2, t1, t0;\nMOV result.color, t2;\n",
+        "MUL t1, t0, m;\nMOV t1.xyz, m;\nDST t2, t1, t1;\nMOV result.color, t2;\n",
+        "RCP t1.x, t0.x;\nRCP t1.x, t0.y;\nMOV result.color, t1.x;\n",
+        "DP3 t1, t0, t0;\nMOV t1.yz, m;\nMOV result.color, t1;\n",
+        "MUL t2, t0, m;\nMOV t2, m;\nKIL t0;\nMOV result.color, t2;\n",
+        "MUL t2, -t0, m;\nKIL t2.wzyx;\nMOV t2, m;\nMOV result.color, t2;\n",
+        "MUL t1, t0, m;\nRSQ t2.x, t1.w;\nMOV t1.w, m.x;\nADD result.color, t1, t2.x;\n",
+        "MUL t1, t0, m;\nTXB t2, t1, texture[0], 2D;\nMOV t1, m;\nADD result.color, t1, t2;\n",
+        "SUB t1, t0, m;\nMAD t1.xz, t1, t1, m;\nMOV t2.yw, t1;\nMOV t1, t0;\n"
+        "MOV result.color, t2.wzyx;\n",
+        "MUL t1, t0, m;\nMUL t1, t1.wzyx, t1;\nMOV result.color.xy, t1;\n",
+        "TEX t1, t0, texture[0], 2D;\nMOV t1.xyzw, t0;\nMOV result.color, t1;\n",
+    };
+    std::mt19937_64 rng(404);
+    for (const std::string& body : bodies) {
+        const std::string src = head + body + "END\n";
+        SCOPED_TRACE(src);
+        for (FpArith a : kAllArith) {
+            FpEnvironment env;
+            const FragmentProgramStage stage(FragmentProgram::assemble(src, "dead.fp"), env,
+                                             knobs(a));
+            SCOPED_TRACE(fpArithName(a));
+            compareOnRandomInputs<float>(stage, texF, rng, src);
+            compareOnRandomInputs<double>(stage, texD, rng, src);
+            if (HasFatalFailure()) return;
+        }
+    }
+}
+
 // Components of result.color a program never writes are (0, 0, 0, 1) in both routines, also
 // right after a program that wrote other values there on this thread (the register file is
 // per thread and reused; the compiled routine fills only the unwritten components).
