@@ -191,6 +191,40 @@ void BM_Trilinear3DHilo16(benchmark::State& state) {
 }
 BENCHMARK(BM_Trilinear3DHilo16)->Arg(0)->Arg(1);
 
+// The pt/kraus pair lookup: two 256×256×16 HILO16 tables (8 MB together, as the Kraus
+// fragment program's two 3D tables) at the same coordinates, through
+// sampleTrilinearHilo16Pair. Arg 0: the coherent slice sweep; arg 1: random coordinates
+// (every quad somewhere else in the tables: the cache-miss bound).
+void BM_Trilinear3DHilo16Pair(benchmark::State& state) {
+    const tr::Texture tex0 = makeHiloVolume(256, 16);
+    tr::Texture tex1(tr::TexTarget::Tex3D, tr::TexFormat::HILO16, 256, 256, 16);
+    {
+        std::vector<uint8_t> raw(tex1.texelCount() * 4);
+        std::mt19937 rng(6);
+        for (auto& b : raw) b = static_cast<uint8_t>(rng() & 0xFF);
+        tex1.uploadRaw(raw);
+    }
+    tr::SamplerState st;
+    st.minFilter = st.magFilter = tr::TexFilter::Linear;
+    st.wrap = {tr::WrapMode::ClampToEdge, tr::WrapMode::ClampToEdge, tr::WrapMode::ClampToEdge};
+    const auto p0 = tr::deriveSampler(tex0, st, {}, tr::TexConsumer::FragmentProgram);
+    const auto p1 = tr::deriveSampler(tex1, st, {}, tr::TexConsumer::FragmentProgram);
+    const bool random = state.range(0) != 0;
+    const auto coords = random ? makeCoords(4096) : makeSliceCoords();
+    const size_t wrap = coords.size() - 1;
+    tr::QuadColor<float> out0{}, out1{};
+    size_t i = 0;
+    for (auto _ : state) {
+        tr::sampleTrilinearHilo16Pair(p0, tex0, p1, tex1, coords[i], out0, out1);
+        benchmark::DoNotOptimize(out0);
+        benchmark::DoNotOptimize(out1);
+        i = (i + 1) & wrap;
+    }
+    state.SetLabel(random ? "random" : "slice");
+    state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
+}
+BENCHMARK(BM_Trilinear3DHilo16Pair)->Arg(0)->Arg(1);
+
 void blendBench(benchmark::State& state, bool fast,
                 tr::ColorFormat format = tr::ColorFormat::RGBA8) {
     tr::BlendState b;

@@ -987,17 +987,14 @@ struct EdgeLaneInputs {
 };
 
 // Σ (wx·wy·wz)·byte of the 8 taps of lane L for each of the 4 bytes of a 4-byte texel, as
-// 4 × uint32 (each ≤ 255·2^(3b) < 2^32), not yet rounded. Flip: XOR 0x80 into bytes 1 and 3
-// of every texel first (the high bytes of two 16-bit components: SIGNED_HILO16 read as
-// offset-binary, see trilinearHilo16Sse).
-template <int L, bool Flip = false>
+// 4 × uint32 (each ≤ 255·2^(3b) < 2^32), not yet rounded.
+template <int L>
 inline __m128i trilinearLaneSums(const EdgeLaneInputs& in) noexcept {
     const __m128i zero = _mm_setzero_si128();
     const __m128i wx = pairWeights<L>(in.wx), wy = pairWeights<L>(in.wy);
     __m128i m[4];
     for (int r = 0; r < 4; ++r) {
-        __m128i t = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in.row[L][r]));
-        if constexpr (Flip) t = _mm_xor_si128(t, _mm_set1_epi32(static_cast<int>(0x80008000u)));
+        const __m128i t = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(in.row[L][r]));
         m[r] = _mm_mullo_epi16(_mm_unpacklo_epi8(t, zero), wx);
     }
     __m128i y[2];
@@ -1073,92 +1070,183 @@ void trilinearEdgeSse(const SamplerParams& p, const Texture& tex, const QuadCoor
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out), packed);
 }
 
-// HILO16 / SIGNED_HILO16 (two 16-bit components, 4 bytes a texel) on the RGBA8 kernel: with
-// a 16-bit code c = 256·h + l split into its bytes, the exact sum the generic routine forms
-// is S = Σ w·c = 256·Σ w·h + Σ w·l, and each byte sum is the RGBA8 kernel's (< 2^32, see
-// trilinearLaneSums). S < 2^40 is formed in 64-bit lanes, then (S + 2^(3b−1)) >> 3b as in
-// sampleLinearFixed (≤ 65535: S ≤ 65535·2^(3b), so the result-grid clamp never acts).
-// SIGNED_HILO16: c + 32768 = c XOR 0x8000 is an unsigned code u, and
-// Σ w·c = Σ w·u − 32768·2^(3b) (the weights sum to 2^(3b)), a multiple of 2^(3b): the
-// rounded code is round(Σ w·u) − 32768 exactly (in [−32768, 32767], so no clamp either).
-// Returns the codes of lane L as 64-bit lanes [hi, lo].
-template <int L, bool Signed>
-inline __m128i hiloLaneCodes(const EdgeLaneInputs& in, __m128i shiftCount, __m128i half) noexcept {
-    const __m128i s = trilinearLaneSums<L, Signed>(in);  // bytes [hl, hh, ll, lh]
-    const __m128i lowBytes = _mm_and_si128(s, _mm_set_epi32(0, -1, 0, -1));
-    const __m128i highBytes = _mm_srli_epi64(s, 32);
-    const __m128i S = _mm_add_epi64(lowBytes, _mm_slli_epi64(highBytes, 8));
-    return _mm_srl_epi64(_mm_add_epi64(S, half), shiftCount);
+// HILO16 / SIGNED_HILO16 (two 16-bit components, 4 bytes a texel), CLAMP_TO_EDGE, width ≥ 2:
+// the exact sum S = Σ wx·wy·wz·c of sampleLinearFixed, formed on the 16-bit codes with
+// PMADDWD, for one or two tables at the same coordinates (same size and weight bits: the
+// axes, weights and texel offsets are shared, only the texel base differs).
+//  * Codes are read as signed int16 c': SIGNED_HILO16 as stored, HILO16 XOR 0x8000
+//    (c' = c − 32768). With P_ij = wx_i·wy_j (the 2D weights, Σ P = 2^(2b)), the bias
+//    32768·2^(2b) turns Σ P·c' back into the non-negative Σ P·(c' + 32768) ≤ 65535·2^(2b)
+//    < 2^32 (= Σ P·c for HILO16, = Σ P·c + 32768·2^(2b) for SIGNED_HILO16).
+//  * y first: the taps (x_i, y_0) and (x_i, y_1) of one component are adjacent after
+//    PUNPCKLWD of the two rows, so one PMADDWD forms Σ_j P_ij·c' for x_0 and x_1, both
+//    components. P_ij ≤ 2^16 does not fit int16, so it is split into bytes
+//    P = 256·h + l (h ≤ 256, l ≤ 255): Σ P·c' = 256·Σ h·c' + Σ l·c'. Each PMADDWD is exact
+//    (|c'·h| ≤ 2^23, two products ≤ 2^24); the combination, the x sum and the bias are
+//    formed modulo 2^32, which is exact because the biased result lies in [0, 2^32).
+//  * z: T_k (k = 0, 1; < 2^32 unsigned) × wz_k with PMULUDQ, S = T_0·wz_0 + T_1·wz_1
+//    ≤ 65535·2^(3b) < 2^40 in 64-bit lanes, then (S + 2^(3b−1)) >> 3b as sampleLinearFixed
+//    (≤ 65535, so the result-grid clamp never acts); SIGNED_HILO16 subtracts 32768 after
+//    the rounding (the bias is a multiple of 2^(3b), so this is exact).
+//  * x: the pair base min(i0, n−2) with the weight moved to the tap holding texel i0, as
+//    edgeLaneInputs. Heights/depths of 1 (1D/2D) give weights (2^b, 0) on coinciding rows:
+//    S is the generic sum times 2^((3−dims)·b), the same rounded code.
+struct HiloLaneInputs {
+    __m128i wh[4], wl[4];  // lane → int16 [h00 h01 h00 h01 h10 h11 h10 h11] (l: low bytes)
+    __m128i wz[4];         // lane → [wz0, ·, wz1, ·] (32-bit)
+    uint64_t off[4][4];    // row (j, k) = (0,0), (1,0), (0,1), (1,1) → lane → byte offset
+};
+
+// (a_l | b_l << 16) per lane from two 32-bit vectors of values < 2^16.
+inline __m128i packPairs(__m128i a, __m128i b) noexcept {
+    return _mm_or_si128(a, _mm_slli_epi32(b, 16));
+}
+
+// out[l] = [a_l, a_l, b_l, b_l] (32-bit).
+inline void spreadLanes(__m128i a, __m128i b, __m128i out[4]) noexcept {
+    const __m128i z01 = _mm_unpacklo_epi32(a, b), z23 = _mm_unpackhi_epi32(a, b);
+    out[0] = _mm_shuffle_epi32(z01, _MM_SHUFFLE(1, 1, 0, 0));
+    out[1] = _mm_shuffle_epi32(z01, _MM_SHUFFLE(3, 3, 2, 2));
+    out[2] = _mm_shuffle_epi32(z23, _MM_SHUFFLE(1, 1, 0, 0));
+    out[3] = _mm_shuffle_epi32(z23, _MM_SHUFFLE(3, 3, 2, 2));
+}
+
+inline void hiloLaneInputs(const SamplerParams& p, const QuadCoords<float>& coords,
+                           HiloLaneInputs& in) noexcept {
+    const int b = p.weightBits;
+    const EdgeAxesSse ax = edgeAxesSse(coords.s, p.size[0], b);
+    const EdgeAxesSse ay = edgeAxesSse(coords.t, p.size[1], b);
+    const EdgeAxesSse az = edgeAxesSse(coords.r, p.size[2], b);
+    const __m128i one = _mm_set1_epi32(1 << b);
+    const __m128i atLast = _mm_cmpeq_epi32(ax.i0, _mm_set1_epi32(p.size[0] - 1));
+    const __m128i x0 = _mm_add_epi32(ax.i0, atLast);
+    const __m128i wx1 = _mm_or_si128(_mm_andnot_si128(atLast, ax.a), _mm_and_si128(atLast, one));
+    const __m128i wx0 = _mm_sub_epi32(one, wx1);
+    const __m128i wy0 = _mm_sub_epi32(one, ay.a), wy1 = ay.a;
+    // P_ij = wx_i·wy_j: each 32-bit lane holds (w, 0) as int16 pairs, PMADDWD gives w·w'.
+    const __m128i p00 = _mm_madd_epi16(wx0, wy0), p01 = _mm_madd_epi16(wx0, wy1);
+    const __m128i p10 = _mm_madd_epi16(wx1, wy0), p11 = _mm_madd_epi16(wx1, wy1);
+    const __m128i low8 = _mm_set1_epi32(0xFF);
+    spreadLanes(packPairs(_mm_srli_epi32(p00, 8), _mm_srli_epi32(p01, 8)),
+                packPairs(_mm_srli_epi32(p10, 8), _mm_srli_epi32(p11, 8)), in.wh);
+    spreadLanes(packPairs(_mm_and_si128(p00, low8), _mm_and_si128(p01, low8)),
+                packPairs(_mm_and_si128(p10, low8), _mm_and_si128(p11, low8)), in.wl);
+    spreadLanes(_mm_sub_epi32(one, az.a), az.a, in.wz);
+    // Byte offsets x0·4 + y_j·sy + z_k·sz in 64-bit lanes (a 3D texture may exceed 2^32
+    // bytes): PMULUDQ on the even lanes (0, 2) and on the odd lanes (1, 3) shifted down.
+    const __m128i sy = _mm_set1_epi32(4 * p.size[0]);
+    const __m128i sz = _mm_set1_epi32(4 * p.size[0] * p.size[1]);
+    const __m128i lo32 = _mm_set_epi32(0, -1, 0, -1);
+    auto even = [](__m128i v, __m128i s) { return _mm_mul_epu32(v, s); };
+    auto odd = [](__m128i v, __m128i s) { return _mm_mul_epu32(_mm_srli_epi64(v, 32), s); };
+    const __m128i xe = _mm_slli_epi64(_mm_and_si128(x0, lo32), 2);
+    const __m128i xo = _mm_slli_epi64(_mm_srli_epi64(x0, 32), 2);
+    const __m128i ye[2] = {_mm_add_epi64(xe, even(ay.i0, sy)), _mm_add_epi64(xe, even(ay.i1, sy))};
+    const __m128i yo[2] = {_mm_add_epi64(xo, odd(ay.i0, sy)), _mm_add_epi64(xo, odd(ay.i1, sy))};
+    const __m128i ze[2] = {even(az.i0, sz), even(az.i1, sz)};
+    const __m128i zo[2] = {odd(az.i0, sz), odd(az.i1, sz)};
+    for (int r = 0; r < 4; ++r) {
+        const int j = r & 1, k = r >> 1;
+        const __m128i e = _mm_add_epi64(ye[j], ze[k]);  // lanes 0, 2
+        const __m128i o = _mm_add_epi64(yo[j], zo[k]);  // lanes 1, 3
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(&in.off[r][0]), _mm_unpacklo_epi64(e, o));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(&in.off[r][2]), _mm_unpackhi_epi64(e, o));
+    }
+}
+
+// The rounded (biased) codes of lane l of one table as 64-bit lanes [hi, lo].
+inline __m128i hiloLaneCodes(const uint8_t* base, const HiloLaneInputs& in, int l, __m128i flip,
+                             __m128i bias, __m128i half, __m128i shift) noexcept {
+    auto row = [&](int r) {
+        return _mm_loadl_epi64(
+            reinterpret_cast<const __m128i*>(base + static_cast<size_t>(in.off[r][l])));
+    };
+    // [h(x0) h'(x0) l(x0) l'(x0) h(x1) h'(x1) l(x1) l'(x1)], ' = row y_1.
+    const __m128i u0 = _mm_xor_si128(_mm_unpacklo_epi16(row(0), row(1)), flip);  // z_0
+    const __m128i u1 = _mm_xor_si128(_mm_unpacklo_epi16(row(2), row(3)), flip);  // z_1
+    const __m128i wh = in.wh[l], wl = in.wl[l];
+    // [Th(x0), Tl(x0), Th(x1), Tl(x1)] per z layer (mod 2^32).
+    const __m128i v0 =
+        _mm_add_epi32(_mm_slli_epi32(_mm_madd_epi16(u0, wh), 8), _mm_madd_epi16(u0, wl));
+    const __m128i v1 =
+        _mm_add_epi32(_mm_slli_epi32(_mm_madd_epi16(u1, wh), 8), _mm_madd_epi16(u1, wl));
+    // [Th_z0, Tl_z0, Th_z1, Tl_z1], biased to [0, 2^32).
+    const __m128i t =
+        _mm_add_epi32(_mm_add_epi32(_mm_unpacklo_epi64(v0, v1), _mm_unpackhi_epi64(v0, v1)), bias);
+    const __m128i ph = _mm_mul_epu32(t, in.wz[l]);                      // [Th_z0·wz0, Th_z1·wz1]
+    const __m128i pl = _mm_mul_epu32(_mm_srli_epi64(t, 32), in.wz[l]);  // [Tl_z0·wz0, Tl_z1·wz1]
+    const __m128i s = _mm_add_epi64(_mm_unpacklo_epi64(ph, pl), _mm_unpackhi_epi64(ph, pl));
+    return _mm_srl_epi64(_mm_add_epi64(s, half), shift);
 }
 
 // Decoded value (A·c + B)/C in binary32 (decodeCode<float>): |A·c + B| < 2^17 converts
-// exactly and DIVPS rounds correctly, as the scalar division does.
+// exactly and DIVPS rounds correctly, as the scalar division does; a power-of-two C
+// (SIGNED_HILO16, Nvidia decode: c/32768) is an exact multiplication instead.
 inline __m128 decodeCodesSse(__m128i code, const FixedDecode& fd) noexcept {
     __m128i num = fd.A == 2 ? _mm_add_epi32(code, code) : code;
     num = _mm_add_epi32(num, _mm_set1_epi32(static_cast<int32_t>(fd.B)));
-    return _mm_div_ps(_mm_cvtepi32_ps(num), _mm_set1_ps(static_cast<float>(fd.C)));
+    const __m128 v = _mm_cvtepi32_ps(num);
+    if ((fd.C & (fd.C - 1)) == 0) return _mm_mul_ps(v, _mm_set1_ps(1.f / static_cast<float>(fd.C)));
+    return _mm_div_ps(v, _mm_set1_ps(static_cast<float>(fd.C)));
 }
 
-// The fetch, accumulate and decode of trilinearHilo16Sse on lane inputs already set up.
-template <bool Signed>
-void hilo16FromInputs(const SamplerParams& p, const EdgeLaneInputs& in,
+// Decodes the (biased) hi and lo codes of 4 lanes and expands them for the consumer
+// (expandBaseFormat(Hilo, consumer, (hi, lo))).
+inline void storeHilo(const SamplerParams& p, __m128i hi, __m128i lo,
                       QuadColor<float>& out) noexcept {
-    const int b = p.weightBits;
-    const __m128i shiftCount = _mm_cvtsi32_si128(3 * b);
-    const __m128i half = _mm_set1_epi64x(int64_t{1} << (3 * b - 1));
-    const __m128i c0 = hiloLaneCodes<0, Signed>(in, shiftCount, half);
-    const __m128i c1 = hiloLaneCodes<1, Signed>(in, shiftCount, half);
-    const __m128i c2 = hiloLaneCodes<2, Signed>(in, shiftCount, half);
-    const __m128i c3 = hiloLaneCodes<3, Signed>(in, shiftCount, half);
-    // [h0 · l0 ·], [h1 · l1 ·] → [h0 h1 · ·] and [l0 l1 · ·] (32-bit lanes; · = 0).
-    const __m128i h01 = _mm_unpacklo_epi32(c0, c1), l01 = _mm_unpackhi_epi32(c0, c1);
-    const __m128i h23 = _mm_unpacklo_epi32(c2, c3), l23 = _mm_unpackhi_epi32(c2, c3);
-    __m128i hi = _mm_unpacklo_epi64(h01, h23), lo = _mm_unpacklo_epi64(l01, l23);
-    if constexpr (Signed) {
+    const bool sgn = p.format == TexFormat::SIGNED_HILO16;
+    if (p.consumer == TexConsumer::Combiner) {
+        for (float* c : {out.r, out.g, out.b, out.a}) _mm_storeu_ps(c, _mm_setzero_ps());
+        return;
+    }
+    if (sgn) {
         const __m128i bias = _mm_set1_epi32(32768);
         hi = _mm_sub_epi32(hi, bias);
         lo = _mm_sub_epi32(lo, bias);
     }
-    const auto d = static_cast<SignedDecode>(p.signedDecode);
-    const FixedDecode fd = fixedDecode(Signed, d, 16);
-    const __m128 vh = decodeCodesSse(hi, fd), vl = decodeCodesSse(lo, fd);
-    // expandBaseFormat(Hilo, consumer, (hi, lo)).
-    switch (p.consumer) {
-        case TexConsumer::Combiner:
-            _mm_storeu_ps(out.r, _mm_setzero_ps());
-            _mm_storeu_ps(out.g, _mm_setzero_ps());
-            _mm_storeu_ps(out.b, _mm_setzero_ps());
-            _mm_storeu_ps(out.a, _mm_setzero_ps());
-            return;
-        case TexConsumer::TextureShader:
-            _mm_storeu_ps(out.r, vh);
-            _mm_storeu_ps(out.g, vl);
-            _mm_storeu_ps(out.b, _mm_setzero_ps());
-            _mm_storeu_ps(out.a, _mm_setzero_ps());
-            return;
-        case TexConsumer::FragmentProgram:
-            _mm_storeu_ps(out.r, vh);
-            _mm_storeu_ps(out.g, vl);
-            _mm_storeu_ps(out.b, _mm_set1_ps(1.f));
-            _mm_storeu_ps(out.a, _mm_set1_ps(1.f));
-            return;
+    const FixedDecode fd = fixedDecode(sgn, static_cast<SignedDecode>(p.signedDecode), 16);
+    _mm_storeu_ps(out.r, decodeCodesSse(hi, fd));
+    _mm_storeu_ps(out.g, decodeCodesSse(lo, fd));
+    const __m128 ba =
+        p.consumer == TexConsumer::FragmentProgram ? _mm_set1_ps(1.f) : _mm_setzero_ps();
+    _mm_storeu_ps(out.b, ba);
+    _mm_storeu_ps(out.a, ba);
+}
+
+// NT = 1 or 2 tables (the caller checked hilo16EdgeApplies, and hilo16PairApplies for 2).
+template <size_t NT>
+void hilo16Sse(const SamplerParams* const p[], const Texture* const tex[],
+               const QuadCoords<float>& coords, QuadColor<float>* const out[]) noexcept {
+    HiloLaneInputs in;
+    hiloLaneInputs(*p[0], coords, in);
+    const int b = p[0]->weightBits;
+    const __m128i bias = _mm_set1_epi32(static_cast<int32_t>(uint32_t{1} << (15 + 2 * b)));
+    const __m128i half = _mm_set1_epi64x(int64_t{1} << (3 * b - 1));
+    const __m128i shift = _mm_cvtsi32_si128(3 * b);
+    const uint8_t* base[NT];
+    __m128i flip[NT];
+    for (size_t t = 0; t < NT; ++t) {
+        base[t] = tex[t]->raw().data();
+        flip[t] = p[t]->format == TexFormat::SIGNED_HILO16
+                      ? _mm_setzero_si128()
+                      : _mm_set1_epi16(static_cast<int16_t>(0x8000));
     }
-}
-
-template <bool Signed>
-void trilinearHilo16Sse(const SamplerParams& p, const Texture& tex, const QuadCoords<float>& coords,
-                        QuadColor<float>& out) noexcept {
-    EdgeLaneInputs in;
-    edgeLaneInputs(p, tex, coords, in);
-    hilo16FromInputs<Signed>(p, in, out);
-}
-
-void hilo16FromInputsAny(const SamplerParams& p, const EdgeLaneInputs& in,
-                         QuadColor<float>& out) noexcept {
-    if (p.format == TexFormat::SIGNED_HILO16)
-        hilo16FromInputs<true>(p, in, out);
-    else
-        hilo16FromInputs<false>(p, in, out);
+    // Lane l: [hi_0, hi_1, lo_0, lo_1] (table 0, 1; NT = 1: [hi, 0, lo, 0]).
+    __m128i lane[4];
+    for (int l = 0; l < 4; ++l) {
+        lane[l] = hiloLaneCodes(base[0], in, l, flip[0], bias, half, shift);
+        if constexpr (NT == 2)
+            lane[l] = _mm_or_si128(
+                lane[l],
+                _mm_slli_epi64(hiloLaneCodes(base[1], in, l, flip[1], bias, half, shift), 32));
+    }
+    const __m128i a = _mm_unpacklo_epi32(lane[0], lane[1]),
+                  c = _mm_unpacklo_epi32(lane[2], lane[3]);
+    const __m128i d = _mm_unpackhi_epi32(lane[0], lane[1]),
+                  e = _mm_unpackhi_epi32(lane[2], lane[3]);
+    storeHilo(*p[0], _mm_unpacklo_epi64(a, c), _mm_unpacklo_epi64(d, e), *out[0]);
+    if constexpr (NT == 2)
+        storeHilo(*p[1], _mm_unpackhi_epi64(a, c), _mm_unpackhi_epi64(d, e), *out[1]);
 }
 
 }  // namespace
@@ -1385,7 +1473,7 @@ bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const Qua
     }
 }
 
-// The SSE2 HILO16 path of sampleQuad (LINEAR chosen for the quad): see trilinearHilo16Sse.
+// The SSE2 HILO16 path of sampleQuad (LINEAR chosen for the quad): see hilo16Sse.
 bool hilo16EdgeApplies(const SamplerParams& p) noexcept {
     return p.target != TexTarget::Rectangle && p.target != TexTarget::CubeMap &&
            (p.format == TexFormat::HILO16 || p.format == TexFormat::SIGNED_HILO16) &&
@@ -1403,10 +1491,10 @@ bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept {
 void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
                            const QuadCoords<float>& coords, QuadColor<float>& out) noexcept {
 #if defined(__SSE2__)
-    if (p.format == TexFormat::SIGNED_HILO16)
-        trilinearHilo16Sse<true>(p, tex, coords, out);
-    else
-        trilinearHilo16Sse<false>(p, tex, coords, out);
+    const SamplerParams* const ps[1] = {&p};
+    const Texture* const ts[1] = {&tex};
+    QuadColor<float>* const os[1] = {&out};
+    hilo16Sse<1>(ps, ts, coords, os);
 #else
     if (p.format == TexFormat::SIGNED_HILO16)
         sampleLinearFixed<int16_t, 2>(p, tex, coords, out);
@@ -1429,15 +1517,10 @@ void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
     // The axes, weights and texel offsets depend only on the coordinates, the size and the
     // weight bits (the same for both); only the texel base differs (same size, same 4-byte
     // texels, so the same offsets address tex1).
-    EdgeLaneInputs in0;
-    edgeLaneInputs(p0, tex0, coords, in0);
-    EdgeLaneInputs in1 = in0;
-    const uint8_t* base0 = tex0.raw().data();
-    const uint8_t* base1 = tex1.raw().data();
-    for (int l = 0; l < 4; ++l)
-        for (int r = 0; r < 4; ++r) in1.row[l][r] = base1 + (in0.row[l][r] - base0);
-    hilo16FromInputsAny(p0, in0, out0);
-    hilo16FromInputsAny(p1, in1, out1);
+    const SamplerParams* const ps[2] = {&p0, &p1};
+    const Texture* const ts[2] = {&tex0, &tex1};
+    QuadColor<float>* const os[2] = {&out0, &out1};
+    hilo16Sse<2>(ps, ts, coords, os);
 #else
     sampleTrilinearHilo16(p0, tex0, coords, out0);
     sampleTrilinearHilo16(p1, tex1, coords, out1);

@@ -250,8 +250,8 @@ void sampleTrilinearRgba8Codes(const SamplerParams& p, const Texture& tex,
 
 // Fast path used by sampleQuad when it applies: HILO16 or SIGNED_HILO16 1D/2D/3D (not
 // RECTANGLE), LINEAR (min = mag), weightBits 1..8, resultBits 16, any consumer, CLAMP_TO_EDGE
-// on every axis, width ≥ 2. SSE2 on the RGBA8 kernel (a 16-bit code is two bytes; see
-// texture.cpp), bit-identical to sampleGeneric. Exposed for tests and benchmarks.
+// on every axis, width ≥ 2. SSE2 PMADDWD on the 16-bit codes (exact integer sums; see
+// hilo16Sse in texture.cpp), bit-identical to sampleGeneric. Exposed for tests and benchmarks.
 bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept;
 void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
                            const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;

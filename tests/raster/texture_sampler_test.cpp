@@ -235,14 +235,20 @@ TEST(TextureSampler, Hilo16PairEqualsTwoSingleLookups) {
     const TexConsumer consumers[3] = {TexConsumer::Combiner, TexConsumer::TextureShader,
                                       TexConsumer::FragmentProgram};
     for (int trial = 0; trial < 60; ++trial) {
-        const TexTarget target = trial % 4 == 3 ? TexTarget::Tex2D : TexTarget::Tex3D;
-        const int w = sizeDist(rng), h = sizeDist(rng);
+        const TexTarget target = trial % 8 == 7   ? TexTarget::Tex1D
+                                 : trial % 4 == 3 ? TexTarget::Tex2D
+                                                  : TexTarget::Tex3D;
+        const int w = sizeDist(rng), h = target == TexTarget::Tex1D ? 1 : sizeDist(rng);
         const int d = target == TexTarget::Tex3D ? sizeDist(rng) : 1;
         const TexFormat f0 = (trial & 1) ? TexFormat::SIGNED_HILO16 : TexFormat::HILO16;
         const TexFormat f1 = (trial & 2) ? TexFormat::SIGNED_HILO16 : TexFormat::HILO16;
         std::vector<uint16_t> c0(static_cast<size_t>(w * h * d) * 2), c1(c0.size());
-        for (auto& v : c0) v = static_cast<uint16_t>(code(rng));
-        for (auto& v : c1) v = static_cast<uint16_t>(code(rng));
+        // Random codes, or the extremes of both formats (0, 0x7FFF, 0x8000, 0xFFFF: the
+        // biased 32-bit sums of the kernel reach both ends of their range).
+        const uint16_t extremes[4] = {0, 0x7FFF, 0x8000, 0xFFFF};
+        const bool extreme = trial % 5 == 4;
+        for (auto& v : c0) v = extreme ? extremes[rng() % 4] : static_cast<uint16_t>(code(rng));
+        for (auto& v : c1) v = extreme ? extremes[rng() % 4] : static_cast<uint16_t>(code(rng));
         const Texture t0 = makeHilo(target, f0, w, h, d, c0);
         const Texture t1 = makeHilo(target, f1, w, h, d, c1);
         TextureKnobs k0, k1;
@@ -282,6 +288,96 @@ TEST(TextureSampler, Hilo16PairEqualsTwoSingleLookups) {
                     ASSERT_EQ(bits(got[1][k]), bits(g1[kk])) << trial << " lane " << l;
                 }
             }
+        }
+    }
+}
+
+// Closed form: a constant table filters to its constant for every coordinate and weight
+// split (the weights sum to 2^(3b)), so each lookup decodes the stored code exactly —
+// including the codes whose biased sums reach the ends of the kernel's 32-bit range
+// (HILO16 0 / 0xFFFF, SIGNED_HILO16 −32768 / 32767), single and pair.
+TEST(TextureSampler, Hilo16ConstantTablesDecodeTheirCode) {
+    std::mt19937_64 rng(kSeed + 12);
+    std::uniform_real_distribution<float> coord(-0.3f, 1.3f);
+    const uint16_t codes[] = {0, 1, 0x7FFF, 0x8000, 0x8001, 0xFFFE, 0xFFFF};
+    for (TexFormat f : {TexFormat::HILO16, TexFormat::SIGNED_HILO16}) {
+        for (uint16_t hiCode : codes) {
+            const uint16_t loCode = static_cast<uint16_t>(0xFFFF - hiCode);
+            std::vector<uint16_t> cs(5 * 3 * 4 * 2);
+            for (size_t i = 0; i < cs.size(); ++i) cs[i] = i % 2 ? loCode : hiCode;
+            const Texture tex = makeHilo(TexTarget::Tex3D, f, 5, 3, 4, cs);
+            for (int b = 1; b <= 8; ++b) {
+                TextureKnobs k;
+                k.weightBits = b;
+                const SamplerParams p =
+                    deriveSampler(tex, edgeLinear(), k, TexConsumer::TextureShader);
+                ASSERT_TRUE(hilo16PairApplies(p, p));
+                // NVIDIA decode: c/65535 unsigned, c/32768 signed (two's complement code).
+                auto want = [&](uint16_t c) {
+                    return f == TexFormat::HILO16
+                               ? static_cast<float>(c) / 65535.f
+                               : static_cast<float>(static_cast<int16_t>(c)) / 32768.f;
+                };
+                for (int i = 0; i < 8; ++i) {
+                    QuadCoords<float> c{};
+                    for (int l = 0; l < 4; ++l) {
+                        c.s[l] = coord(rng);
+                        c.t[l] = coord(rng);
+                        c.r[l] = coord(rng);
+                    }
+                    QuadColor<float> one{}, a{}, bb{};
+                    sampleTrilinearHilo16(p, tex, c, one);
+                    sampleTrilinearHilo16Pair(p, tex, p, tex, c, a, bb);
+                    for (int l = 0; l < 4; ++l) {
+                        for (const QuadColor<float>* o : {&one, &a, &bb}) {
+                            ASSERT_EQ(bits(o->r[l]), bits(want(hiCode))) << hiCode << " b " << b;
+                            ASSERT_EQ(bits(o->g[l]), bits(want(loCode))) << loCode << " b " << b;
+                            ASSERT_EQ(o->b[l], 0.f);
+                            ASSERT_EQ(o->a[l], 0.f);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+// The pt/kraus table shape (256×256×16, 8 weight bits, fragment-program consumer) with
+// row and slice offsets far beyond 16 bits: the pair equals sampleGeneric on both tables at
+// random and edge coordinates.
+TEST(TextureSampler, Hilo16PairKrausTableShape) {
+    std::mt19937_64 rng(kSeed + 13);
+    std::uniform_real_distribution<float> coord(-0.05f, 1.05f);
+    const int w = 256, h = 256, d = 16;
+    std::vector<uint16_t> c0(static_cast<size_t>(w * h * d) * 2), c1(c0.size());
+    for (auto& v : c0) v = static_cast<uint16_t>(rng());
+    for (auto& v : c1) v = static_cast<uint16_t>(rng());
+    const Texture t0 = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, w, h, d, c0);
+    const Texture t1 = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, w, h, d, c1);
+    const SamplerParams p0 = deriveSampler(t0, edgeLinear(), {}, TexConsumer::FragmentProgram);
+    const SamplerParams p1 = deriveSampler(t1, edgeLinear(), {}, TexConsumer::FragmentProgram);
+    ASSERT_TRUE(hilo16PairApplies(p0, p1));
+    const std::vector<float> adv[3] = {adversarialCoords(w, 8), adversarialCoords(h, 8),
+                                       adversarialCoords(d, 8)};
+    for (int i = 0; i < 400; ++i) {
+        QuadCoords<float> c{};
+        float* axes[3] = {c.s, c.t, c.r};
+        for (int l = 0; l < 4; ++l)
+            for (int a = 0; a < 3; ++a)
+                axes[a][l] = (i + l + a) % 2 == 0
+                                 ? coord(rng)
+                                 : adv[a][static_cast<size_t>(rng() % adv[a].size())];
+        QuadColor<float> pa{}, pb{};
+        sampleTrilinearHilo16Pair(p0, t0, p1, t1, c, pa, pb);
+        for (int l = 0; l < 4; ++l) {
+            const auto g0 = sampleGeneric<float>(p0, t0, c.s[l], c.t[l], c.r[l], true);
+            const auto g1 = sampleGeneric<float>(p1, t1, c.s[l], c.t[l], c.r[l], true);
+            ASSERT_EQ(bits(pa.r[l]), bits(g0[0])) << i << " lane " << l;
+            ASSERT_EQ(bits(pa.g[l]), bits(g0[1])) << i << " lane " << l;
+            ASSERT_EQ(bits(pb.r[l]), bits(g1[0])) << i << " lane " << l;
+            ASSERT_EQ(bits(pb.g[l]), bits(g1[1])) << i << " lane " << l;
+            ASSERT_EQ(pa.b[l], 1.f);
+            ASSERT_EQ(pb.a[l], 1.f);
         }
     }
 }
