@@ -190,6 +190,9 @@ struct FpCompiledProgram {
     std::vector<uint8_t> tempZero;
     // Components of result.color every run writes (their (0, 0, 0, 1) fill is skipped).
     uint8_t colorWritten = 0;
+    // Where result.color's components are read from after the run (propagateCopies may leave
+    // a final MOV result.color, t out and read t's lanes instead); kBankOut lanes otherwise.
+    uint32_t colorRef[4] = {};
 };
 
 namespace {
@@ -704,6 +707,89 @@ inline uint32_t registerRef(VpFile file, int index, int comp) {
     return laneRef(bank, (size_t(index) * 4 + size_t(comp)) * kLanes);
 }
 
+// Lane arrays a micro-op may read / writes.  Kernels: their refs (unused source refs are 0,
+// an attribute lane, never a temporary or an output).  Fallbacks (Tex, step): every
+// component of every register source (step fetches all four), the components written.
+bool opReads(const FpCompiledProgram& cp, const MicroOp& m, uint32_t ref) {
+    if (m.fn != nullptr)
+        return std::find(std::begin(m.src), std::end(m.src), ref) != std::end(m.src);
+    const CInstruction& ci = cp.code[m.ins];
+    for (int i = 0; i < ci.srcCount; ++i) {
+        const COperand& o = ci.src[i];
+        if (o.file != VpFile::Temp && o.file != VpFile::Attrib) continue;
+        for (int c = 0; c < 4; ++c)
+            if (!o.isConst[c] && registerRef(o.file, o.index, o.comp[c]) == ref) return true;
+    }
+    return false;
+}
+// `surely`: only the components every run writes (XPD keeps w, SCS keeps z and w).
+bool opWrites(const FpCompiledProgram& cp, const MicroOp& m, uint32_t ref, bool surely = false) {
+    if (m.fn != nullptr) return m.dst == ref;
+    const CInstruction& ci = cp.code[m.ins];
+    if (ci.op == FpOpcode::KIL) return false;
+    uint8_t mask = ci.mask;
+    if (surely && ci.op == FpOpcode::XPD) mask &= 0x7;
+    if (surely && ci.op == FpOpcode::SCS) mask &= 0x3;
+    const VpFile file = ci.dstTemp ? VpFile::Temp : VpFile::Output;
+    for (int c = 0; c < 4; ++c)
+        if ((mask >> c & 1) && registerRef(file, ci.dstIndex, c) == ref) return true;
+    return false;
+}
+
+// Copy propagation over the micro-ops: after a copy D ← S into a temporary (MOV / SWZ
+// without _SAT), kernels read S instead of D until either is written again; the copy goes
+// when nothing reads D any more (a fallback reads the register file, so one reading D keeps
+// it).  A final copy into result.color goes too when nothing writes the component or S
+// after it: colorRef points the copy-out at S.  Every value read is the one the copy would
+// have made available; only copies are dropped.
+void propagateCopies(FpCompiledProgram& cp) {
+    std::vector<MicroOp>& ops = cp.ops;
+    std::vector<uint8_t> drop(ops.size(), 0);
+    for (size_t k = 0; k < ops.size(); ++k) {
+        if (ops[k].fn != kCopyOp || (ops[k].dst >> kBankShift) != kBankTemp) continue;
+        const uint32_t d = ops[k].dst, s = ops[k].src[0];
+        bool stillRead = false;
+        for (size_t j = k + 1; j < ops.size(); ++j) {
+            MicroOp& m = ops[j];
+            if (m.fn != nullptr) {
+                for (uint32_t& r : m.src)
+                    if (r == d) r = s;  // read before the op's own write
+            } else if (opReads(cp, m, d)) {
+                stillRead = true;
+            }
+            if (opWrites(cp, m, d) || opWrites(cp, m, s)) {
+                // D's value lives on past here unless this op surely overwrote it.
+                if (!opWrites(cp, m, d, true))
+                    for (size_t i = j + 1; i < ops.size() && !stillRead; ++i) {
+                        if (opReads(cp, ops[i], d)) stillRead = true;
+                        if (opWrites(cp, ops[i], d, true)) break;
+                    }
+                break;
+            }
+        }
+        if (!stillRead) drop[k] = 1;
+    }
+    for (int c = 0; c < 4; ++c) {
+        const uint32_t out = registerRef(VpFile::Output, kFpOutColor, c);
+        cp.colorRef[c] = out;
+        size_t last = ops.size();
+        for (size_t j = 0; j < ops.size(); ++j)
+            if (!drop[j] && opWrites(cp, ops[j], out)) last = j;
+        if (last == ops.size() || ops[last].fn != kCopyOp) continue;
+        const uint32_t s = ops[last].src[0];
+        bool overwritten = false;
+        for (size_t j = last + 1; j < ops.size(); ++j)
+            if (!drop[j] && opWrites(cp, ops[j], s)) overwritten = true;
+        if (overwritten) continue;
+        cp.colorRef[c] = s;
+        drop[last] = 1;
+    }
+    size_t w = 0;
+    for (size_t j = 0; j < ops.size(); ++j)
+        if (!drop[j]) ops[w++] = ops[j];
+    ops.resize(w);
+}
+
 // The CompWise / Scalar / Dot instructions of cp.code as micro-ops; the others as fallbacks.
 void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
     std::vector<uint64_t> constBits;  // slot → bit pattern
@@ -813,6 +899,7 @@ void buildMicroOps(FpCompiledProgram& cp, FpArith arith) {
             }
         }
     }
+    propagateCopies(cp);
     // Runs of equal kernels become groups (a group runs its micro-ops in program order, so
     // any run may be grouped, across instructions too).
     for (size_t i = 0; i < cp.ops.size();) {
@@ -830,14 +917,7 @@ template <class Real, FpArith A>
 inline void loadQuad(const Real* src, double* d) {
 #if defined(__SSE2__)
     if constexpr (std::is_same_v<Real, float> && A == FpArith::Binary32) {
-        const __m128 v = _mm_loadu_ps(src);
-        const __m128i b = _mm_castps_si128(v);
-        const __m128i expMask = _mm_set1_epi32(0x7F800000);
-        const __m128i denormal = _mm_cmpeq_epi32(_mm_and_si128(b, expMask), _mm_setzero_si128());
-        // Denormal (or zero): keep only the sign bit.
-        const __m128i keep = _mm_or_si128(_mm_andnot_si128(denormal, _mm_set1_epi32(-1)),
-                                          _mm_set1_epi32(static_cast<int>(0x80000000u)));
-        const __m128 f = _mm_castsi128_ps(_mm_and_si128(b, keep));
+        const __m128 f = flushDenormalPs(_mm_loadu_ps(src));
         _mm_storeu_pd(d, _mm_cvtps_pd(f));
         _mm_storeu_pd(d + 2, _mm_cvtps_pd(_mm_movehl_ps(f, f)));
         return;
@@ -1277,6 +1357,12 @@ struct Interp {
     }
 };
 
+// The lane array of a micro-op reference (bank, offset) in this thread's register file.
+inline const double* laneAt(const Scratch& r, const FpCompiledProgram& cp, uint32_t ref) {
+    const double* base[5] = {r.attrib, r.temp, r.out, cp.constLanes.data(), r.aux};
+    return base[ref >> kBankShift] + (ref & kOffsetMask);
+}
+
 // compiled == nullptr: the generic interpreter (`step` per instruction, every attribute
 // component loaded); else the compiled routine.
 template <class Real, FpArith A>
@@ -1321,7 +1407,8 @@ void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compi
             FragmentResult<Real>& res = results[q0 + q];
             Real* col[4] = {res.color.r, res.color.g, res.color.b, res.color.a};
             for (int c = 0; c < 4; ++c) {
-                const double* s = lanePtr(r.out, kFpOutColor, c);
+                const double* s = compiled ? laneAt(r, *compiled, compiled->colorRef[c])
+                                           : lanePtr(r.out, kFpOutColor, c);
                 for (int k = 0; k < 4; ++k) col[c][k] = static_cast<Real>(s[q * 4 + size_t(k)]);
             }
             if (prog.writesDepth) {

@@ -25,16 +25,21 @@ inline __m128d roundF32FlushPd(__m128d v) {
     return _mm_andnot_pd(_mm_and_pd(tiny, magnitude), r);
 }
 
-// roundF32FlushPd on four lanes (v0, v1) at once: both narrowed, the flush done on the four
-// binary32 values (biased exponent 0: keep the sign bit only), widened back.  Fewer
-// instructions per lane than two roundF32FlushPd; the same bits.
-inline void roundF32FlushPd4(__m128d& v0, __m128d& v1) {
-    const __m128 f = _mm_movelh_ps(_mm_cvtpd_ps(v0), _mm_cvtpd_ps(v1));
+// flushDenormal on four binary32 values: biased exponent 0 (denormal or zero) keeps the sign
+// bit only.
+inline __m128 flushDenormalPs(__m128 f) {
     const __m128i b = _mm_castps_si128(f);
     const __m128i zeroExp =
         _mm_cmpeq_epi32(_mm_and_si128(b, _mm_set1_epi32(0x7F800000)), _mm_setzero_si128());
-    const __m128 r =
-        _mm_castsi128_ps(_mm_andnot_si128(_mm_and_si128(zeroExp, _mm_set1_epi32(0x7FFFFFFF)), b));
+    return _mm_castsi128_ps(
+        _mm_andnot_si128(_mm_and_si128(zeroExp, _mm_set1_epi32(0x7FFFFFFF)), b));
+}
+
+// roundF32FlushPd on four lanes (v0, v1) at once: both narrowed, the flush done on the four
+// binary32 values (flushDenormalPs), widened back.  Fewer instructions per lane than two
+// roundF32FlushPd; the same bits.
+inline void roundF32FlushPd4(__m128d& v0, __m128d& v1) {
+    const __m128 r = flushDenormalPs(_mm_movelh_ps(_mm_cvtpd_ps(v0), _mm_cvtpd_ps(v1)));
     v0 = _mm_cvtps_pd(r);
     v1 = _mm_cvtps_pd(_mm_movehl_ps(r, r));
 }

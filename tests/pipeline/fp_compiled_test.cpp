@@ -389,6 +389,59 @@ TEST(FragmentProgramCompiled, DeadTemporaryWritesAreSkippedWithoutChangingResult
     }
 }
 
+// Copy propagation in the compiled routine: reads of a MOV / SWZ destination become reads of
+// its source until either is written again, the copy goes when nothing reads its destination
+// any more, and a final copy into result.color is replaced by reading its source.  Programs
+// where that must stop: the source overwritten after the copy, the destination read by a
+// lookup, KIL or a step instruction, partial and maybe-writes (XPD keeps w), chains, copies
+// of constants and negated operands, _SAT (not a copy), the final source overwritten after
+// the output copy — bit for bit against the generic interpreter.
+TEST(FragmentProgramCompiled, CopyPropagationKeepsResults) {
+    const Textures tx;
+    TextureAccess<float> texF;
+    TextureAccess<double> texD;
+    texF.units[0] = {&tx.t2, raster::deriveSampler(tx.t2, tx.ss, {})};
+    texF.units[1] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
+    texD.units[0] = {&tx.t2, texF.units[0].params};
+    texD.units[1] = {&tx.t3, texF.units[1].params};
+    const std::string head =
+        "!!ARBfp1.0\nTEMP t0, t1, t2;\nPARAM m = {0.75, 0.125, -0.5, 2};\n"
+        "MAD t0, fragment.texcoord[0], m.x, m.y;\n";
+    const std::vector<std::string> bodies = {
+        "MOV t1, t0;\nADD t0, t0, m;\nMOV result.color, t1;\n",
+        "MOV t1, t0;\nMOV result.color, t1;\nMOV t1, m;\n",
+        "MOV result.color, t0;\nADD t0, t0, m;\n",
+        "MOV t1.xy, t0.yxzw;\nMOV t1.zw, m;\nXPD t1, t0, t1;\nMOV result.color, t1;\n",
+        "MOV t1, t0;\nKIL -t1;\nMOV result.color, t1;\n",
+        "MOV t1, -t0.wzyx;\nMUL t2, t1, t0;\nMOV result.color, t2;\n",
+        "MOV result.color, t0;\nMOV result.color.x, m.y;\n",
+        "SWZ t1, t0, x, -y, 0, 1;\nMUL result.color, t1, t1;\n",
+        "MOV t1, fragment.texcoord[1];\nTEX t2, t1, texture[1], 3D;\nADD result.color, t1, t2;\n",
+        "MOV t2, t0;\nMOV t0, m;\nMOV t1, t2;\nADD result.color, t1, t0;\n",
+        "MOV_SAT t1, t0;\nMOV result.color, t1;\n",
+        "MOV t1, t0;\nMOV t1.x, t1.y;\nMOV result.color, t1;\n",
+        "MOV t1, t0;\nMOV t0.xy, t1.yxzw;\nMUL t2, t0, t1;\nMOV result.color, t2;\n",
+        "TEX t1, t0, texture[1], 3D;\nTEX t2, t0, texture[0], 2D;\nMOV t1.zw, t2.xxxy;\n"
+        "MUL t1, t1, m;\nMOV result.color, t1;\n",
+        "MOV t1, t0;\nSCS t1.xy, t0.x;\nMOV result.color, t1;\n",
+        "RCP t1.x, t0.x;\nMOV t2, t1.x;\nMOV result.color.yw, t2;\nMOV result.color.x, t1;\n",
+    };
+    std::mt19937_64 rng(505);
+    for (const std::string& body : bodies) {
+        const std::string src = head + body + "END\n";
+        SCOPED_TRACE(src);
+        for (FpArith a : kAllArith) {
+            FpEnvironment env;
+            const FragmentProgramStage stage(FragmentProgram::assemble(src, "copy.fp"), env,
+                                             knobs(a));
+            SCOPED_TRACE(fpArithName(a));
+            compareOnRandomInputs<float>(stage, texF, rng, src);
+            compareOnRandomInputs<double>(stage, texD, rng, src);
+            if (HasFatalFailure()) return;
+        }
+    }
+}
+
 // Components of result.color a program never writes are (0, 0, 0, 1) in both routines, also
 // right after a program that wrote other values there on this thread (the register file is
 // per thread and reused; the compiled routine fills only the unwritten components).

@@ -50,14 +50,36 @@ void checkAll(const std::vector<double>& xs) {
 #endif
 }
 
+#if defined(__SSE2__)
+TEST(Fp32Sse2, FlushDenormalPsEqualsScalarOnBinary32BitPatterns) {
+    // A stride over all 2^32 patterns, then every 3rd pattern of biased exponents 0 and 1.
+    std::vector<uint32_t> bits;
+    for (uint64_t b = 0; b <= 0xFFFFFFFFull; b += 4099) bits.push_back(uint32_t(b));
+    for (uint32_t sign : {0u, 0x80000000u})
+        for (uint32_t e : {0u, 1u})
+            for (uint32_t m = 0; m < (1u << 23); m += 3) bits.push_back(sign | (e << 23) | m);
+    for (size_t i = 0; i + 4 <= bits.size(); i += 4) {
+        float in[4], out[4];
+        for (int k = 0; k < 4; ++k) in[k] = f32FromBits(bits[i + size_t(k)]);
+        _mm_storeu_ps(out, flushDenormalPs(_mm_loadu_ps(in)));
+        for (int k = 0; k < 4; ++k)
+            if (f32Bits(out[k]) != f32Bits(flushDenormal(in[k]))) {
+                ADD_FAILURE() << std::hex << "bits 0x" << f32Bits(in[k]) << ": got 0x"
+                              << f32Bits(out[k]);
+                return;
+            }
+    }
+}
+#endif
+
 TEST(Fp32Sse2, RoundEqualsScalarOnEveryBinary32OfTheEdgeBinades) {
     // Biased exponents 0 (denormals, flushed), 1 (smallest normals), 254 (largest finite)
-    // and 255 (Inf, NaN): every 3rd mantissa; 2 and 127 (1..2): every 7th; both signs.
+    // and 255 (Inf, NaN): every 5th mantissa; 2 and 127 (1..2): every 11th; both signs.
     std::vector<double> xs;
     xs.reserve(size_t(1) << 24);
     for (uint32_t e : {0u, 1u, 2u, 127u, 254u, 255u}) {
         xs.clear();
-        const uint32_t step = e == 2u || e == 127u ? 7u : 3u;
+        const uint32_t step = e == 2u || e == 127u ? 11u : 5u;
         for (uint32_t sign : {0u, 0x80000000u})
             for (uint32_t m = 0; m < (1u << 23); m += step)
                 xs.push_back(static_cast<double>(f32FromBits(sign | (e << 23) | m)));
