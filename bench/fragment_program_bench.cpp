@@ -134,7 +134,7 @@ void BM_FragmentProgram30Binary64(benchmark::State& s) { runProgram(s, FpArith::
 // them over (Blunt Fin: 38 % of the batches are one quad, the mean is 4.3): the interpreter
 // and its texture lookups without rasterisation or framebuffer.  Counter: fragments per CPU
 // second of the calling thread.
-void BM_KrausFragmentBatch(benchmark::State& state) {
+void runKrausBatch(benchmark::State& state, const char* dither) {
     const size_t nq = size_t(state.range(0));
     const Profile profile = Profile::nv3x();
     const std::string text = tetra::selectProgramText(tetra::programText("kraus.fp"), "kraus.fp",
@@ -142,11 +142,12 @@ void BM_KrausFragmentBatch(benchmark::State& state) {
                                                        {"thickness", "exact"},
                                                        {"scale", "log"},
                                                        {"lut", "hilo"},
-                                                       {"dither", "none"}});
+                                                       {"dither", dither}});
     FragmentProgram prog = FragmentProgram::assemble(text, "kraus.fp", profile.fp.limits);
     prog.setLocal(0, {31.0 / 32.0, 1.0 / 64.0, 0, 0});
     prog.setLocal(1, {16384.0, 1.0 / 32.0, 1.0 / 64.0, 0});
     prog.setLocal(2, {1.0, 1.0, 1.0, 0.5});
+    prog.setLocal(3, {1.0 / 64.0, 1.0 / 64.0, 0, 0});
     const FragmentProgramStage stage(prog, FpEnvironment(), profile.fp);
     std::vector<std::shared_ptr<raster::Texture>> tables;
     raster::SamplerState smp;
@@ -163,9 +164,22 @@ void BM_KrausFragmentBatch(benchmark::State& state) {
         tex.units[size_t(u)] = {t.get(), raster::deriveSampler(*t, smp, profile.tex)};
         tables.push_back(std::move(t));
     }
+    {  // texture[2]: the 64×64 RGBA8 noise of the dither variants (NEAREST, REPEAT)
+        auto t = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D,
+                                                   raster::TexFormat::RGBA8, 64, 64);
+        std::vector<uint8_t> bytes(t->raw().size());
+        for (auto& x : bytes) x = uint8_t(rng());
+        t->uploadRaw(bytes);
+        raster::SamplerState ns;
+        ns.minFilter = ns.magFilter = raster::TexFilter::Nearest;
+        ns.wrap = {raster::WrapMode::Repeat, raster::WrapMode::Repeat, raster::WrapMode::Repeat};
+        tex.units[2] = {t.get(), raster::deriveSampler(*t, ns, profile.tex)};
+        tables.push_back(std::move(t));
+    }
     // 64 batches of inputs: texcoord[0] = (s/w, s'/w, 1/w_f, 1/w_b), texcoord[1..2] = eye
     // positions of the front and back faces divided by their w.
     std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    std::mt19937 prng(9);  // positions (read by the dither variants only)
     std::vector<std::vector<FragmentQuad<float>>> batches(64, std::vector<FragmentQuad<float>>(nq));
     for (auto& b : batches)
         for (FragmentQuad<float>& q : b) {
@@ -176,6 +190,8 @@ void BM_KrausFragmentBatch(benchmark::State& state) {
                 q.v[3][1][k] = u01(rng) / wf;
                 q.v[3][2][k] = 1.0f / wf;
                 q.v[3][3][k] = 1.0f / wb;
+                q.pos[0][k] = float(2 * int(prng() % 256) + (k & 1)) + 0.5f;  // window x, y
+                q.pos[1][k] = float(2 * int(prng() % 256) + (k >> 1)) + 0.5f;
                 for (int c = 0; c < 3; ++c) {
                     const float e = u01(rng);
                     q.v[4][c][k] = e / wf;
@@ -201,7 +217,11 @@ void BM_KrausFragmentBatch(benchmark::State& state) {
     }
     state.counters["frag/cpu_s"] = double(frags) / (threadCpu() - cpu0);
 }
+void BM_KrausFragmentBatch(benchmark::State& state) { runKrausBatch(state, "none"); }
 BENCHMARK(BM_KrausFragmentBatch)->Arg(1)->Arg(4)->Arg(16);
+// The same with dither=alpha (§4.2: two noise lookups, DP3, FLR, SLT on the alpha byte).
+void BM_KrausFragmentBatchDitherAlpha(benchmark::State& state) { runKrausBatch(state, "alpha"); }
+BENCHMARK(BM_KrausFragmentBatchDitherAlpha)->Arg(4)->Arg(16);
 
 BENCHMARK(BM_FragmentProgram30Binary32)
     ->Arg(1)

@@ -424,13 +424,13 @@ inline void lanesTo32(double* d, int n, F f) {
     }
 }
 
-// The component-wise opcodes with a packed form (FLR and FRC keep the scalar floorF64).
+// The component-wise opcodes with a packed form (all of them).
 template <FpOpcode Op>
 constexpr bool kPackedComp =
     Op == FpOpcode::MOV || Op == FpOpcode::SWZ || Op == FpOpcode::ABS || Op == FpOpcode::ADD ||
     Op == FpOpcode::SUB || Op == FpOpcode::MUL || Op == FpOpcode::MAD || Op == FpOpcode::LRP ||
     Op == FpOpcode::CMP || Op == FpOpcode::MIN || Op == FpOpcode::MAX || Op == FpOpcode::SLT ||
-    Op == FpOpcode::SGE;
+    Op == FpOpcode::SGE || Op == FpOpcode::FLR || Op == FpOpcode::FRC;
 
 // compKernel's operation on lanes l, l + 1.  MIN = x > y ? y : x is minpd(y, x) (minpd(a, b)
 // = a < b ? a : b), MAX = x > y ? x : y is maxpd(x, y): the same operand for NaN and ±0.
@@ -440,6 +440,10 @@ inline __m128d packedComp(const double* x, const double* y, const double* z, int
     const __m128d a = _mm_loadu_pd(x + l);
     if constexpr (Op == FpOpcode::MOV || Op == FpOpcode::SWZ) {
         return a;
+    } else if constexpr (Op == FpOpcode::FLR) {
+        return floorPd(a);  // floorF64
+    } else if constexpr (Op == FpOpcode::FRC) {
+        return _mm_sub_pd(a, floorPd(a));  // x − floorF64(x)
     } else if constexpr (Op == FpOpcode::ABS) {
         return _mm_and_pd(a, _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll)));
     } else {

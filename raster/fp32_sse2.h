@@ -44,6 +44,24 @@ inline void roundF32FlushPd4(__m128d& v0, __m128d& v1) {
     v1 = _mm_cvtps_pd(_mm_movehl_ps(r, r));
 }
 
+// floorF64 (raster/fp32.h) on two lanes: truncation through int32 (cvttpd2dq, exact for
+// |x| < 2^31), minus 1 where that is above x; ±0 returned as is, (0, 1) gives +0 as
+// floorF64 does.  Lanes with |x| >= 2^31, Inf or NaN go through floorF64 itself.
+inline __m128d floorPd(__m128d x) {
+    const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll));
+    // not (|x| < 2^31): true for NaN too
+    const __m128d big = _mm_cmpnlt_pd(_mm_and_pd(x, magnitude), _mm_set1_pd(2147483648.0));
+    if (_mm_movemask_pd(big) != 0) {
+        double v[2];
+        _mm_storeu_pd(v, x);
+        return _mm_set_pd(floorF64(v[1]), floorF64(v[0]));
+    }
+    __m128d t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(x));
+    t = _mm_sub_pd(t, _mm_and_pd(_mm_cmpgt_pd(t, x), _mm_set1_pd(1.0)));
+    const __m128d zero = _mm_cmpeq_pd(x, _mm_setzero_pd());  // keep the sign of ±0
+    return _mm_or_pd(_mm_and_pd(zero, x), _mm_andnot_pd(zero, t));
+}
+
 // The _SAT clamp of the fragment stage on two lanes: x > 0 ? (x < 1 ? x : 1) : 0 (NaN and
 // −0 give +0).  minpd returns its second operand when the comparison fails (NaN → 1, then
 // masked to +0 by x > 0 failing).

@@ -72,6 +72,36 @@ TEST(Fp32Sse2, FlushDenormalPsEqualsScalarOnBinary32BitPatterns) {
 }
 #endif
 
+#if defined(__SSE2__)
+TEST(Fp32Sse2, FloorPdEqualsFloorF64) {
+    // Every binary32 pattern of a stride (integers, halves, the 2^31 and 2^52 edges, Inf,
+    // NaN, denormals) and random binary64 of every magnitude, both lane positions.
+    std::vector<double> xs = {0.0,     -0.0,         0.5,          -0.5,          1.0,
+                              -1.0,    0x1p-1074,    -0x1p-1074,   2147483647.0,  -2147483648.0,
+                              0x1p31,  -0x1p31,      0x1p31 - 0.5, -0x1p31 - 0.5, 0x1p52,
+                              -0x1p52, 0x1p52 - 0.5, -0x1p52 + 0.5};
+    for (uint64_t b = 0; b <= 0xFFFFFFFFull; b += 2053)
+        xs.push_back(static_cast<double>(f32FromBits(uint32_t(b))));
+    std::mt19937_64 rng(17);
+    for (int i = 0; i < 1 << 18; ++i) xs.push_back(f64FromBits(rng()));
+    std::uniform_real_distribution<double> u(-40.0, 40.0);
+    for (int i = 0; i < 1 << 18; ++i) xs.push_back(u(rng));
+    for (size_t i = 0; i + 1 < xs.size(); ++i) {
+        double r[2];
+        _mm_storeu_pd(r, floorPd(_mm_set_pd(xs[i + 1], xs[i])));
+        const double want0 = floorF64(xs[i]), want1 = floorF64(xs[i + 1]);
+        const bool ok0 = f64Bits(r[0]) == f64Bits(want0) || (isNaN64(r[0]) && isNaN64(want0));
+        const bool ok1 = f64Bits(r[1]) == f64Bits(want1) || (isNaN64(r[1]) && isNaN64(want1));
+        if (!ok0 || !ok1) {
+            ADD_FAILURE() << std::hexfloat << "floorPd(" << xs[i] << ", " << xs[i + 1] << ") = ("
+                          << r[0] << ", " << r[1] << "), floorF64 (" << want0 << ", " << want1
+                          << ")";
+            return;
+        }
+    }
+}
+#endif
+
 TEST(Fp32Sse2, RoundEqualsScalarOnEveryBinary32OfTheEdgeBinades) {
     // Biased exponents 0 (denormals, flushed), 1 (smallest normals), 254 (largest finite)
     // and 255 (Inf, NaN): every 5th mantissa; 2 and 127 (1..2): every 11th; both signs.
