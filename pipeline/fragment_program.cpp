@@ -106,11 +106,13 @@ inline double* lanePtr(double* base, int reg, int comp) {
 // needs: the components its write mask (or its opcode) consumes from each source, constants
 // with their negation folded in.  It executes the same binary64 operations on the same
 // operands in the same order as `step`, and rounds each result once into the register format
-// as `step` does — only the work whose result is never written (masked-out components, four
-// copies of a scalar result, fetches of unused source components, copies of unnegated
-// register operands, rounding of values already in the format) is left out.  The ALU shapes
-// run as micro-ops (MicroOp below), TEX/TXP as textureCompiled; the other opcodes (DST XPD
-// LIT SCS TXB KIL) run `step` itself.
+// as `step` does — only the work whose result is never written or never read (masked-out
+// components, four copies of a scalar result, fetches of unused source components, copies of
+// unnegated register operands, rounding of values already in the format, components of
+// temporaries no later instruction reads: liveWriteMasks, lane copies whose destination can
+// be read at their source instead: propagateCopies) is left out.  The ALU shapes run as
+// micro-ops (MicroOp below; binary32 on packed doubles, raster/fp32_sse2.h), TEX/TXP as
+// textureCompiled; the other opcodes (DST XPD LIT SCS TXB KIL) run `step` itself.
 enum class CShape : uint8_t { Step, CompWise, Scalar, Dot, Tex };
 
 struct COperand {
