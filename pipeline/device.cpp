@@ -89,22 +89,53 @@ bool sameKey(const FragmentKey& a, const FragmentKey& b) {
 
 // ---- the generic routine: the specification ---------------------------------------------
 
-template <class Real>
-void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int qx, int qy,
-                     unsigned mask, const raster::QuadEdges& qe, FragmentQuad<Real>& q) {
-    q.x = qx;
-    q.y = qy;
-    q.mask = mask;
-    q.front = t.s.front ? 1 : 0;
+// Where interpolateInto puts each 4-lane value of a quad: kPacked = false, all four lanes
+// (a FragmentQuad row); true, the covered lanes idx[0..n) one after the other (FragmentLanes).
+template <class Real, bool kPacked>
+struct LaneSink {
+    int n = 4;
+    int idx[4] = {0, 1, 2, 3};
+    void put(Real* d, const Real v[4]) const {
+        if constexpr (kPacked) {
+            for (int j = 0; j < n; ++j) d[j] = v[idx[j]];
+        } else {
+            for (int k = 0; k < 4; ++k) d[k] = v[k];
+        }
+    }
+#if defined(__SSE2__)
+    void put(float* d, __m128 v) const {
+        if constexpr (kPacked) {
+            alignas(16) float t[4];
+            _mm_store_ps(t, v);
+            for (int j = 0; j < n; ++j) d[j] = t[idx[j]];
+        } else {
+            _mm_storeu_ps(d, v);
+        }
+    }
+#endif
+};
+
+// The interpolated fragment.position (pos(c)) and varyings (var(g, c)) of the quad at
+// (qx, qy), through `sink`; z also to zOut (all four lanes) when given.
+template <class Real, bool kPacked, class PosAt, class VarAt>
+void interpolateInto(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int qx, int qy,
+                     const raster::QuadEdges& qe, const LaneSink<Real, kPacked>& sink, PosAt pos,
+                     VarAt var, Real* zOut = nullptr) {
     Real lam[3][4], p[3][4], invW[4];
     raster::barycentrics(qe, t.rArea, lam);
     raster::perspectiveWeights(lam, t.iw, p, invW);
+    Real px[4], py[4], pz[4];
     for (int k = 0; k < 4; ++k) {
-        q.pos[0][k] = static_cast<Real>(qx + (k & 1)) + Real(0.5);
-        q.pos[1][k] = static_cast<Real>(qy + (k >> 1)) + Real(0.5);
-        q.pos[2][k] = raster::interpolate3(lam, k, t.z[0], t.z[1], t.z[2]);
-        q.pos[3][k] = invW[k];
+        px[k] = static_cast<Real>(qx + (k & 1)) + Real(0.5);
+        py[k] = static_cast<Real>(qy + (k >> 1)) + Real(0.5);
+        pz[k] = raster::interpolate3(lam, k, t.z[0], t.z[1], t.z[2]);
     }
+    sink.put(pos(0), px);
+    sink.put(pos(1), py);
+    sink.put(pos(2), pz);
+    sink.put(pos(3), invW);
+    if (zOut)
+        for (int k = 0; k < 4; ++k) zOut[k] = pz[k];
     const Real* a0 = t.attr[0];
     const Real* a1 = t.attr[1];
     const Real* a2 = t.attr[2];
@@ -126,12 +157,17 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
                                   _mm_mul_ps(w2, _mm_set1_ps(f2[c])));
             if (ctx.slotProjective[j])
                 for (int c = 0; c < 3; ++c) v[c] = _mm_div_ps(v[c], v[3]);
-            for (int c = 0; c < 4; ++c) _mm_storeu_ps(q.v[g][c], v[c]);
-            if (ctx.slotQuant[j])
-                for (int c = 0; c < 4; ++c)
-                    for (int k = 0; k < 4; ++k)
-                        q.v[g][c][k] =
-                            raster::quantizeUnorm(q.v[g][c][k], ctx.slotQuant[j], ctx.colorTie);
+            for (int c = 0; c < 4; ++c) {
+                if (!ctx.slotQuant[j]) {
+                    sink.put(var(g, c), v[c]);
+                    continue;
+                }
+                alignas(16) Real u[4];
+                _mm_store_ps(u, v[c]);
+                for (int k = 0; k < 4; ++k)
+                    u[k] = raster::quantizeUnorm(u[k], ctx.slotQuant[j], ctx.colorTie);
+                sink.put(var(g, c), u);
+            }
         }
         return;
     }
@@ -144,7 +180,7 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
         const Real* f0 = a0 + j * 4;
         const Real* f1 = a1 + j * 4;
         const Real* f2 = a2 + j * 4;
-        Real(&v)[4][4] = q.v[g];
+        Real v[4][4];
         for (int c = 0; c < 4; ++c)
             for (int k = 0; k < 4; ++k) v[c][k] = raster::interpolate3(w, k, f0[c], f1[c], f2[c]);
         if (ctx.slotProjective[j])
@@ -154,7 +190,20 @@ void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int
             for (int c = 0; c < 4; ++c)
                 for (int k = 0; k < 4; ++k)
                     v[c][k] = raster::quantizeUnorm(v[c][k], ctx.slotQuant[j], ctx.colorTie);
+        for (int c = 0; c < 4; ++c) sink.put(var(g, c), v[c]);
     }
+}
+
+template <class Real>
+void interpolateQuad(const DrawContext<Real>& ctx, const RasterTri<Real>& t, int qx, int qy,
+                     unsigned mask, const raster::QuadEdges& qe, FragmentQuad<Real>& q) {
+    q.x = qx;
+    q.y = qy;
+    q.mask = mask;
+    q.front = t.s.front ? 1 : 0;
+    interpolateInto(
+        ctx, t, qx, qy, qe, LaneSink<Real, false>{}, [&](int c) { return q.pos[c]; },
+        [&](int g, int c) { return q.v[g][c]; });
 }
 
 // Alpha test, depth test and colour write of the quad at (x, y) with coverage `mask`;
@@ -188,91 +237,96 @@ void fragmentOps(const DrawContext<Real>& ctx, int x, int y, uint32_t mask, cons
     }
 }
 
-// Lane k of quad `src` into lane l of quad `dst`: position and the draw's varyings.
-template <class Real>
-inline void copyLane(const DrawContext<Real>& ctx, const FragmentQuad<Real>& src, int k,
-                     FragmentQuad<Real>& dst, int l) {
-    for (int c = 0; c < 4; ++c) dst.pos[c][l] = src.pos[c][k];
-    for (int j = 0; j < ctx.nslots; ++j) {
-        const int g = ctx.slotGroup[j];
-        for (int c = 0; c < 4; ++c) dst.v[g][c][l] = src.v[g][c][k];
-    }
-}
-
 // The generic routine for a stage whose lanes are independent (DrawContext::compactLanes):
-// only covered fragments are run, packed four to a "quad" in rasterisation order (about
+// only covered fragments are run, packed into FragmentLanes in rasterisation order (about
 // half the lanes of small triangles are helper lanes). The results are unpacked to their
 // quads, whose per-fragment operations then run in rasterisation order: the same pixels.
 template <class Real>
 void compactTile(const DrawContext<Real>& ctx, std::span<const RasterTri<Real>* const> tris,
                  const Rect& tile, TileStats& st) {
-    constexpr int kLanes = kQuadBatch * 4;
     struct Pending {
         int x, y;
         uint32_t mask;
+        LaneSink<Real, true> lanes;  // covered lanes, in order
         Real z[4];
     };
-    FragmentQuad<Real> q;
-    FragmentQuad<Real> packed[kQuadBatch];
-    FragmentResult<Real> results[kQuadBatch];
-    Pending pending[kLanes];  // a quad has at least one covered lane
+    FragmentLanes<Real> in;
+    LaneResults<Real> out;
+    Pending pending[kLaneBatch];  // a quad has at least one covered lane
     int nLanes = 0, nPending = 0;
+    // Without alpha and depth tests, the RGBA8 "over" write takes the gathered colour as is.
+    const bool directOver8 = ctx.inlineOver8 && !ctx.alpha.enabled && !ctx.depth.enabled;
     auto flush = [&] {
-        const int nq = (nLanes + 3) / 4;
-        // The last quad's unused lanes repeat its first fragment (valid inputs, unused).
-        for (int l = nLanes; l < nq * 4; ++l)
-            copyLane(ctx, packed[nq - 1], 0, packed[nq - 1], l & 3);
-        ctx.stage->run(std::span<const FragmentQuad<Real>>(packed, size_t(nq)), ctx.tex,
-                       std::span<FragmentResult<Real>>(results, size_t(nq)));
+        // Up to a multiple of 4: the extra lanes repeat lane 0 (valid inputs, results unused).
+        in.n = (nLanes + 3) & ~3;
+        for (int l = nLanes; l < in.n; ++l) {
+            for (int c = 0; c < 4; ++c) in.pos[c][l] = in.pos[c][0];
+            for (int j = 0; j < ctx.nslots; ++j)
+                for (int c = 0; c < 4; ++c)
+                    in.v[ctx.slotGroup[j]][c][l] = in.v[ctx.slotGroup[j]][c][0];
+        }
+        ctx.stage->runLanes(in, ctx.tex, out);
         int l = 0;
         for (int i = 0; i < nPending; ++i) {
             const Pending& p = pending[i];
-            FragmentResult<Real> r;
-            r.kill = 0;
-            for (int k = 0; k < 4; ++k) {
-                if (!((p.mask >> k) & 1u)) {
-                    r.color.r[k] = r.color.g[k] = r.color.b[k] = r.color.a[k] = Real(0);
-                    r.depth[k] = Real(0);
+            // Lane k of the quad is packed lane off[k] (−1: not covered).
+            int off[4] = {-1, -1, -1, -1};
+            uint32_t kill = 0;
+            for (int j = 0; j < p.lanes.n; ++j) {
+                const int k = p.lanes.idx[j];
+                off[k] = l + j;
+                kill |= uint32_t((out.kill >> (l + j)) & 1u) << k;
+            }
+            l += p.lanes.n;
+            auto get = [&](int c, int k) { return off[k] < 0 ? Real(0) : out.color[c][off[k]]; };
+#if defined(__SSE2__)
+            if constexpr (sizeof(Real) == sizeof(float)) {
+                if (directOver8) {
+                    const uint32_t m = p.mask & ~kill;
+                    st.killedStage += pop(p.mask & kill);
+                    if (m) {
+                        writeOver8Lanes(*ctx.fb, p.x, p.y,
+                                        _mm_setr_ps(get(0, 0), get(0, 1), get(0, 2), get(0, 3)),
+                                        _mm_setr_ps(get(1, 0), get(1, 1), get(1, 2), get(1, 3)),
+                                        _mm_setr_ps(get(2, 0), get(2, 1), get(2, 2), get(2, 3)),
+                                        _mm_setr_ps(get(3, 0), get(3, 1), get(3, 2), get(3, 3)), m);
+                        st.written += pop(m);
+                    }
                     continue;
                 }
-                const FragmentResult<Real>& s = results[l >> 2];
-                const int sl = l & 3;
-                r.color.r[k] = s.color.r[sl];
-                r.color.g[k] = s.color.g[sl];
-                r.color.b[k] = s.color.b[sl];
-                r.color.a[k] = s.color.a[sl];
-                r.depth[k] = ctx.stageWritesDepth ? s.depth[sl] : Real(0);
-                r.kill |= ((s.kill >> sl) & 1u) << k;
-                ++l;
+            }
+#endif
+            FragmentResult<Real> r;
+            r.kill = kill;
+            for (int k = 0; k < 4; ++k) {
+                r.color.r[k] = get(0, k);
+                r.color.g[k] = get(1, k);
+                r.color.b[k] = get(2, k);
+                r.color.a[k] = get(3, k);
+                r.depth[k] = off[k] >= 0 && ctx.stageWritesDepth ? out.depth[off[k]] : Real(0);
             }
             fragmentOps(ctx, p.x, p.y, p.mask, p.z, r, st);
         }
         nLanes = nPending = 0;
     };
     for (const RasterTri<Real>* t : tris)
-        raster::traverseQuads(t->s, tile, ctx.bits,
-                              [&](int qx, int qy, unsigned mask, const raster::QuadEdges& qe) {
-                                  st.fragments += pop(mask);
-                                  interpolateQuad(ctx, *t, qx, qy, mask, qe, q);
-                                  Pending& p = pending[nPending++];
-                                  p.x = qx;
-                                  p.y = qy;
-                                  p.mask = mask;
-                                  for (int k = 0; k < 4; ++k) p.z[k] = q.pos[2][k];
-                                  for (int k = 0; k < 4; ++k) {
-                                      if (!((mask >> k) & 1u)) continue;
-                                      FragmentQuad<Real>& d = packed[nLanes >> 2];
-                                      if ((nLanes & 3) == 0) {
-                                          d.x = qx;
-                                          d.y = qy;
-                                          d.mask = 0xF;
-                                          d.front = q.front;
-                                      }
-                                      copyLane(ctx, q, k, d, nLanes & 3);
-                                      ++nLanes;
-                                  }
-                                  if (nLanes > kLanes - 4) flush();
-                              });
+        raster::traverseQuads(
+            t->s, tile, ctx.bits, [&](int qx, int qy, unsigned mask, const raster::QuadEdges& qe) {
+                st.fragments += pop(mask);
+                Pending& p = pending[nPending++];
+                p.x = qx;
+                p.y = qy;
+                p.mask = mask;
+                p.lanes.n = 0;
+                for (int k = 0; k < 4; ++k)
+                    if ((mask >> k) & 1u) p.lanes.idx[p.lanes.n++] = k;
+                const int at = nLanes;
+                interpolateInto(
+                    ctx, *t, qx, qy, qe, p.lanes, [&](int c) { return in.pos[c] + at; },
+                    [&](int g, int c) { return in.v[g][c] + at; }, p.z);
+                nLanes += p.lanes.n;
+                if (nLanes > kLaneBatch - 4) flush();
+            });
     if (nPending) flush();
 }
 

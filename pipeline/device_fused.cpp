@@ -228,13 +228,18 @@ void fusedTile(const DrawContext<float>& ctx, const RasterTri<float>& t, const R
 
 }  // namespace
 
-void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
-                    unsigned mask) {
+void writeOver8Lanes(raster::Framebuffer& fb, int x, int y, __m128 r, __m128 g, __m128 b, __m128 a,
+                     unsigned mask) {
     // encodeUnorm8(·, half up) = quantizeCode: ⌊clamp(c, 0, 1)·255 + ½⌋, NaN → 0.
     __m128i src01, src23;
-    laneMajor(quantizeCode(_mm_loadu_ps(c.r)), quantizeCode(_mm_loadu_ps(c.g)),
-              quantizeCode(_mm_loadu_ps(c.b)), quantizeCode(_mm_loadu_ps(c.a)), src01, src23);
+    laneMajor(quantizeCode(r), quantizeCode(g), quantizeCode(b), quantizeCode(a), src01, src23);
     blendStoreOver8(fb, x, y, src01, src23, mask);
+}
+
+void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
+                    unsigned mask) {
+    writeOver8Lanes(fb, x, y, _mm_loadu_ps(c.r), _mm_loadu_ps(c.g), _mm_loadu_ps(c.b),
+                    _mm_loadu_ps(c.a), mask);
 }
 
 TileFn<float> fusedOver8Routine(FusedKind kind) {

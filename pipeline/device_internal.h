@@ -5,6 +5,10 @@
 #include <cstdint>
 #include <span>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "pipeline/stages.h"
 #include "raster/fragment_ops.h"
 #include "raster/framebuffer.h"
@@ -98,5 +102,10 @@ TileFn<float> fusedOver8Routine(FusedKind kind);
 // raster::blend8OneInvSrcAlpha), SSE2 when available.
 void writeOver8Quad(raster::Framebuffer& fb, int x, int y, const raster::QuadColor<float>& c,
                     unsigned mask);
+#if defined(__SSE2__)
+// The same with the colour in registers (lane k of each vector is pixel k of the quad).
+void writeOver8Lanes(raster::Framebuffer& fb, int x, int y, __m128 r, __m128 g, __m128 b, __m128 a,
+                     unsigned mask);
+#endif
 
 }  // namespace tetrast::pipeline::device_detail

@@ -1369,62 +1369,104 @@ inline const double* laneAt(const Scratch& r, const FpCompiledProgram& cp, uint3
     return base[ref >> kBankShift] + (ref & kOffsetMask);
 }
 
+// result.color component c's lanes after a pass (the compiled routine may leave them in the
+// register they were copied from).
+inline const double* colorLanes(const Scratch& r, const FpCompiledProgram* compiled, int c) {
+    return compiled ? laneAt(r, *compiled, compiled->colorRef[size_t(c)])
+                    : lanePtr(r.out, kFpOutColor, c);
+}
+
+// One pass of the program over nq quads of lanes (≤ kQuadBatch): src(a, c, q) gives the four
+// lanes of attribute a, component c of quad q; emit(r, kill) takes the outputs.
 // compiled == nullptr: the generic interpreter (`step` per instruction, every attribute
 // component loaded); else the compiled routine.
+template <class Real, FpArith A, class Src, class Emit>
+void runPass(const DecodedFragmentProgram& prog, const FpCompiledProgram* compiled,
+             const std::vector<double>& table, size_t nq, const TextureAccess<Real>& tex,
+             const Src& src, const Emit& emit) {
+    Scratch& r = tScratch;
+    r.ensure(prog.tempsUsed, compiled ? compiled->auxSlots : 0);
+    const int n = static_cast<int>(nq * 4);
+    for (int a = 0; a < kFpAttribs; ++a) {
+        if (((prog.attribsRead >> a) & 1) == 0) continue;
+        const uint8_t comps = compiled ? compiled->attribComps[size_t(a)] : 0xF;
+        for (int c = 0; c < 4; ++c) {
+            if (((comps >> c) & 1) == 0) continue;
+            double* d = lanePtr(r.attrib, a, c);
+            for (size_t q = 0; q < nq; ++q) loadQuad<Real, A>(src(a, c, q), d + q * 4);
+        }
+    }
+    for (int t = 0; t < prog.tempsUsed; ++t) {
+        const uint8_t zero = compiled ? compiled->tempZero[size_t(t)] : 0xF;
+        for (int c = 0; c < 4; ++c)
+            if ((zero >> c) & 1) std::fill_n(lanePtr(r.temp, t, c), n, 0.0);
+    }
+    const uint8_t colorFill = compiled ? uint8_t(~compiled->colorWritten & 0xF) : 0xF;
+    for (int c = 0; c < 4; ++c)
+        if ((colorFill >> c) & 1)
+            std::fill_n(lanePtr(r.out, kFpOutColor, c), n, c == 3 ? 1.0 : 0.0);
+    if (prog.writesDepth) {
+        double* dz = lanePtr(r.out, kFpOutDepth, 2);
+        for (size_t q = 0; q < nq; ++q)
+            for (int k = 0; k < 4; ++k)
+                dz[q * 4 + size_t(k)] = static_cast<double>(src(kFpAttribPosition, 2, q)[k]);
+    }
+    const Interp<Real, A> in{prog, table, tex, r, n};
+    const uint64_t kill = compiled ? in.executeCompiled(*compiled) : in.execute();
+    emit(r, kill);
+}
+
 template <class Real, FpArith A>
 void runBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compiled,
               const std::vector<double>& table, std::span<const FragmentQuad<Real>> quads,
               const TextureAccess<Real>& tex, std::span<FragmentResult<Real>> results) {
-    Scratch& r = tScratch;
-    r.ensure(prog.tempsUsed, compiled ? compiled->auxSlots : 0);
     for (size_t q0 = 0; q0 < quads.size(); q0 += kQuadBatch) {
         const size_t nq = std::min<size_t>(kQuadBatch, quads.size() - q0);
-        const int n = static_cast<int>(nq * 4);
-        for (int a = 0; a < kFpAttribs; ++a) {
-            if (((prog.attribsRead >> a) & 1) == 0) continue;
-            const uint8_t comps = compiled ? compiled->attribComps[size_t(a)] : 0xF;
-            for (int c = 0; c < 4; ++c) {
-                if (((comps >> c) & 1) == 0) continue;
-                double* d = lanePtr(r.attrib, a, c);
-                for (size_t q = 0; q < nq; ++q) {
-                    const FragmentQuad<Real>& fq = quads[q0 + q];
-                    loadQuad<Real, A>(a == kFpAttribPosition ? fq.pos[c] : fq.v[a][c], d + q * 4);
+        auto src = [&](int a, int c, size_t q) -> const Real* {
+            const FragmentQuad<Real>& fq = quads[q0 + q];
+            return a == kFpAttribPosition ? fq.pos[c] : fq.v[a][c];
+        };
+        auto emit = [&](const Scratch& r, uint64_t kill) {
+            for (size_t q = 0; q < nq; ++q) {
+                FragmentResult<Real>& res = results[q0 + q];
+                Real* col[4] = {res.color.r, res.color.g, res.color.b, res.color.a};
+                for (int c = 0; c < 4; ++c) {
+                    const double* s = colorLanes(r, compiled, c);
+                    for (int k = 0; k < 4; ++k) col[c][k] = static_cast<Real>(s[q * 4 + size_t(k)]);
                 }
+                if (prog.writesDepth) {
+                    const double* dz = lanePtr(r.out, kFpOutDepth, 2);
+                    for (int k = 0; k < 4; ++k)
+                        res.depth[k] = static_cast<Real>(saturate(dz[q * 4 + size_t(k)]));
+                }
+                res.kill = static_cast<uint32_t>((kill >> (q * 4)) & 0xF);
             }
-        }
-        for (int t = 0; t < prog.tempsUsed; ++t) {
-            const uint8_t zero = compiled ? compiled->tempZero[size_t(t)] : 0xF;
-            for (int c = 0; c < 4; ++c)
-                if ((zero >> c) & 1) std::fill_n(lanePtr(r.temp, t, c), n, 0.0);
-        }
-        const uint8_t colorFill = compiled ? uint8_t(~compiled->colorWritten & 0xF) : 0xF;
-        for (int c = 0; c < 4; ++c)
-            if ((colorFill >> c) & 1)
-                std::fill_n(lanePtr(r.out, kFpOutColor, c), n, c == 3 ? 1.0 : 0.0);
-        if (prog.writesDepth) {
-            double* dz = lanePtr(r.out, kFpOutDepth, 2);
-            for (size_t q = 0; q < nq; ++q)
-                for (int k = 0; k < 4; ++k)
-                    dz[q * 4 + size_t(k)] = static_cast<double>(quads[q0 + q].pos[2][k]);
-        }
-        const Interp<Real, A> in{prog, table, tex, r, n};
-        const uint64_t kill = compiled ? in.executeCompiled(*compiled) : in.execute();
-        for (size_t q = 0; q < nq; ++q) {
-            FragmentResult<Real>& res = results[q0 + q];
-            Real* col[4] = {res.color.r, res.color.g, res.color.b, res.color.a};
-            for (int c = 0; c < 4; ++c) {
-                const double* s = compiled ? laneAt(r, *compiled, compiled->colorRef[c])
-                                           : lanePtr(r.out, kFpOutColor, c);
-                for (int k = 0; k < 4; ++k) col[c][k] = static_cast<Real>(s[q * 4 + size_t(k)]);
-            }
-            if (prog.writesDepth) {
-                const double* dz = lanePtr(r.out, kFpOutDepth, 2);
-                for (int k = 0; k < 4; ++k)
-                    res.depth[k] = static_cast<Real>(saturate(dz[q * 4 + size_t(k)]));
-            }
-            res.kill = static_cast<uint32_t>((kill >> (q * 4)) & 0xF);
-        }
+        };
+        runPass<Real, A>(prog, compiled, table, nq, tex, src, emit);
     }
+}
+
+// The same on packed lanes (FragmentStage::runLanes): one pass, no quad records.
+template <class Real, FpArith A>
+void runLaneBatch(const DecodedFragmentProgram& prog, const FpCompiledProgram* compiled,
+                  const std::vector<double>& table, const FragmentLanes<Real>& in,
+                  const TextureAccess<Real>& tex, LaneResults<Real>& out) {
+    const size_t nq = size_t(in.n) / 4;
+    auto src = [&](int a, int c, size_t q) -> const Real* {
+        return (a == kFpAttribPosition ? in.pos[c] : in.v[a][c]) + q * 4;
+    };
+    auto emit = [&](const Scratch& r, uint64_t kill) {
+        for (int c = 0; c < 4; ++c) {
+            const double* s = colorLanes(r, compiled, c);
+            for (int l = 0; l < in.n; ++l) out.color[c][l] = static_cast<Real>(s[l]);
+        }
+        if (prog.writesDepth) {
+            const double* dz = lanePtr(r.out, kFpOutDepth, 2);
+            for (int l = 0; l < in.n; ++l) out.depth[l] = static_cast<Real>(saturate(dz[l]));
+        }
+        out.kill = kill;
+    };
+    runPass<Real, A>(prog, compiled, table, nq, tex, src, emit);
 }
 
 }  // namespace
@@ -1504,6 +1546,33 @@ void FragmentProgramStage::run(std::span<const FragmentQuad<double>> quads,
                                const TextureAccess<double>& tex,
                                std::span<FragmentResult<double>> results) const {
     runT<double>(quads, tex, results);
+}
+
+template <class Real>
+void FragmentProgramStage::runLanesT(const FragmentLanes<Real>& in, const TextureAccess<Real>& tex,
+                                     LaneResults<Real>& out) const {
+    const FpCompiledProgram* cp = tex.generic ? nullptr : compiled_.get();
+    switch (arith_) {
+        case FpArith::Binary32:
+            return runLaneBatch<Real, FpArith::Binary32>(*decoded_, cp, table_, in, tex, out);
+        case FpArith::Fp24:
+            return runLaneBatch<Real, FpArith::Fp24>(*decoded_, cp, table_, in, tex, out);
+        case FpArith::Binary16:
+            return runLaneBatch<Real, FpArith::Binary16>(*decoded_, cp, table_, in, tex, out);
+        case FpArith::Binary64:
+            return runLaneBatch<Real, FpArith::Binary64>(*decoded_, cp, table_, in, tex, out);
+    }
+}
+
+void FragmentProgramStage::runLanes(const FragmentLanes<float>& in, const TextureAccess<float>& tex,
+                                    LaneResults<float>& out) const {
+    runLanesT<float>(in, tex, out);
+}
+
+void FragmentProgramStage::runLanes(const FragmentLanes<double>& in,
+                                    const TextureAccess<double>& tex,
+                                    LaneResults<double>& out) const {
+    runLanesT<double>(in, tex, out);
 }
 
 namespace {

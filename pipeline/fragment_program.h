@@ -201,6 +201,10 @@ class FragmentProgramStage final : public FragmentStage {
     bool lanesIndependent(const TextureAccess<double>& tex) const override {
         return lanesIndependentT(tex);
     }
+    void runLanes(const FragmentLanes<float>& in, const TextureAccess<float>& tex,
+                  LaneResults<float>& out) const override;
+    void runLanes(const FragmentLanes<double>& in, const TextureAccess<double>& tex,
+                  LaneResults<double>& out) const override;
 
     const DecodedFragmentProgram& decoded() const { return *decoded_; }
     FpArith arith() const { return arith_; }
@@ -211,6 +215,9 @@ class FragmentProgramStage final : public FragmentStage {
     template <class Real>
     void runT(std::span<const FragmentQuad<Real>> quads, const TextureAccess<Real>& tex,
               std::span<FragmentResult<Real>> results) const;
+    template <class Real>
+    void runLanesT(const FragmentLanes<Real>& in, const TextureAccess<Real>& tex,
+                   LaneResults<Real>& out) const;
     template <class Real>
     bool lanesIndependentT(const TextureAccess<Real>& tex) const {
         for (const FpInstruction& ins : decoded_->code) {

@@ -175,6 +175,24 @@ class TextureAccess {
     }
 };
 
+inline constexpr int kQuadBatch = 16;
+inline constexpr int kLaneBatch = kQuadBatch * 4;
+
+// Fragments as independent lanes (FragmentStage::lanesIndependent): component-major arrays
+// over n lanes (a multiple of 4, at most kLaneBatch); only the draw's varying groups set.
+template <class Real>
+struct FragmentLanes {
+    int n = 0;
+    alignas(16) Real pos[4][kLaneBatch];                // fragment.position per lane
+    alignas(16) Real v[kVaryingGroups][4][kLaneBatch];  // [group][component][lane]
+};
+template <class Real>
+struct LaneResults {
+    alignas(16) Real color[4][kLaneBatch];
+    alignas(16) Real depth[kLaneBatch];  // written only by stages with writesDepth()
+    uint64_t kill = 0;                   // bit l: lane l discarded
+};
+
 class FragmentStage {
   public:
     virtual ~FragmentStage() = default;
@@ -186,16 +204,56 @@ class FragmentStage {
     // each quad from its own inputs only (FragmentQuad carries position, varyings, facing).
     virtual void run(std::span<const FragmentQuad<float>> quads, const TextureAccess<float>& tex,
                      std::span<FragmentResult<float>> results) const = 0;
+    virtual void run(std::span<const FragmentQuad<double>> quads, const TextureAccess<double>& tex,
+                     std::span<FragmentResult<double>> results) const = 0;
     // true when, with these texture units, every lane's result depends only on that lane's
     // pos and varyings: not on the other lanes of its quad (no derivative, no LOD choice)
     // nor on the quad's x, y, mask or facing. The device may then pack the covered fragments
     // of several quads into the lanes it hands over, and not run helper lanes at all.
     virtual bool lanesIndependent(const TextureAccess<float>&) const { return false; }
     virtual bool lanesIndependent(const TextureAccess<double>&) const { return false; }
-    virtual void run(std::span<const FragmentQuad<double>> quads, const TextureAccess<double>& tex,
-                     std::span<FragmentResult<double>> results) const = 0;
-};
+    // Runs lanes that need not form quads; the device calls it only when lanesIndependent.
+    // The default groups them four by four into quads for run().
+    virtual void runLanes(const FragmentLanes<float>& in, const TextureAccess<float>& tex,
+                          LaneResults<float>& out) const {
+        runLanesAsQuads(in, tex, out);
+    }
+    virtual void runLanes(const FragmentLanes<double>& in, const TextureAccess<double>& tex,
+                          LaneResults<double>& out) const {
+        runLanesAsQuads(in, tex, out);
+    }
 
-inline constexpr int kQuadBatch = 16;
+  protected:
+    template <class Real>
+    void runLanesAsQuads(const FragmentLanes<Real>& in, const TextureAccess<Real>& tex,
+                         LaneResults<Real>& out) const {
+        FragmentQuad<Real> quads[kQuadBatch];
+        FragmentResult<Real> res[kQuadBatch];
+        const int nq = in.n / 4;
+        const uint16_t groups = inputs().groups;
+        for (int q = 0; q < nq; ++q) {
+            quads[q].mask = 0xF;
+            for (int k = 0; k < 4; ++k) {
+                for (int c = 0; c < 4; ++c) quads[q].pos[c][k] = in.pos[c][q * 4 + k];
+                for (int g = 0; g < kVaryingGroups; ++g)
+                    if ((groups >> g) & 1u)
+                        for (int c = 0; c < 4; ++c) quads[q].v[g][c][k] = in.v[g][c][q * 4 + k];
+            }
+        }
+        run(std::span<const FragmentQuad<Real>>(quads, size_t(nq)), tex,
+            std::span<FragmentResult<Real>>(res, size_t(nq)));
+        out.kill = 0;
+        for (int q = 0; q < nq; ++q)
+            for (int k = 0; k < 4; ++k) {
+                const int l = q * 4 + k;
+                out.color[0][l] = res[q].color.r[k];
+                out.color[1][l] = res[q].color.g[k];
+                out.color[2][l] = res[q].color.b[k];
+                out.color[3][l] = res[q].color.a[k];
+                out.depth[l] = writesDepth() ? res[q].depth[k] : Real(0);
+                out.kill |= uint64_t((res[q].kill >> k) & 1u) << l;
+            }
+    }
+};
 
 }  // namespace tetrast::pipeline

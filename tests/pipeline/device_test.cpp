@@ -690,6 +690,63 @@ TEST(Device, CompactedProgramLanesEqualTheGenericRoutine) {
     EXPECT_EQ(compacted, 8);
 }
 
+// A custom stage that declares its lanes independent but does not override runLanes: the
+// device packs covered fragments and the default FragmentStage::runLanes regroups them into
+// quads for run(); the pixels equal the generic routine's.
+class LaneFragmentStage final : public FragmentStage {
+  public:
+    const char* name() const override { return "lane fs"; }
+    VaryingSpec inputs() const override {
+        VaryingSpec s;
+        s.groups = varyingBit(Varying::Col0) | varyingBit(Varying::Tex0);
+        s.projective = varyingBit(Varying::Tex0);
+        return s;
+    }
+    bool lanesIndependent(const TextureAccess<float>&) const override { return true; }
+    bool lanesIndependent(const TextureAccess<double>&) const override { return true; }
+    template <class Real>
+    void runT(std::span<const FragmentQuad<Real>> q, std::span<FragmentResult<Real>> r) const {
+        for (size_t i = 0; i < q.size(); ++i) {
+            const auto& v = q[i].v;
+            r[i].kill = 0;
+            for (int k = 0; k < 4; ++k) {
+                const Real s = v[int(Varying::Tex0)][0][k], t = v[int(Varying::Tex0)][1][k];
+                if (s * t < Real(0.05)) r[i].kill |= 1u << k;
+                r[i].color.r[k] = v[int(Varying::Col0)][0][k] * s;
+                r[i].color.g[k] = q[i].pos[0][k] / Real(170);
+                r[i].color.b[k] = q[i].pos[2][k];
+                r[i].color.a[k] = v[int(Varying::Col0)][3][k];
+            }
+        }
+    }
+    void run(std::span<const FragmentQuad<float>> q, const TextureAccess<float>&,
+             std::span<FragmentResult<float>> r) const override {
+        runT(q, r);
+    }
+    void run(std::span<const FragmentQuad<double>> q, const TextureAccess<double>&,
+             std::span<FragmentResult<double>> r) const override {
+        runT(q, r);
+    }
+};
+
+TEST(Device, DefaultRunLanesEqualsTheGenericRoutine) {
+    for (uint32_t seed = 100; seed < 106; ++seed) {
+        RandomScene s = makeScene(seed, false, 250);
+        Profile p = Profile::gf3();
+        p.raster.subpixelBits = 4 + int(seed % 9);
+        Device fast(p), generic(p);
+        generic.setFastPaths(false);
+        for (Device* d : {&fast, &generic}) {
+            d->setFragmentStage(std::make_shared<LaneFragmentStage>());
+            if (seed % 2) d->setDepthTest({true, raster::CompareFunc::Less, true});
+        }
+        drawScene(fast, s, 170, 90);
+        drawScene(generic, s, 170, 90);
+        EXPECT_EQ(fast.lastRoutine(), "generic:compact");
+        EXPECT_TRUE(fast.framebuffer() == generic.framebuffer()) << "seed " << seed;
+    }
+}
+
 TEST(Device, EdgeCasesNeverCrash) {
     Device dev(Profile::gf3());
     dev.resize(32, 32);
