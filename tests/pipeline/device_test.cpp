@@ -523,7 +523,21 @@ class TestVertexStage final : public VertexStage {
     }
 };
 
-class TestFragmentStage final : public FragmentStage {
+// A test fragment stage written once as a template runT(quads, results) for both reals.
+template <class Derived>
+class QuadFnStage : public FragmentStage {
+  public:
+    void run(std::span<const FragmentQuad<float>> q, const TextureAccess<float>&,
+             std::span<FragmentResult<float>> r) const override {
+        static_cast<const Derived*>(this)->runT(q, r);
+    }
+    void run(std::span<const FragmentQuad<double>> q, const TextureAccess<double>&,
+             std::span<FragmentResult<double>> r) const override {
+        static_cast<const Derived*>(this)->runT(q, r);
+    }
+};
+
+class TestFragmentStage final : public QuadFnStage<TestFragmentStage> {
   public:
     const char* name() const override { return "test fs"; }
     VaryingSpec inputs() const override {
@@ -543,14 +557,6 @@ class TestFragmentStage final : public FragmentStage {
                 r[i].color.a[k] = Real(1);
             }
         }
-    }
-    void run(std::span<const FragmentQuad<float>> q, const TextureAccess<float>&,
-             std::span<FragmentResult<float>> r) const override {
-        runT(q, r);
-    }
-    void run(std::span<const FragmentQuad<double>> q, const TextureAccess<double>&,
-             std::span<FragmentResult<double>> r) const override {
-        runT(q, r);
     }
 };
 
@@ -579,7 +585,7 @@ TEST(Device, CustomStagesPlugIntoTheDrawLoop) {
 // partly outside [0, 1] (and NaN in some lanes) and kills some lanes: the programmable path's
 // colour write under the RGBA8 "over" blend (SSE2 writeOver8Quad with fast paths on) must
 // equal the generic write.
-class MixFragmentStage final : public FragmentStage {
+class MixFragmentStage final : public QuadFnStage<MixFragmentStage> {
   public:
     const char* name() const override { return "mix fs"; }
     VaryingSpec inputs() const override {
@@ -604,14 +610,6 @@ class MixFragmentStage final : public FragmentStage {
                 r[i].color.a[k] = v[int(Varying::Col0)][3][k] + v[int(Varying::Tex1)][0][k];
             }
         }
-    }
-    void run(std::span<const FragmentQuad<float>> q, const TextureAccess<float>&,
-             std::span<FragmentResult<float>> r) const override {
-        runT(q, r);
-    }
-    void run(std::span<const FragmentQuad<double>> q, const TextureAccess<double>&,
-             std::span<FragmentResult<double>> r) const override {
-        runT(q, r);
     }
 };
 
@@ -693,7 +691,7 @@ TEST(Device, CompactedProgramLanesEqualTheGenericRoutine) {
 // A custom stage that declares its lanes independent but does not override runLanes: the
 // device packs covered fragments and the default FragmentStage::runLanes regroups them into
 // quads for run(); the pixels equal the generic routine's.
-class LaneFragmentStage final : public FragmentStage {
+class LaneFragmentStage final : public QuadFnStage<LaneFragmentStage> {
   public:
     const char* name() const override { return "lane fs"; }
     VaryingSpec inputs() const override {
@@ -718,14 +716,6 @@ class LaneFragmentStage final : public FragmentStage {
                 r[i].color.a[k] = v[int(Varying::Col0)][3][k];
             }
         }
-    }
-    void run(std::span<const FragmentQuad<float>> q, const TextureAccess<float>&,
-             std::span<FragmentResult<float>> r) const override {
-        runT(q, r);
-    }
-    void run(std::span<const FragmentQuad<double>> q, const TextureAccess<double>&,
-             std::span<FragmentResult<double>> r) const override {
-        runT(q, r);
     }
 };
 

@@ -203,6 +203,26 @@ void compareOnRandomInputs(const FragmentProgramStage& stage, const TextureAcces
     }
 }
 
+// Every program head + body + tail, at every register format: the compiled routine against
+// the generic interpreter on random inputs (one generator, seeded once, for all of them).
+void compareBodies(const std::string& head, const std::vector<std::string>& bodies,
+                   const std::string& tail, const TextureAccess<float>& texF,
+                   const TextureAccess<double>& texD, uint64_t seed, const char* name) {
+    std::mt19937_64 rng(seed);
+    for (const std::string& body : bodies) {
+        const std::string src = head + body + tail;
+        SCOPED_TRACE(src);
+        for (FpArith a : kAllArith) {
+            FpEnvironment env;
+            const FragmentProgramStage stage(FragmentProgram::assemble(src, name), env, knobs(a));
+            SCOPED_TRACE(fpArithName(a));
+            compareOnRandomInputs<float>(stage, texF, rng, src);
+            compareOnRandomInputs<double>(stage, texD, rng, src);
+            if (::testing::Test::HasFatalFailure()) return;
+        }
+    }
+}
+
 // `programs` random programs at every register format and both real types, compiled
 // against generic, with the texture units of texF / texD.
 void compareRandomPrograms(const TextureAccess<float>& texF, const TextureAccess<double>& texD,
@@ -322,20 +342,8 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnPairedHiloLookups) {
         texD.units[1] = {&second, texF.units[1].params};
         EXPECT_EQ(raster::hilo16PairApplies(texF.units[0].params, texF.units[1].params),
                   table == 0);
-        std::mt19937_64 rng(5 + uint64_t(table));
-        for (const std::string& body : bodies) {
-            const std::string src = head + body + tail;
-            SCOPED_TRACE(src);
-            for (FpArith a : kAllArith) {
-                FpEnvironment env;
-                const FragmentProgramStage stage(FragmentProgram::assemble(src, "pair.fp"), env,
-                                                 knobs(a));
-                SCOPED_TRACE(fpArithName(a));
-                compareOnRandomInputs<float>(stage, texF, rng, src);
-                compareOnRandomInputs<double>(stage, texD, rng, src);
-                if (HasFatalFailure()) return;
-            }
-        }
+        compareBodies(head, bodies, tail, texF, texD, 5 + uint64_t(table), "pair.fp");
+        if (HasFatalFailure()) return;
     }
 }
 
@@ -373,20 +381,7 @@ TEST(FragmentProgramCompiled, DeadTemporaryWritesAreSkippedWithoutChangingResult
         "MUL t1, t0, m;\nMUL t1, t1.wzyx, t1;\nMOV result.color.xy, t1;\n",
         "TEX t1, t0, texture[0], 2D;\nMOV t1.xyzw, t0;\nMOV result.color, t1;\n",
     };
-    std::mt19937_64 rng(404);
-    for (const std::string& body : bodies) {
-        const std::string src = head + body + "END\n";
-        SCOPED_TRACE(src);
-        for (FpArith a : kAllArith) {
-            FpEnvironment env;
-            const FragmentProgramStage stage(FragmentProgram::assemble(src, "dead.fp"), env,
-                                             knobs(a));
-            SCOPED_TRACE(fpArithName(a));
-            compareOnRandomInputs<float>(stage, texF, rng, src);
-            compareOnRandomInputs<double>(stage, texD, rng, src);
-            if (HasFatalFailure()) return;
-        }
-    }
+    compareBodies(head, bodies, "END\n", texF, texD, 404, "dead.fp");
 }
 
 // Copy propagation in the compiled routine: reads of a MOV / SWZ destination become reads of
@@ -426,20 +421,7 @@ TEST(FragmentProgramCompiled, CopyPropagationKeepsResults) {
         "MOV t1, t0;\nSCS t1.xy, t0.x;\nMOV result.color, t1;\n",
         "RCP t1.x, t0.x;\nMOV t2, t1.x;\nMOV result.color.yw, t2;\nMOV result.color.x, t1;\n",
     };
-    std::mt19937_64 rng(505);
-    for (const std::string& body : bodies) {
-        const std::string src = head + body + "END\n";
-        SCOPED_TRACE(src);
-        for (FpArith a : kAllArith) {
-            FpEnvironment env;
-            const FragmentProgramStage stage(FragmentProgram::assemble(src, "copy.fp"), env,
-                                             knobs(a));
-            SCOPED_TRACE(fpArithName(a));
-            compareOnRandomInputs<float>(stage, texF, rng, src);
-            compareOnRandomInputs<double>(stage, texD, rng, src);
-            if (HasFatalFailure()) return;
-        }
-    }
+    compareBodies(head, bodies, "END\n", texF, texD, 505, "copy.fp");
 }
 
 // Components of result.color a program never writes are (0, 0, 0, 1) in both routines, also
