@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <string>
 #include <vector>
 
 #include "raster/fragment_ops.h"
@@ -210,6 +211,11 @@ void BM_Trilinear3DHilo16Pair(benchmark::State& state) {
     const auto p0 = tr::deriveSampler(tex0, st, {}, tr::TexConsumer::FragmentProgram);
     const auto p1 = tr::deriveSampler(tex1, st, {}, tr::TexConsumer::FragmentProgram);
     const bool random = state.range(0) != 0;
+    const bool baseline = state.range(1) == 0;
+    if (!tr::setHilo16SimdLevel(baseline ? tr::HiloSimd::Baseline : tr::HiloSimd::Avx2)) {
+        state.SkipWithError("no AVX2 on this CPU");
+        return;
+    }
     const auto coords = random ? makeCoords(4096) : makeSliceCoords();
     const size_t wrap = coords.size() - 1;
     tr::QuadColor<float> out0{}, out1{};
@@ -220,10 +226,11 @@ void BM_Trilinear3DHilo16Pair(benchmark::State& state) {
         benchmark::DoNotOptimize(out1);
         i = (i + 1) & wrap;
     }
-    state.SetLabel(random ? "random" : "slice");
+    state.SetLabel(std::string(random ? "random" : "slice") + (baseline ? " sse2" : " avx2"));
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
 }
-BENCHMARK(BM_Trilinear3DHilo16Pair)->Arg(0)->Arg(1);
+// Args: (0 slice / 1 random, 0 baseline SSE2 / 1 AVX2 routine).
+BENCHMARK(BM_Trilinear3DHilo16Pair)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
 
 void blendBench(benchmark::State& state, bool fast,
                 tr::ColorFormat format = tr::ColorFormat::RGBA8) {

@@ -11,6 +11,15 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// The HILO16 fast path has an AVX2 variant chosen at run time (GCC/Clang on x86).
+#if defined(__SSE2__) && defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define TETRAST_HILO_AVX2 1
+#include <immintrin.h>
+
+#include <atomic>
+#else
+#define TETRAST_HILO_AVX2 0
+#endif
 
 #include "core/error.h"
 
@@ -1213,33 +1222,36 @@ inline void storeHilo(const SamplerParams& p, __m128i hi, __m128i lo,
     _mm_storeu_ps(out.a, ba);
 }
 
-// NT = 1 or 2 tables (the caller checked hilo16EdgeApplies, and hilo16PairApplies for 2).
+// The per-call state of hilo16Sse / hilo16Avx2 (NT = 1 or 2 tables; the caller checked
+// hilo16EdgeApplies, and hilo16PairApplies for 2).
 template <size_t NT>
-void hilo16Sse(const SamplerParams* const p[], const Texture* const tex[],
-               const QuadCoords<float>& coords, QuadColor<float>* const out[]) noexcept {
+struct HiloCall {
     HiloLaneInputs in;
-    hiloLaneInputs(*p[0], coords, in);
-    const int b = p[0]->weightBits;
-    const __m128i bias = _mm_set1_epi32(static_cast<int32_t>(uint32_t{1} << (15 + 2 * b)));
-    const __m128i half = _mm_set1_epi64x(int64_t{1} << (3 * b - 1));
-    const __m128i shift = _mm_cvtsi32_si128(3 * b);
     const uint8_t* base[NT];
-    __m128i flip[NT];
+    __m128i flip[NT];  // per table: 0x8000 per 16 bits (HILO16) or 0 (SIGNED_HILO16)
+    __m128i bias, half, shift;
+};
+
+template <size_t NT>
+inline void hiloCallSetup(const SamplerParams* const p[], const Texture* const tex[],
+                          const QuadCoords<float>& coords, HiloCall<NT>& c) noexcept {
+    hiloLaneInputs(*p[0], coords, c.in);
+    const int b = p[0]->weightBits;
+    c.bias = _mm_set1_epi32(static_cast<int32_t>(uint32_t{1} << (15 + 2 * b)));
+    c.half = _mm_set1_epi64x(int64_t{1} << (3 * b - 1));
+    c.shift = _mm_cvtsi32_si128(3 * b);
     for (size_t t = 0; t < NT; ++t) {
-        base[t] = tex[t]->raw().data();
-        flip[t] = p[t]->format == TexFormat::SIGNED_HILO16
-                      ? _mm_setzero_si128()
-                      : _mm_set1_epi16(static_cast<int16_t>(0x8000));
+        c.base[t] = tex[t]->raw().data();
+        c.flip[t] = p[t]->format == TexFormat::SIGNED_HILO16
+                        ? _mm_setzero_si128()
+                        : _mm_set1_epi16(static_cast<int16_t>(0x8000));
     }
-    // Lane l: [hi_0, hi_1, lo_0, lo_1] (table 0, 1; NT = 1: [hi, 0, lo, 0]).
-    __m128i lane[4];
-    for (int l = 0; l < 4; ++l) {
-        lane[l] = hiloLaneCodes(base[0], in, l, flip[0], bias, half, shift);
-        if constexpr (NT == 2)
-            lane[l] = _mm_or_si128(
-                lane[l],
-                _mm_slli_epi64(hiloLaneCodes(base[1], in, l, flip[1], bias, half, shift), 32));
-    }
+}
+
+// lane[l] = [hi_0, hi_1, lo_0, lo_1] (table 0, 1; NT = 1: [hi, ·, lo, ·]) → decoded output.
+template <size_t NT>
+inline void hiloFinish(const SamplerParams* const p[], const __m128i lane[4],
+                       QuadColor<float>* const out[]) noexcept {
     const __m128i a = _mm_unpacklo_epi32(lane[0], lane[1]),
                   c = _mm_unpacklo_epi32(lane[2], lane[3]);
     const __m128i d = _mm_unpackhi_epi32(lane[0], lane[1]),
@@ -1247,6 +1259,111 @@ void hilo16Sse(const SamplerParams* const p[], const Texture* const tex[],
     storeHilo(*p[0], _mm_unpacklo_epi64(a, c), _mm_unpacklo_epi64(d, e), *out[0]);
     if constexpr (NT == 2)
         storeHilo(*p[1], _mm_unpackhi_epi64(a, c), _mm_unpackhi_epi64(d, e), *out[1]);
+}
+
+template <size_t NT>
+void hilo16Sse(const SamplerParams* const p[], const Texture* const tex[],
+               const QuadCoords<float>& coords, QuadColor<float>* const out[]) noexcept {
+    HiloCall<NT> c;
+    hiloCallSetup<NT>(p, tex, coords, c);
+    __m128i lane[4];
+    for (int l = 0; l < 4; ++l) {
+        lane[l] = hiloLaneCodes(c.base[0], c.in, l, c.flip[0], c.bias, c.half, c.shift);
+        if constexpr (NT == 2)
+            lane[l] = _mm_or_si128(
+                lane[l],
+                _mm_slli_epi64(
+                    hiloLaneCodes(c.base[1], c.in, l, c.flip[1], c.bias, c.half, c.shift), 32));
+    }
+    hiloFinish<NT>(p, lane, out);
+}
+
+#if TETRAST_HILO_AVX2
+// AVX2 (chosen at run time when the CPU has it): the integers of hiloLaneCodes for two jobs
+// (table base, lane) at once, one per 128-bit half — the two tables of a pair at one lane, or
+// two lanes of one table. VPMADDWD, VPMULUDQ and the 64-bit shifts act per element and the
+// unpacks per 128-bit half, so each half computes exactly what hiloLaneCodes computes.
+__attribute__((target("avx2"))) inline __m256i join128(__m128i lo, __m128i hi) noexcept {
+    return _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
+}
+
+__attribute__((target("avx2"))) inline __m256i hiloLaneCodes2(
+    const uint8_t* b0, int l0, const uint8_t* b1, int l1, const HiloLaneInputs& in, __m256i flip,
+    __m256i bias, __m256i half, __m128i shift) noexcept {
+    auto rows = [&](const uint8_t* base, int l, int r) {  // rows (0, k), (1, k) interleaved
+        const auto at = [&](int rr) {
+            return _mm_loadl_epi64(
+                reinterpret_cast<const __m128i*>(base + static_cast<size_t>(in.off[rr][l])));
+        };
+        return _mm_unpacklo_epi16(at(r), at(r + 1));
+    };
+    const __m256i u0 = _mm256_xor_si256(join128(rows(b0, l0, 0), rows(b1, l1, 0)), flip);
+    const __m256i u1 = _mm256_xor_si256(join128(rows(b0, l0, 2), rows(b1, l1, 2)), flip);
+    const __m256i wh = join128(in.wh[l0], in.wh[l1]), wl = join128(in.wl[l0], in.wl[l1]);
+    const __m256i wz = join128(in.wz[l0], in.wz[l1]);
+    const __m256i v0 = _mm256_add_epi32(_mm256_slli_epi32(_mm256_madd_epi16(u0, wh), 8),
+                                        _mm256_madd_epi16(u0, wl));
+    const __m256i v1 = _mm256_add_epi32(_mm256_slli_epi32(_mm256_madd_epi16(u1, wh), 8),
+                                        _mm256_madd_epi16(u1, wl));
+    const __m256i t = _mm256_add_epi32(
+        _mm256_add_epi32(_mm256_unpacklo_epi64(v0, v1), _mm256_unpackhi_epi64(v0, v1)), bias);
+    const __m256i ph = _mm256_mul_epu32(t, wz);
+    const __m256i pl = _mm256_mul_epu32(_mm256_srli_epi64(t, 32), wz);
+    const __m256i s =
+        _mm256_add_epi64(_mm256_unpacklo_epi64(ph, pl), _mm256_unpackhi_epi64(ph, pl));
+    return _mm256_srl_epi64(_mm256_add_epi64(s, half), shift);
+}
+
+template <size_t NT>
+__attribute__((target("avx2"))) void hilo16Avx2(const SamplerParams* const p[],
+                                                const Texture* const tex[],
+                                                const QuadCoords<float>& coords,
+                                                QuadColor<float>* const out[]) noexcept {
+    HiloCall<NT> c;
+    hiloCallSetup<NT>(p, tex, coords, c);
+    const __m256i bias = _mm256_broadcastsi128_si256(c.bias);
+    const __m256i half = _mm256_broadcastsi128_si256(c.half);
+    __m128i lane[4];
+    if constexpr (NT == 2) {
+        const __m256i flip = join128(c.flip[0], c.flip[1]);
+        for (int l = 0; l < 4; ++l) {
+            const __m256i r =
+                hiloLaneCodes2(c.base[0], l, c.base[1], l, c.in, flip, bias, half, c.shift);
+            lane[l] = _mm_or_si128(_mm256_castsi256_si128(r),
+                                   _mm_slli_epi64(_mm256_extracti128_si256(r, 1), 32));
+        }
+    } else {
+        const __m256i flip = _mm256_broadcastsi128_si256(c.flip[0]);
+        for (int l = 0; l < 4; l += 2) {
+            const __m256i r =
+                hiloLaneCodes2(c.base[0], l, c.base[0], l + 1, c.in, flip, bias, half, c.shift);
+            lane[l] = _mm256_castsi256_si128(r);
+            lane[l + 1] = _mm256_extracti128_si256(r, 1);
+        }
+    }
+    hiloFinish<NT>(p, lane, out);
+}
+
+bool cpuHasAvx2() noexcept { return __builtin_cpu_supports("avx2"); }
+#endif
+
+// The routine in use (hilo16SimdLevel): AVX2 where the CPU has it, else SSE2.
+#if TETRAST_HILO_AVX2
+std::atomic<uint8_t> gHiloSimd{
+    static_cast<uint8_t>(cpuHasAvx2() ? HiloSimd::Avx2 : HiloSimd::Baseline)};
+#endif
+
+template <size_t NT>
+inline void hilo16Dispatch(const SamplerParams* const p[], const Texture* const tex[],
+                           const QuadCoords<float>& coords,
+                           QuadColor<float>* const out[]) noexcept {
+#if TETRAST_HILO_AVX2
+    if (gHiloSimd.load(std::memory_order_relaxed) == static_cast<uint8_t>(HiloSimd::Avx2)) {
+        hilo16Avx2<NT>(p, tex, coords, out);
+        return;
+    }
+#endif
+    hilo16Sse<NT>(p, tex, coords, out);
 }
 
 }  // namespace
@@ -1494,7 +1611,7 @@ void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
     const SamplerParams* const ps[1] = {&p};
     const Texture* const ts[1] = {&tex};
     QuadColor<float>* const os[1] = {&out};
-    hilo16Sse<1>(ps, ts, coords, os);
+    hilo16Dispatch<1>(ps, ts, coords, os);
 #else
     if (p.format == TexFormat::SIGNED_HILO16)
         sampleLinearFixed<int16_t, 2>(p, tex, coords, out);
@@ -1520,10 +1637,28 @@ void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
     const SamplerParams* const ps[2] = {&p0, &p1};
     const Texture* const ts[2] = {&tex0, &tex1};
     QuadColor<float>* const os[2] = {&out0, &out1};
-    hilo16Sse<2>(ps, ts, coords, os);
+    hilo16Dispatch<2>(ps, ts, coords, os);
 #else
     sampleTrilinearHilo16(p0, tex0, coords, out0);
     sampleTrilinearHilo16(p1, tex1, coords, out1);
+#endif
+}
+
+HiloSimd hilo16SimdLevel() noexcept {
+#if TETRAST_HILO_AVX2
+    return static_cast<HiloSimd>(gHiloSimd.load(std::memory_order_relaxed));
+#else
+    return HiloSimd::Baseline;
+#endif
+}
+
+bool setHilo16SimdLevel(HiloSimd level) noexcept {
+#if TETRAST_HILO_AVX2
+    if (level == HiloSimd::Avx2 && !cpuHasAvx2()) return false;
+    gHiloSimd.store(static_cast<uint8_t>(level), std::memory_order_relaxed);
+    return true;
+#else
+    return level == HiloSimd::Baseline;
 #endif
 }
 

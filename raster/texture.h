@@ -266,6 +266,16 @@ void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
                                const QuadCoords<float>& coords, QuadColor<float>& out0,
                                QuadColor<float>& out1) noexcept;
 
+// The HILO16 fast path (sampleTrilinearHilo16 / sampleTrilinearHilo16Pair, and sampleQuad
+// through it) has a baseline routine (SSE2; the generic code without SSE2) and, on x86 CPUs
+// with AVX2 (detected once at start-up), an AVX2 routine forming the same integers; both are
+// bit-identical to sampleGeneric. setHilo16SimdLevel lets tests and benchmarks run each:
+// false (level unchanged) when the CPU or the build lacks it. Process-wide; set it before
+// sampling starts, not while another thread samples.
+enum class HiloSimd : uint8_t { Baseline, Avx2 };
+HiloSimd hilo16SimdLevel() noexcept;
+bool setHilo16SimdLevel(HiloSimd level) noexcept;
+
 // Expands decoded stored components (in storage order) to RGBA for the consumer (§5.1).
 template <typename T>
 std::array<T, 4> expandBaseFormat(BaseFormat base, TexConsumer consumer,

@@ -92,7 +92,36 @@ void expectQuadMatchesGeneric(const SamplerParams& p, const Texture& tex,
     }
 }
 
-TEST(TextureSampler, Hilo16EdgePathIsBitIdenticalToGeneric) {
+// Runs body once per HILO16 routine this machine has (baseline, AVX2), then restores the
+// routine in use.
+template <typename F>
+void forEachHiloSimd(F&& body) {
+    const HiloSimd saved = hilo16SimdLevel();
+    int ran = 0;
+    for (HiloSimd level : {HiloSimd::Baseline, HiloSimd::Avx2}) {
+        if (!setHilo16SimdLevel(level)) continue;
+        SCOPED_TRACE(level == HiloSimd::Avx2 ? "AVX2 routine" : "baseline routine");
+        ++ran;
+        body();
+        if (::testing::Test::HasFatalFailure()) break;
+    }
+    EXPECT_GE(ran, 1);
+    setHilo16SimdLevel(saved);
+}
+
+TEST(TextureSampler, Hilo16SimdLevelSwitches) {
+    const HiloSimd saved = hilo16SimdLevel();
+    ASSERT_TRUE(setHilo16SimdLevel(HiloSimd::Baseline));
+    EXPECT_EQ(hilo16SimdLevel(), HiloSimd::Baseline);
+    if (setHilo16SimdLevel(HiloSimd::Avx2)) {
+        EXPECT_EQ(hilo16SimdLevel(), HiloSimd::Avx2);
+    } else {
+        EXPECT_EQ(hilo16SimdLevel(), HiloSimd::Baseline);  // unchanged
+    }
+    setHilo16SimdLevel(saved);
+}
+
+void Hilo16EdgePathIsBitIdenticalToGenericBody() {
     std::mt19937_64 rng(kSeed);
     std::uniform_int_distribution<int> sizeDist(1, 11), bitsDist(1, 8), code(0, 65535);
     std::uniform_real_distribution<float> coord(-0.6f, 1.6f);
@@ -147,17 +176,21 @@ TEST(TextureSampler, Hilo16EdgePathIsBitIdenticalToGeneric) {
                 }
             }
             expectQuadMatchesGeneric(p, tex, c, toString(fmt));
-            if (HasFatalFailure()) return;
+            if (::testing::Test::HasFatalFailure()) return;
         }
         (void)bitsDist;
     }
     EXPECT_GT(fastCases, 200);
 }
 
+TEST(TextureSampler, Hilo16EdgePathIsBitIdenticalToGeneric) {
+    forEachHiloSimd(Hilo16EdgePathIsBitIdenticalToGenericBody);
+}
+
 // Closed form: at the centre of a 2×2×2 volume every weight is 2^(3b−3)·… = W/8, so the
 // filtered code is ⌊Σc/8 + ½⌋ (half up, also for negative signed sums), decoded c/65535
 // (unsigned), c/32768 (NVIDIA signed) or (2c+1)/65535 (GL signed).
-TEST(TextureSampler, Hilo16CubeCentreRoundsHalfUp) {
+void Hilo16CubeCentreRoundsHalfUpBody() {
     // hi sums: 8·1000 + 4 (a tie: 1000.5 → 1001); lo sums 4·65535 + 4·65534 (65534.5 → 65535).
     std::vector<uint16_t> u = {1000, 65535, 1000, 65534, 1000, 65535, 1000, 65534,
                                1001, 65535, 1001, 65534, 1001, 65535, 1001, 65534};
@@ -207,6 +240,10 @@ TEST(TextureSampler, Hilo16CubeCentreRoundsHalfUp) {
     }
 }
 
+TEST(TextureSampler, Hilo16CubeCentreRoundsHalfUp) {
+    forEachHiloSimd(Hilo16CubeCentreRoundsHalfUpBody);
+}
+
 TEST(TextureSampler, Hilo16FastPathScope) {
     const std::vector<uint16_t> codes(2 * 4 * 4 * 4, 7);
     const Texture tex = makeHilo(TexTarget::Tex3D, TexFormat::HILO16, 4, 4, 4, codes);
@@ -228,7 +265,7 @@ TEST(TextureSampler, Hilo16FastPathScope) {
 // The shared-setup pair: two lookups at the same coordinates into two textures of the same
 // size (random formats HILO16 / SIGNED_HILO16, weight bits, decodes, consumers, codes) equal
 // two single sampleTrilinearHilo16 calls bit for bit, and those equal sampleGeneric.
-TEST(TextureSampler, Hilo16PairEqualsTwoSingleLookups) {
+void Hilo16PairEqualsTwoSingleLookupsBody() {
     std::mt19937_64 rng(kSeed + 11);
     std::uniform_int_distribution<int> sizeDist(2, 9), code(0, 65535);
     std::uniform_real_distribution<float> coord(-0.6f, 1.6f);
@@ -292,11 +329,15 @@ TEST(TextureSampler, Hilo16PairEqualsTwoSingleLookups) {
     }
 }
 
+TEST(TextureSampler, Hilo16PairEqualsTwoSingleLookups) {
+    forEachHiloSimd(Hilo16PairEqualsTwoSingleLookupsBody);
+}
+
 // Closed form: a constant table filters to its constant for every coordinate and weight
 // split (the weights sum to 2^(3b)), so each lookup decodes the stored code exactly —
 // including the codes whose biased sums reach the ends of the kernel's 32-bit range
 // (HILO16 0 / 0xFFFF, SIGNED_HILO16 −32768 / 32767), single and pair.
-TEST(TextureSampler, Hilo16ConstantTablesDecodeTheirCode) {
+void Hilo16ConstantTablesDecodeTheirCodeBody() {
     std::mt19937_64 rng(kSeed + 12);
     std::uniform_real_distribution<float> coord(-0.3f, 1.3f);
     const uint16_t codes[] = {0, 1, 0x7FFF, 0x8000, 0x8001, 0xFFFE, 0xFFFF};
@@ -342,10 +383,14 @@ TEST(TextureSampler, Hilo16ConstantTablesDecodeTheirCode) {
     }
 }
 
+TEST(TextureSampler, Hilo16ConstantTablesDecodeTheirCode) {
+    forEachHiloSimd(Hilo16ConstantTablesDecodeTheirCodeBody);
+}
+
 // The pt/kraus table shape (256×256×16, 8 weight bits, fragment-program consumer) with
 // row and slice offsets far beyond 16 bits: the pair equals sampleGeneric on both tables at
 // random and edge coordinates.
-TEST(TextureSampler, Hilo16PairKrausTableShape) {
+void Hilo16PairKrausTableShapeBody() {
     std::mt19937_64 rng(kSeed + 13);
     std::uniform_real_distribution<float> coord(-0.05f, 1.05f);
     const int w = 256, h = 256, d = 16;
@@ -381,6 +426,8 @@ TEST(TextureSampler, Hilo16PairKrausTableShape) {
         }
     }
 }
+
+TEST(TextureSampler, Hilo16PairKrausTableShape) { forEachHiloSimd(Hilo16PairKrausTableShapeBody); }
 
 // The pair needs both samplers on the fast path with the same target, dims, size, wraps and
 // weight bits; format, decode and consumer may differ.
