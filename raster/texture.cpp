@@ -1344,7 +1344,13 @@ __attribute__((target("avx2"))) void hilo16Avx2(const SamplerParams* const p[],
     hiloFinish<NT>(p, lane, out);
 }
 
-bool cpuHasAvx2() noexcept { return __builtin_cpu_supports("avx2"); }
+// Called from a static initialiser (gHiloSimd), possibly before libgcc's own CPU-model
+// constructor: __builtin_cpu_init first, as GCC documents for that case. libgcc reports
+// AVX2 only when the OS saves the YMM state (XGETBV).
+bool cpuHasAvx2() noexcept {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2");
+}
 #endif
 
 // The routine in use (hilo16SimdLevel): AVX2 where the CPU has it, else SSE2.

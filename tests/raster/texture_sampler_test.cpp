@@ -115,6 +115,7 @@ TEST(TextureSampler, Hilo16SimdLevelSwitches) {
     EXPECT_EQ(hilo16SimdLevel(), HiloSimd::Baseline);
     if (setHilo16SimdLevel(HiloSimd::Avx2)) {
         EXPECT_EQ(hilo16SimdLevel(), HiloSimd::Avx2);
+        EXPECT_EQ(saved, HiloSimd::Avx2);  // the start-up choice on an AVX2 CPU
     } else {
         EXPECT_EQ(hilo16SimdLevel(), HiloSimd::Baseline);  // unchanged
     }
