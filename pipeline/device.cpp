@@ -888,10 +888,14 @@ DrawStats drawT(const DrawInputs& in, DrawContext<Real>& ctx, TileFn<Real> routi
         r.y0 = std::max(r.y0, in.rs.scissor.y0);
         r.x1 = std::min(r.x1, in.rs.scissor.x1);
         r.y1 = std::min(r.y1, in.rs.scissor.y1);
+        // Counted on this thread's stack: neighbouring tiles' records share cache lines, and
+        // the routines count every quad (false sharing cost half the 2-thread speed).
+        TileStats ts;
         routine(ctx,
                 std::span<const RasterTri<Real>* const>(sc.binItems.data() + binStart[tile],
                                                         binStart[tile + 1] - binStart[tile]),
-                r, sc.tileStats[i]);
+                r, ts);
+        sc.tileStats[i] = ts;
     });
     for (const auto& ts : sc.tileStats) {
         stats.fragments += ts.fragments;
