@@ -264,16 +264,20 @@ struct Textures {
         ss.wrap = {raster::WrapMode::Repeat, raster::WrapMode::ClampToEdge,
                    raster::WrapMode::ClampToEdge};
     }
+    // Unit 0: the 2D texture, unit 1: the 3D one.
+    template <class Real>
+    TextureAccess<Real> access() const {
+        TextureAccess<Real> t;
+        t.units[0] = {&t2, raster::deriveSampler(t2, ss, {})};
+        t.units[1] = {&t3, raster::deriveSampler(t3, ss, {})};
+        return t;
+    }
 };
 
 TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnRandomPrograms) {
     const Textures tx;
-    TextureAccess<float> texF;
-    TextureAccess<double> texD;
-    texF.units[0] = {&tx.t2, raster::deriveSampler(tx.t2, tx.ss, {})};
-    texF.units[1] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
-    texD.units[0] = {&tx.t2, texF.units[0].params};
-    texD.units[1] = {&tx.t3, texF.units[1].params};
+    const TextureAccess<float> texF = tx.access<float>();
+    const TextureAccess<double> texD = tx.access<double>();
     compareRandomPrograms(texF, texD, 300, 2026);
 }
 
@@ -355,12 +359,8 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnPairedHiloLookups) {
 // components (the kraus lut=hilo shape) — bit for bit against the generic interpreter.
 TEST(FragmentProgramCompiled, DeadTemporaryWritesAreSkippedWithoutChangingResults) {
     const Textures tx;
-    TextureAccess<float> texF;
-    TextureAccess<double> texD;
-    texF.units[0] = {&tx.t2, raster::deriveSampler(tx.t2, tx.ss, {})};
-    texF.units[1] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
-    texD.units[0] = {&tx.t2, texF.units[0].params};
-    texD.units[1] = {&tx.t3, texF.units[1].params};
+    const TextureAccess<float> texF = tx.access<float>();
+    const TextureAccess<double> texD = tx.access<double>();
     const std::string head =
         "!!ARBfp1.0\nTEMP t0, t1, t2;\nPARAM m = {0.75, 0.125, -0.5, 2};\n"
         "MAD t0, fragment.texcoord[0], m.x, m.y;\n";
@@ -393,12 +393,8 @@ TEST(FragmentProgramCompiled, DeadTemporaryWritesAreSkippedWithoutChangingResult
 // the output copy — bit for bit against the generic interpreter.
 TEST(FragmentProgramCompiled, CopyPropagationKeepsResults) {
     const Textures tx;
-    TextureAccess<float> texF;
-    TextureAccess<double> texD;
-    texF.units[0] = {&tx.t2, raster::deriveSampler(tx.t2, tx.ss, {})};
-    texF.units[1] = {&tx.t3, raster::deriveSampler(tx.t3, tx.ss, {})};
-    texD.units[0] = {&tx.t2, texF.units[0].params};
-    texD.units[1] = {&tx.t3, texF.units[1].params};
+    const TextureAccess<float> texF = tx.access<float>();
+    const TextureAccess<double> texD = tx.access<double>();
     const std::string head =
         "!!ARBfp1.0\nTEMP t0, t1, t2;\nPARAM m = {0.75, 0.125, -0.5, 2};\n"
         "MAD t0, fragment.texcoord[0], m.x, m.y;\n";
