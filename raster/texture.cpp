@@ -1026,26 +1026,32 @@ inline __m128i trilinearLaneSse(const EdgeLaneInputs& in, __m128i shiftCount,
     return _mm_srl_epi32(_mm_add_epi32(trilinearLaneSums<L>(in), half), shiftCount);
 }
 
-// x on a CLAMP_TO_EDGE axis of n ≥ 2 texels: the pair base min(i0, n−2) and the weight of
-// its second texel (one = 2^b: the whole weight on the last texel).
-inline void edgeXPair(const EdgeAxesSse& ax, int n, __m128i one, __m128i& x0,
-                      __m128i& wx1) noexcept {
-    const __m128i atLast = _mm_cmpeq_epi32(ax.i0, _mm_set1_epi32(n - 1));
-    x0 = _mm_add_epi32(ax.i0, atLast);
-    wx1 = _mm_or_si128(_mm_andnot_si128(atLast, ax.a), _mm_and_si128(atLast, one));
+// The three CLAMP_TO_EDGE axes of a quad (texture width ≥ 2), with one = 2^b and, for x,
+// the pair base min(i0, n−2) and the weight of its second texel (the whole weight on the
+// last texel).
+struct EdgeQuadAxes {
+    EdgeAxesSse y, z;
+    __m128i one, x0, wx1;
+};
+inline EdgeQuadAxes edgeQuadAxes(const SamplerParams& p, const QuadCoords<float>& coords) noexcept {
+    const int b = p.weightBits;
+    const EdgeAxesSse ax = edgeAxesSse(coords.s, p.size[0], b);
+    EdgeQuadAxes e{edgeAxesSse(coords.t, p.size[1], b),
+                   edgeAxesSse(coords.r, p.size[2], b),
+                   _mm_set1_epi32(1 << b),
+                   {},
+                   {}};
+    const __m128i atLast = _mm_cmpeq_epi32(ax.i0, _mm_set1_epi32(p.size[0] - 1));
+    e.x0 = _mm_add_epi32(ax.i0, atLast);
+    e.wx1 = _mm_or_si128(_mm_andnot_si128(atLast, ax.a), _mm_and_si128(atLast, e.one));
+    return e;
 }
 
 // Axes, weights and row pointers of the 4 lanes (CLAMP_TO_EDGE on every axis, 4-byte texels,
 // width ≥ 2).
 inline void edgeLaneInputs(const SamplerParams& p, const Texture& tex,
                            const QuadCoords<float>& coords, EdgeLaneInputs& in) noexcept {
-    const int b = p.weightBits;
-    const EdgeAxesSse ax = edgeAxesSse(coords.s, p.size[0], b);
-    const EdgeAxesSse ay = edgeAxesSse(coords.t, p.size[1], b);
-    const EdgeAxesSse az = edgeAxesSse(coords.r, p.size[2], b);
-    const __m128i one = _mm_set1_epi32(1 << b);
-    __m128i x0, wx1;
-    edgeXPair(ax, p.size[0], one, x0, wx1);
+    const auto [ay, az, one, x0, wx1] = edgeQuadAxes(p, coords);
     in.wx = _mm_or_si128(_mm_sub_epi32(one, wx1), _mm_slli_epi32(wx1, 16));
     in.wy = _mm_or_si128(_mm_sub_epi32(one, ay.a), _mm_slli_epi32(ay.a, 16));
     in.wz0 = _mm_sub_epi32(one, az.a);
@@ -1129,13 +1135,7 @@ inline void spreadLanes(__m128i a, __m128i b, __m128i out[4]) noexcept {
 
 inline void hiloLaneInputs(const SamplerParams& p, const QuadCoords<float>& coords,
                            HiloLaneInputs& in) noexcept {
-    const int b = p.weightBits;
-    const EdgeAxesSse ax = edgeAxesSse(coords.s, p.size[0], b);
-    const EdgeAxesSse ay = edgeAxesSse(coords.t, p.size[1], b);
-    const EdgeAxesSse az = edgeAxesSse(coords.r, p.size[2], b);
-    const __m128i one = _mm_set1_epi32(1 << b);
-    __m128i x0, wx1;
-    edgeXPair(ax, p.size[0], one, x0, wx1);
+    const auto [ay, az, one, x0, wx1] = edgeQuadAxes(p, coords);
     const __m128i wx0 = _mm_sub_epi32(one, wx1);
     const __m128i wy0 = _mm_sub_epi32(one, ay.a), wy1 = ay.a;
     // P_ij = wx_i·wy_j: each 32-bit lane holds (w, 0) as int16 pairs, PMADDWD gives w·w'.
