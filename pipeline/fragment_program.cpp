@@ -60,18 +60,24 @@ inline double roundTo(double x) noexcept {
     }
 }
 
-double roundAny(FpArith a, double x) {
+// f(std::integral_constant<FpArith, a>{}): a run-time register format as a template argument.
+template <class F>
+decltype(auto) withArith(FpArith a, F&& f) {
     switch (a) {
         case FpArith::Binary32:
-            return roundTo<FpArith::Binary32>(x);
+            return f(std::integral_constant<FpArith, FpArith::Binary32>{});
         case FpArith::Fp24:
-            return roundTo<FpArith::Fp24>(x);
+            return f(std::integral_constant<FpArith, FpArith::Fp24>{});
         case FpArith::Binary16:
-            return roundTo<FpArith::Binary16>(x);
+            return f(std::integral_constant<FpArith, FpArith::Binary16>{});
         case FpArith::Binary64:
-            return x;
+            break;
     }
-    return x;
+    return f(std::integral_constant<FpArith, FpArith::Binary64>{});
+}
+
+double roundAny(FpArith a, double x) {
+    return withArith(a, [x](auto A) { return roundTo<decltype(A)::value>(x); });
 }
 
 // _SAT: clamp to [0, 1]; NaN → +0 (and −0 → +0).
@@ -1524,16 +1530,9 @@ void FragmentProgramStage::runT(std::span<const FragmentQuad<Real>> quads,
                                 std::span<FragmentResult<Real>> results) const {
     // The device's generic routine (fast paths off) runs the generic interpreter too.
     const FpCompiledProgram* cp = tex.generic ? nullptr : compiled_.get();
-    switch (arith_) {
-        case FpArith::Binary32:
-            return runBatch<Real, FpArith::Binary32>(*decoded_, cp, table_, quads, tex, results);
-        case FpArith::Fp24:
-            return runBatch<Real, FpArith::Fp24>(*decoded_, cp, table_, quads, tex, results);
-        case FpArith::Binary16:
-            return runBatch<Real, FpArith::Binary16>(*decoded_, cp, table_, quads, tex, results);
-        case FpArith::Binary64:
-            return runBatch<Real, FpArith::Binary64>(*decoded_, cp, table_, quads, tex, results);
-    }
+    withArith(arith_, [&](auto A) {
+        runBatch<Real, decltype(A)::value>(*decoded_, cp, table_, quads, tex, results);
+    });
 }
 
 void FragmentProgramStage::run(std::span<const FragmentQuad<float>> quads,
@@ -1552,16 +1551,9 @@ template <class Real>
 void FragmentProgramStage::runLanesT(const FragmentLanes<Real>& in, const TextureAccess<Real>& tex,
                                      LaneResults<Real>& out) const {
     const FpCompiledProgram* cp = tex.generic ? nullptr : compiled_.get();
-    switch (arith_) {
-        case FpArith::Binary32:
-            return runLaneBatch<Real, FpArith::Binary32>(*decoded_, cp, table_, in, tex, out);
-        case FpArith::Fp24:
-            return runLaneBatch<Real, FpArith::Fp24>(*decoded_, cp, table_, in, tex, out);
-        case FpArith::Binary16:
-            return runLaneBatch<Real, FpArith::Binary16>(*decoded_, cp, table_, in, tex, out);
-        case FpArith::Binary64:
-            return runLaneBatch<Real, FpArith::Binary64>(*decoded_, cp, table_, in, tex, out);
-    }
+    withArith(arith_, [&](auto A) {
+        runLaneBatch<Real, decltype(A)::value>(*decoded_, cp, table_, in, tex, out);
+    });
 }
 
 void FragmentProgramStage::runLanes(const FragmentLanes<float>& in, const TextureAccess<float>& tex,
