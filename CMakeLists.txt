@@ -9,6 +9,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# ccache (installed by scripts/install-deps.sh) shares object files between build trees and
+# between runs: the sanitizer and release builds of an unchanged file are compiled once.
+find_program(TETRAST_CCACHE ccache)
+if(TETRAST_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${TETRAST_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${TETRAST_CCACHE})
+endif()
+
 option(TETRAST_WERROR "Treat warnings as errors" OFF)
 option(TETRAST_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(TETRAST_BUILD_BENCH "Build the Google Benchmark units" ON)

@@ -3,8 +3,8 @@
 # Idempotent and quiet when nothing is missing.
 set -euo pipefail
 pkgs=(
-  build-essential cmake pkg-config
-  libglm-dev libopenimageio-dev libtet1.5-dev libembree-dev libtbb-dev
+  build-essential cmake pkg-config ninja-build ccache
+  libglm-dev libopenimageio-dev openimageio-tools libtet1.5-dev libembree-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
   gnuplot-nox
