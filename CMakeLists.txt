@@ -13,8 +13,10 @@ endif()
 # between runs: the sanitizer and release builds of an unchanged file are compiled once.
 find_program(TETRAST_CCACHE ccache)
 if(TETRAST_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_C_COMPILER_LAUNCHER ${TETRAST_CCACHE})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${TETRAST_CCACHE})
+  # base_dir: absolute paths below the checkout's parent become relative in the cache key.
+  get_filename_component(_tetrast_parent "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
+  set(CMAKE_C_COMPILER_LAUNCHER env CCACHE_BASEDIR=${_tetrast_parent} CCACHE_NOHASHDIR=1 ${TETRAST_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER env CCACHE_BASEDIR=${_tetrast_parent} CCACHE_NOHASHDIR=1 ${TETRAST_CCACHE})
 endif()
 
 option(TETRAST_WERROR "Treat warnings as errors" OFF)
@@ -30,6 +32,12 @@ include(TetrastResources)
 # Where the real data sets live (tests skip what needs them when it is absent).
 set(TETRAST_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
 set(TETRAST_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+# The two paths reach only the tests and benchmarks that use them (an interface target), so
+# the libraries' compile lines do not depend on where the checkout is and ccache shares their
+# objects between checkouts.
+add_library(tetrast_paths INTERFACE)
+target_compile_definitions(tetrast_paths INTERFACE
+  TETRAST_DATA_DEFAULT="${TETRAST_DATA_DEFAULT}" TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}")
 
 # Modules: dependencies run one way (design.md §2).
 tetrast_module(core      PUBLIC_DEPS glm::glm TBB::tbb OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json fmt::fmt)

@@ -6,7 +6,7 @@ function(tetrast_test_suite module)
     return()
   endif()
   add_executable(tetrast_${module}_tests ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
-  target_link_libraries(tetrast_${module}_tests PRIVATE ${ARGN} GTest::gtest tetrast_warnings)
+  target_link_libraries(tetrast_${module}_tests PRIVATE ${ARGN} GTest::gtest tetrast_warnings tetrast_paths)
   target_include_directories(tetrast_${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(tetrast_${module}_tests
     DISCOVERY_MODE PRE_TEST
