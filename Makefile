@@ -9,8 +9,11 @@ CMAKE_FLAGS ?=
 deps:
 	@bash scripts/install-deps.sh
 
+# Ninja for a new build tree; an existing tree keeps the generator it was made with.
+GENERATOR := $(if $(wildcard $(BUILD_DIR)/CMakeCache.txt),,-G Ninja)
+
 configure: deps
-	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
+	@cmake -S . -B $(BUILD_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -19,4 +22,5 @@ demo: build
 	@bash scripts/demo.sh $(BUILD_DIR)
 
 test: build
+	@bash scripts/function-lengths.sh
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)

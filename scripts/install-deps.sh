@@ -3,7 +3,7 @@
 # Idempotent and quiet when nothing is missing.
 set -euo pipefail
 pkgs=(
-  build-essential cmake pkg-config ninja-build ccache
+  build-essential cmake pkg-config ninja-build ccache universal-ctags
   libglm-dev libopenimageio-dev openimageio-tools libtet1.5-dev libembree-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
