@@ -28,7 +28,7 @@ if ! "$bin" mesh info scenes/bluntfin.json >/dev/null 2>&1; then
 fi
 fail=0 n=0 new=""
 while IFS='|' read -r name args; do
-  name=$(echo "$name" | xargs)
+  name=${name//[[:space:]]/}
   case "$name" in ''|'#'*) continue ;; esac
   ext=${args##*OUT.}; ext=${ext%% *}
   img="$out/$name.$ext"
