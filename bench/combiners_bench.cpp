@@ -3,6 +3,7 @@
 // setup (N·L of expanded normals, times the colour, plus the secondary colour in the final
 // combiner) and for all 8 stages, in the 9-bit fixed-point (gf3) and binary64 (exact)
 // arithmetic. One thread; a quad is 4 fragments.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -77,4 +78,4 @@ BENCHMARK(benchCombiners<float>)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

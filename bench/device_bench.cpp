@@ -2,6 +2,7 @@
 // 3D RGBA8 lookup, MODULATE with the interpolated colour, ONE/ONE_MINUS_SRC_ALPHA blending
 // into RGBA8), for small (PT-like, ~30 px) and large triangles, on 1 and 2 threads, with the
 // fast path and with the generic routine. Also the untextured PT workload.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
@@ -126,4 +127,4 @@ BENCHMARK(BM_ColorBlend)->ArgsProduct({{1, 2}, {64}})->Unit(benchmark::kMillisec
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

@@ -1,6 +1,7 @@
 // Generators and the scene loader: grid generation with an analytic field (+ validation),
 // TetGen tetrahedralization of the built-in gear shapes (forked child included), and
 // scene-file parsing/validation.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
@@ -68,4 +69,4 @@ BENCHMARK(BM_ParseScene);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

@@ -1,5 +1,6 @@
 // Mesh loading throughput (tetra/mesh_io.h) on the real data sets: read + split + validate,
 // and the validation steps alone. Results in bench/RESULTS.md ("Mesh I/O").
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -99,4 +100,4 @@ BENCHMARK(BM_DuplicateMapIronProt)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

@@ -1,9 +1,10 @@
 // Pre-integration table builds (tetra/preint): the default 256×256×16 layout, full and
 // incremental, and the 2D emission table. Reported as texels/s.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include "core/parallel.h"
-#include "tetra/preint.h"
+#include "tetra/tables/preint.h"
 
 namespace {
 
@@ -61,4 +62,4 @@ BENCHMARK(BM_Table2DEmission)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

@@ -2,6 +2,7 @@
 // 800×600, emission_absorption, exact mode, on 1 and 2 threads. The scene is
 // scenes/bluntfin.json with the image size overridden. Also checks that the images of the
 // thread counts are bit-identical (aborts otherwise). Results: bench/RESULTS.md.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -82,4 +83,4 @@ BENCHMARK(BM_ReferenceSetupBluntFin)->Unit(benchmark::kMillisecond)->UseRealTime
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

@@ -1,5 +1,6 @@
 // Whole-scene PT renders (issue 9): Blunt Fin (187K tets), 800×600, each variant on 1 and 2
 // threads, gf3 profile. Reports tets/s over sort + draw and the render statistics.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -125,4 +126,4 @@ TETRAST_KRAUS_ROW(t1_log_total8_nocull, "nv3x", {"lut=hilo16", "lut_scale=log", 
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

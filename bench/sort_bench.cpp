@@ -3,6 +3,7 @@
 // split 5) and SPX. One thread (the seed's 2.1 M tets/s MPVO was single-threaded); the
 // view-independent preprocessing is reported as a counter, not timed per frame.
 // Run: build/<dir>/bench/sort_bench [--benchmark_filter=...]; TETRAST_DATA locates the data.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -119,4 +120,4 @@ const bool registered = [] {
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

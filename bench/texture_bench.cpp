@@ -2,6 +2,7 @@
 // raster/fragment_ops.h): trilinear 3D RGBA8 samples/s (fast path and generic routine) and
 // RGBA8 and RGBA16F blends/s (ONE/ONE_MINUS_SRC_ALPHA fast path and the generic routine),
 // single thread.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -282,4 +283,4 @@ BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_Generic);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

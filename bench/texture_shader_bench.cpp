@@ -3,6 +3,7 @@
 // a 64³ RGBA8 table), one thread, on gf3 (binary32, 8-bit weights) and exact (binary64), with
 // the per-draw plan resolved once (as a draw runs) and, for comparison, the one-off run form
 // that resolves per quad.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -80,4 +81,4 @@ BENCHMARK(BM_Figure8Gf3OneOff);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

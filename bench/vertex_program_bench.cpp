@@ -1,6 +1,7 @@
 // Vertex program interpreter throughput (issue 5): vertices/s for a 40-instruction
 // NV_vertex_program 1.1 program (every instruction kind) on 1 and 2 threads, in each ALU
 // (binary32 round-toward-zero = gf3, binary32 nearest, binary64 = exact).
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -75,4 +76,4 @@ BENCHMARK(BM_VertexProgram40)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

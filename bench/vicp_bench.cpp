@@ -4,6 +4,7 @@
 // and a generated orbital field of 148,955 tets (32³ grid split 5, as theirs), 1 and 2 threads,
 // float vs short vertex layouts. The vertex arrays are built once per mesh and cached (their
 // point): the first render warms that cache and the tables, the loop times whole frames.
+#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -16,8 +17,8 @@
 #include "core/parallel.h"
 #include "pipeline/vertex_program.h"
 #include "tetra/render.h"
-#include "tetra/vicp_data.h"
-#include "tetra/vicp_program.h"
+#include "tetra/vicp/vicp_data.h"
+#include "tetra/vicp/vicp_program.h"
 
 namespace {
 
@@ -118,7 +119,8 @@ void BM_VicpVertexProgram(benchmark::State& st, tetra::VicpForm form) {
         st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
         return;
     }
-    const auto data = tetra::cachedVicpVertexData(l->mesh, tetra::VicpLayout::Float);
+    const auto data = std::make_shared<const tetra::VicpVertexData>(
+        tetra::buildVicpVertexData(l->mesh, tetra::VicpLayout::Float));
     const size_t n = std::min<size_t>(data->tetCount, 20000) * tetra::kVicpVerticesPerTet;
     std::vector<double> soa(size_t(4) * 4 * n);
     pipeline::VpRoutine::Input in;
@@ -141,7 +143,7 @@ void BM_VicpVertexProgram(benchmark::State& st, tetra::VicpForm form) {
     pipeline::VpParameterState params;
     pipeline::VpMatrixState matrices;
     tetra::vicpProgramState(*data, pp, params, matrices);
-    const pipeline::VpRoutine r(tetra::vicpVertexProgram(0, form), params, matrices,
+    const pipeline::VpRoutine r(tetra::assembleVicpVertexProgram(0, form), params, matrices,
                                 pipeline::Profile::gf3().vp);
     std::vector<double> out(size_t(pipeline::kVpOutputs) * 4 * n);
     pipeline::VpRoutine::Output o;
@@ -160,4 +162,4 @@ BENCHMARK_CAPTURE(BM_VicpVertexProgram, fragment, tetra::VicpForm::Fragment)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+TETRAST_BENCHMARK_MAIN();

@@ -22,22 +22,22 @@ namespace {
 std::unique_ptr<tbb::global_control> gControl;
 int gThreads = 0;
 
+}  // namespace
+
+void tuneAllocator() {
 #ifdef __GLIBC__
-// Every frame allocates and frees buffers of 1–30 MB (framebuffers, the device's draw
-// scratch, per-chunk triangle arenas). glibc maps each request at or above its mmap threshold
-// with a fresh mmap — and its dynamic threshold only rises to the size of the last freed
-// block, so a request of the same size is mapped again — and trims freed heap tops back to
-// the system, so every frame page-faults its buffers in anew (on the 2-core VM: ~25 % of a
-// Blunt Fin pt/kraus frame, kernel fault handling plus zeroing). A fixed 32 MB threshold (the
-// largest glibc accepts) and no trimming below 1 GB keep that memory in the process. Results
-// do not depend on it: only where memory comes from changes.
-[[maybe_unused]] const bool gAllocatorTuned = [] {
+    // Every frame allocates and frees buffers of 1–30 MB (framebuffers, the device's draw
+    // scratch, per-chunk triangle arenas). glibc maps each request at or above its mmap
+    // threshold with a fresh mmap — and its dynamic threshold only rises to the size of the last
+    // freed block, so a request of the same size is mapped again — and trims freed heap tops
+    // back to the system, so every frame page-faults its buffers in anew (about a quarter of a
+    // Blunt Fin pt/kraus frame on 2 cores, kernel fault handling plus zeroing). A fixed 32 MB
+    // threshold (the largest glibc accepts) and no trimming below 1 GB keep that memory in the
+    // process. Results do not depend on it: only where memory comes from changes.
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
-    return true;
-}();
 #endif
-}  // namespace
+}
 
 void setThreadCount(int n) {
     gControl.reset();

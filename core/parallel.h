@@ -10,6 +10,11 @@ namespace tetrast {
 
 // Sets the number of worker threads for the whole process (0 = all cores). Keeps a
 // tbb::global_control alive until the next call.
+// Allocator tuning for frame-sized buffers (glibc: a fixed mmap threshold, no heap trimming),
+// so a render loop reuses memory instead of faulting it in every frame. Called once at the
+// start of main() by the CLI, the test and the benchmark mains; changes no result.
+void tuneAllocator();
+
 void setThreadCount(int n);
 int threadCount();
 

@@ -51,12 +51,18 @@ class ScratchPool {
         return Lease(this, std::move(o));
     }
 
+    // Idle objects kept for the next acquire (at most kMaxFree).
+    size_t idle() const {
+        std::lock_guard lock(m_);
+        return free_.size();
+    }
+
   private:
     void release(std::unique_ptr<T> o) {
         std::lock_guard lock(m_);
         if (free_.size() < kMaxFree) free_.push_back(std::move(o));
     }
-    std::mutex m_;
+    mutable std::mutex m_;
     std::vector<std::unique_ptr<T>> free_;
 };
 

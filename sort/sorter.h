@@ -129,15 +129,17 @@ class Sorter {
 std::unique_ptr<Sorter> makeSorter(Method method, const TetMesh& mesh, const MeshTopology& topo,
                                    const SortOptions& options = {});
 
-// A sorter kept across frames: the renderers sort the same mesh every frame, and building a
-// sorter (cell graph, face planes, convexification) costs more than a frame's sort. The cache
-// keys on the mesh and topology CONTENT (positions, tets, neighbours, boundary faces, the
-// convex flag: exact comparison, no hashing, so a mesh edited in place or a new mesh at the
-// same address is a miss), the method and every SortOptions field; it keeps the most recent
-// kSorterCacheEntries sorters. A lease holds the entry's lock for as long as it lives, so
-// concurrent renders of one mesh sort one after the other (a sorter's per-frame buffers are
-// not shared); renders of different meshes do not wait for each other.
+// Sorters kept across frames: the renderers sort the same mesh every frame, and building a
+// sorter (cell graph, face planes, convexification) costs more than a frame's sort. A
+// SorterCache (tetra::RenderContext owns one) keys on the mesh and topology CONTENT
+// (positions, tets, neighbours, boundary faces, the convex flag: exact comparison, no hashing,
+// so a mesh edited in place or a new mesh at the same address is a miss), the method and every
+// SortOptions field; it keeps the most recently used `capacity` sorters. A lease holds the
+// entry's lock for as long as it lives, so concurrent renders of one mesh sort one after the
+// other (a sorter's per-frame buffers are not shared); renders of different meshes do not
+// wait for each other.
 inline constexpr size_t kSorterCacheEntries = 4;
+class SorterCache;
 class SorterLease {
   public:
     SorterLease(SorterLease&&) noexcept;
@@ -149,18 +151,34 @@ class SorterLease {
     struct Impl;                           // the cache entry (sort/sorter_cache.cpp)
 
   private:
-    friend SorterLease cachedSorter(Method, const TetMesh&, const MeshTopology&,
-                                    const SortOptions&);
+    friend class SorterCache;
     SorterLease(std::shared_ptr<Impl> impl, Sorter* s, bool built);
     std::shared_ptr<Impl> impl_;
     Sorter* sorter_ = nullptr;
     bool built_ = false;
 };
-// makeSorter through the cache (same validation and errors).
-SorterLease cachedSorter(Method method, const TetMesh& mesh, const MeshTopology& topo,
-                         const SortOptions& options = {});
-size_t sorterCacheSize();
-void clearSorterCache();
+
+class SorterCache {
+  public:
+    explicit SorterCache(size_t capacity = kSorterCacheEntries);
+    ~SorterCache();
+    SorterCache(const SorterCache&) = delete;
+    SorterCache& operator=(const SorterCache&) = delete;
+    // makeSorter through the cache (same validation and errors; a refused input leaves no
+    // entry).
+    SorterLease lease(Method method, const TetMesh& mesh, const MeshTopology& topo,
+                      const SortOptions& options = {});
+    size_t size() const;
+    size_t capacity() const { return capacity_; }
+    size_t hits() const;
+    size_t misses() const;
+    void clear();  // leases in use keep their entry alive
+
+  private:
+    struct State;
+    size_t capacity_;
+    std::unique_ptr<State> state_;
+};
 
 // The centroid depth key of a point: larger is farther from the viewer (orthographic:
 // distance along the view direction; perspective: squared distance from the eye).

@@ -1,4 +1,4 @@
-// sort::cachedSorter — sorters kept across frames (sort/sorter.h). The key is the exact
+// sort::SorterCache — sorters kept across frames (sort/sorter.h). The key is the exact
 // content the sorters read (positions, tets, topology neighbours and boundary faces, the
 // convex flag), compared element for element: a lookup costs one pass over ~40 bytes per tet
 // (about 1 ms on Blunt Fin) against the ~30 ms of building an mpvonc graph.
@@ -63,10 +63,17 @@ bool matches(const SorterLease::Impl& e, Method method, const TetMesh& mesh,
     return true;
 }
 
-std::mutex gMutex;
-std::list<std::shared_ptr<SorterLease::Impl>> gEntries;  // most recently used first
-
 }  // namespace
+
+struct SorterCache::State {
+    mutable std::mutex mutex;
+    std::list<std::shared_ptr<SorterLease::Impl>> entries;  // most recently used first
+    size_t hits = 0, misses = 0;
+};
+
+SorterCache::SorterCache(size_t capacity)
+    : capacity_(capacity < 1 ? 1 : capacity), state_(std::make_unique<State>()) {}
+SorterCache::~SorterCache() = default;
 
 SorterLease::SorterLease(std::shared_ptr<Impl> impl, Sorter* s, bool built)
     : impl_(std::move(impl)), sorter_(s), built_(built) {}
@@ -88,18 +95,21 @@ SorterLease::~SorterLease() {
     if (impl_) impl_->m.unlock();
 }
 
-SorterLease cachedSorter(Method method, const TetMesh& mesh, const MeshTopology& topo,
-                         const SortOptions& options) {
+SorterLease SorterCache::lease(Method method, const TetMesh& mesh, const MeshTopology& topo,
+                               const SortOptions& options) {
+    State& st = *state_;
     std::shared_ptr<SorterLease::Impl> e;
     {
-        std::lock_guard lock(gMutex);
-        for (auto it = gEntries.begin(); it != gEntries.end(); ++it)
+        std::lock_guard lock(st.mutex);
+        for (auto it = st.entries.begin(); it != st.entries.end(); ++it)
             if (matches(**it, method, mesh, topo, options)) {
                 e = *it;
-                gEntries.splice(gEntries.begin(), gEntries, it);
+                st.entries.splice(st.entries.begin(), st.entries, it);
+                ++st.hits;
                 break;
             }
         if (!e) {
+            ++st.misses;
             e = std::make_shared<SorterLease::Impl>();
             e->method = method;
             e->options = options;
@@ -110,8 +120,8 @@ SorterLease cachedSorter(Method method, const TetMesh& mesh, const MeshTopology&
             e->neighbor = topo.neighbor;
             e->boundary = topo.boundary;
             e->convex = topo.convex;
-            gEntries.push_front(e);
-            if (gEntries.size() > kSorterCacheEntries) gEntries.pop_back();
+            st.entries.push_front(e);
+            if (st.entries.size() > capacity_) st.entries.pop_back();
         }
     }
     e->m.lock();  // waits while another render sorts with (or builds) this sorter
@@ -121,8 +131,8 @@ SorterLease cachedSorter(Method method, const TetMesh& mesh, const MeshTopology&
         try {
             e->sorter = makeSorter(method, mesh, topo, options);
         } catch (...) {
-            std::lock_guard lock(gMutex);
-            gEntries.remove(e);  // no dead entries for inputs makeSorter refuses
+            std::lock_guard lock(st.mutex);
+            st.entries.remove(e);  // no dead entries for inputs makeSorter refuses
             throw;
         }
         built = true;
@@ -132,14 +142,24 @@ SorterLease cachedSorter(Method method, const TetMesh& mesh, const MeshTopology&
     return SorterLease(std::move(e), s, built);
 }
 
-size_t sorterCacheSize() {
-    std::lock_guard lock(gMutex);
-    return gEntries.size();
+size_t SorterCache::size() const {
+    std::lock_guard lock(state_->mutex);
+    return state_->entries.size();
 }
 
-void clearSorterCache() {
-    std::lock_guard lock(gMutex);
-    gEntries.clear();  // leases in use keep their entry alive
+size_t SorterCache::hits() const {
+    std::lock_guard lock(state_->mutex);
+    return state_->hits;
+}
+
+size_t SorterCache::misses() const {
+    std::lock_guard lock(state_->mutex);
+    return state_->misses;
+}
+
+void SorterCache::clear() {
+    std::lock_guard lock(state_->mutex);
+    state_->entries.clear();  // leases in use keep their entry alive
 }
 
 }  // namespace tetrast::sort

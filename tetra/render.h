@@ -1,7 +1,7 @@
-// tetra::render — one straight trip from a prepared scene to an image (design.md §2):
+// tetra::render — one straight trip from a prepared scene to an image:
 // prepare (topology, cells the TF makes invisible culled), sort (only for order-dependent
 // models), the algorithm's tables and device state, the draw on the emulated device, and
-// read-back. Every skip is counted in RenderStats (design.md §8).
+// read-back. Every skip is counted in RenderStats.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -14,6 +14,7 @@
 #include "core/transfer_function.h"
 #include "pipeline/device.h"
 #include "pipeline/profile.h"
+#include "tetra/context.h"
 #include "tetra/variant.h"
 
 namespace tetrast::tetra {
@@ -33,10 +34,10 @@ struct RenderStats {
     // The phases of a frame; totalSeconds() is their sum.
     double prepareSeconds = 0, sortSeconds = 0, tablesSeconds = 0, drawSeconds = 0;
     // Parts of those phases (JSON "seconds_detail"): building the sorter (part of sort; 0
-    // when the sorter cache already held it, sort::cachedSorter), the CPU per-cell work of
+    // when the context's sorter cache already held it), the CPU per-cell work of
     // the PT variants — classification / object-space split and index building — (part of
     // draw), the device set-up — programs, device, state, textures bound — (part of draw) and
-    // Device::draw with read-back (part of draw). vicp reports only the four phases.
+    // Device::draw with read-back (part of draw). vicp has no CPU per-cell work (split 0).
     double sortBuildSeconds = 0, splitSeconds = 0, setupSeconds = 0, deviceSeconds = 0;
     size_t tetsDrawn = 0;
     size_t tetsCulled = 0;     // whole scalar range invisible under the TF
@@ -52,8 +53,10 @@ struct RenderStats {
     nlohmann::json toJson() const;
 };
 
-// Renders the request. Unsupported combinations (a model the variant cannot render, a table
-// format the profile cannot sample) are InputError / UnsupportedError before any drawing.
-Image render(const RenderRequest& request, RenderStats* stats = nullptr);
+// Renders the request with the caches of `context` (null: RenderContext::process()).
+// Unsupported combinations (a model the variant cannot render, a table format the profile
+// cannot sample) are InputError / UnsupportedError before any drawing.
+Image render(const RenderRequest& request, RenderStats* stats = nullptr,
+             RenderContext* context = nullptr);
 
 }  // namespace tetrast::tetra

@@ -9,6 +9,7 @@
 #include "core/parallel.h"
 
 int main(int argc, char** argv) {
+    tetrast::tuneAllocator();
     CLI::App app{"tetrast: tetrahedral volume rendering on an emulated GeForce3-era pipeline"};
     app.require_subcommand(1);
     int threads = 0;

@@ -1,4 +1,4 @@
-// sort::cachedSorter (sorters kept across frames, keyed on the mesh content) and the order
+// sort::SorterCache (sorters kept across frames, keyed on the mesh content) and the order
 // the depth-first MPVO emits, pinned against an independent recursive model.
 #include <gtest/gtest.h>
 
@@ -17,6 +17,18 @@ namespace tetrast::sort {
 namespace {
 
 using test::Rng;
+
+// One cache for the file's tests (each test starts by clearing it).
+SorterCache& testCache() {
+    static SorterCache cache;
+    return cache;
+}
+SorterLease cachedSorter(Method m, const TetMesh& mesh, const MeshTopology& topo,
+                         const SortOptions& opt = {}) {
+    return testCache().lease(m, mesh, topo, opt);
+}
+size_t sorterCacheSize() { return testCache().size(); }
+void clearSorterCache() { testCache().clear(); }
 
 std::vector<uint32_t> freshOrder(Method m, const TetMesh& mesh, const MeshTopology& topo,
                                  const Camera& cam, const SortOptions& opt = {}) {
@@ -51,6 +63,21 @@ TEST(SorterCache, CachedSortersGiveTheOrdersOfFreshOnes) {
         }
     }
     EXPECT_EQ(sorterCacheSize(), 3u);  // one entry per method
+}
+
+TEST(SorterCache, CountsHitsAndMissesAndKeepsItsCapacity) {
+    SorterCache cache(2);
+    const TetMesh a = test::jitteredGrid(3, 5, 0.2, 5), b = test::jitteredGrid(4, 5, 0.2, 6);
+    const MeshTopology ta = buildTopology(a), tb = buildTopology(b);
+    EXPECT_TRUE(cache.lease(Method::Mpvo, a, ta).built());
+    EXPECT_FALSE(cache.lease(Method::Mpvo, a, ta).built());
+    EXPECT_TRUE(cache.lease(Method::Mpvonc, a, ta).built());
+    EXPECT_TRUE(cache.lease(Method::Mpvo, b, tb).built());  // evicts (mpvo, a)
+    EXPECT_EQ(cache.size(), 2u);
+    EXPECT_EQ(cache.capacity(), 2u);
+    EXPECT_TRUE(cache.lease(Method::Mpvo, a, ta).built());
+    EXPECT_EQ(cache.hits(), 1u);
+    EXPECT_EQ(cache.misses(), 4u);
 }
 
 // A mesh edited in place (same object, same sizes) must not reuse the old sorter: turned

@@ -13,7 +13,7 @@
 #include "reference/metrics.h"
 #include "reference/renderer.h"
 #include "tetra/fields.h"
-#include "tetra/preint.h"
+#include "tetra/tables/preint.h"
 #include "tetra/render.h"
 #include "tetra/render_detail.h"
 #include "tetra/structured.h"

@@ -1,6 +1,6 @@
 // The object-space split of Kraus, Qiao & Ebert 2004 §2.2 (tetra/kraus_split.h), checked
 // against independent geometry: signed volumes, barycentric point location, projection.
-#include "tetra/kraus_split.h"
+#include "tetra/pt/kraus_split.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "tetra/preint.h"
+#include "tetra/tables/preint.h"
 
 #include <gtest/gtest.h>
 
@@ -199,15 +199,25 @@ TEST(Preint, TablesAreCachedByTheirInputs) {
     TransferFunction b({{0.0, 1, 0, 0, 1.0}, {1.0, 0, 1, 0, 2.5}});
     OpticalParams optics;
     TableLayout L = smallLayout(8, 4);
-    const size_t before = tableCacheSize();
-    auto t1 = cachedTable(a, optics, L);
-    auto t2 = cachedTable(a, optics, L);
-    auto t3 = cachedTable(b, optics, L);
+    TableCache cache(2);
+    auto t1 = cachedTable(cache, a, optics, L);
+    auto t2 = cachedTable(cache, a, optics, L);
+    auto t3 = cachedTable(cache, b, optics, L);
     EXPECT_EQ(t1.get(), t2.get());
     EXPECT_NE(t1.get(), t3.get());
-    EXPECT_EQ(tableCacheSize(), before + 2);
+    EXPECT_EQ(cache.size(), 2u);
     L.axis = LengthAxis::Log;
-    EXPECT_NE(cachedTable(a, optics, L).get(), t1.get());
+    EXPECT_NE(cachedTable(cache, a, optics, L).get(), t1.get());
+    // Bounded: the third table evicted the least recently used one (b's).
+    EXPECT_EQ(cache.size(), 2u);
+    const CacheCounters c = cache.counters();
+    EXPECT_EQ(c.hits, 1u);
+    EXPECT_EQ(c.misses, 3u);
+    EXPECT_EQ(c.evictions, 1u);
+    L.axis = LengthAxis::Uniform;
+    EXPECT_EQ(cachedTable(cache, a, optics, L).get(), t1.get());  // still held
+    EXPECT_NE(cachedTable(cache, b, optics, L).get(), t3.get());  // rebuilt
+    EXPECT_EQ(maxTableDifference(*cachedTable(cache, b, optics, L), *t3), 0.0);  // same values
 }
 
 TEST(Preint, BadLayoutsAreInputErrors) {

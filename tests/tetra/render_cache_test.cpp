@@ -11,11 +11,16 @@
 #include "sort/sorter.h"
 #include "tetra/fields.h"
 #include "tetra/render.h"
+#include "tetra/context_caches.h"
 #include "tetra/render_detail.h"
 #include "tetra/structured.h"
 
 namespace tetrast::tetra {
 namespace {
+
+// The process context's caches (tetra::render without a context uses it).
+void clearSorters() { RenderContext::process().caches().sorters.clear(); }
+size_t tableTextureCount() { return RenderContext::process().caches().tableTextures.size(); }
 
 struct Scene {
     TetMesh mesh;
@@ -72,7 +77,7 @@ TEST(RenderCaches, CameraChangesBetweenCachedFramesGiveTheFreshImages) {
     Camera other = s.camera;
     other.eye = {-3.0, 0.7, -2.4};
     auto freshRender = [&](const Camera& cam) {
-        sort::clearSorterCache();
+        clearSorters();
         Scene c = s;
         c.camera = cam;
         return renderKrausHilo(c);
@@ -110,7 +115,7 @@ TEST(RenderCaches, AMeshEditedInPlaceRendersLikeAFreshOne) {
     RenderStats st;
     const Image after = renderKrausHilo(s, &st);
     EXPECT_GT(st.sortBuildSeconds, 0.0);  // rebuilt for the new content
-    sort::clearSorterCache();
+    clearSorters();
     const Image fresh = renderKrausHilo(s);
     EXPECT_TRUE(sameImage(after, fresh));
     EXPECT_LE(maxDifference(after, before), 2.0 / 255);
@@ -132,9 +137,9 @@ TEST(RenderCaches, TableTexturesFollowTheTable) {
                        : renderScene(s, "preint", "gf3", {"lut_size=64", "path=fixed"});
         };
         const Image a = draw();
-        const size_t entries = detail::tableTextureCacheSize();
+        const size_t entries = tableTextureCount();
         EXPECT_TRUE(sameImage(draw(), a));
-        EXPECT_EQ(detail::tableTextureCacheSize(), entries);  // reused, not rebuilt
+        EXPECT_EQ(tableTextureCount(), entries);  // reused, not rebuilt
         const TransferFunction tf = s.tf;
         s.tf = TransferFunction({{0.0, 0.1, 0.9, 0.2, 4.0}, {1.0, 0.8, 0.1, 0.6, 0.5}});
         const Image b = draw();  // a new table: new textures
@@ -150,7 +155,7 @@ TEST(RenderCaches, PhaseBreakdownAddsUpAndIsReported) {
     Scene s = gridScene(6, {2.2, -1.5, 3.1});
     for (const char* method : {"kraus", "classic"}) {
         SCOPED_TRACE(method);
-        sort::clearSorterCache();
+        clearSorters();
         RenderStats st;
         if (std::string(method) == "kraus")
             renderKrausHilo(s, &st);

@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
-#include "tetra/vicp_program.h"
+#include "tetra/vicp/vicp_program.h"
 #include "vicp_fixture.h"
 
 namespace tetrast::tetra {

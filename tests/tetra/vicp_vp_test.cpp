@@ -13,8 +13,8 @@
 #include "core/error.h"
 #include "pipeline/profile.h"
 #include "pipeline/vertex_program.h"
-#include "tetra/vicp_data.h"
-#include "tetra/vicp_program.h"
+#include "tetra/vicp/vicp_data.h"
+#include "tetra/vicp/vicp_program.h"
 
 namespace tetrast::tetra {
 namespace {
@@ -74,7 +74,7 @@ std::vector<std::array<VpVec4, pipeline::kVpOutputs>> runProgram(const VicpVerte
     pipeline::VpParameterState params;
     pipeline::VpMatrixState matrices;
     vicpProgramState(d, pp, params, matrices);
-    pipeline::VpRoutine r(vicpVertexProgram(lights, form), params, matrices, prof.vp);
+    pipeline::VpRoutine r(assembleVicpVertexProgram(lights, form), params, matrices, prof.vp);
     std::vector<std::array<VpVec4, pipeline::kVpOutputs>> out;
     for (size_t i = 0; i < kVicpVerticesPerTet; ++i) {
         std::array<VpVec4, pipeline::kVpAttribs> at{};
@@ -213,10 +213,12 @@ TEST(VicpData, LayoutsAndCache) {
     }
     // q rounds up so that q·scale is never below the longest edge.
     EXPECT_GE(double(s.tex[3]) * s.edgeScale, double(f.tex[3]) * (1 - 1e-7));
-    auto c1 = cachedVicpVertexData(m, VicpLayout::Float);
-    auto c2 = cachedVicpVertexData(m, VicpLayout::Float);
+    VicpDataCache cache(2);
+    auto c1 = cachedVicpVertexData(cache, m, VicpLayout::Float);
+    auto c2 = cachedVicpVertexData(cache, m, VicpLayout::Float);
     EXPECT_EQ(c1.get(), c2.get());
-    EXPECT_NE(c1.get(), cachedVicpVertexData(m, VicpLayout::Short).get());
+    EXPECT_NE(c1.get(), cachedVicpVertexData(cache, m, VicpLayout::Short).get());
+    EXPECT_EQ(cache.size(), 2u);
     EXPECT_EQ(c1->pos, f.pos);
     EXPECT_THROW(parseVicpLayout("half"), InputError);
 }
@@ -340,8 +342,8 @@ TEST(VicpProgram, FlatShadingWithSeveralLights) {
     EXPECT_GT(litTotal, 0);
     EXPECT_LT(litTotal, 12);
     EXPECT_THROW(vicpProgramSource(kVicpMaxLights + 1), InputError);
-    EXPECT_NO_THROW(vicpVertexProgram(kVicpMaxLights));  // fits in 128 instructions
-    EXPECT_NO_THROW(vicpVertexProgram(kVicpMaxLights, VicpForm::Fragment));
+    EXPECT_NO_THROW(assembleVicpVertexProgram(kVicpMaxLights));  // fits in 128 instructions
+    EXPECT_NO_THROW(assembleVicpVertexProgram(kVicpMaxLights, VicpForm::Fragment));
 }
 
 // vicp_fragment.vp (their §8, vicp/fragment): per vertex the plane ratio r = N(v)/N(E) of

@@ -1,6 +1,6 @@
-// Weiler, Kraus & Ertl 2002 — view-independent cell projection (issue 10; papers.md §1) on the
+// Weiler, Kraus & Ertl 2002 — view-independent cell projection on the
 // emulated GeForce3 (vicp/gf3):
-//  * the view-independent vertex arrays of tetra/vicp_data.h, built once per mesh, drawn with
+//  * the view-independent vertex arrays of tetra/vicp/vicp_data.h, built once per mesh, drawn with
 //    back-face culling so that only front faces rasterize (indices in drawing order: all
 //    cells, or a visibility order for emission_absorption);
 //  * the !!VP1.0 program tetra/programs/vicp_gf3.vp (ray parameters, Fig. 6 placement, edge
@@ -33,7 +33,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 
 #include "core/error.h"
 #include "pipeline/fragment_program.h"
@@ -41,10 +40,11 @@
 #include "pipeline/texture_shader.h"
 #include "pipeline/vertex_program.h"
 #include "raster/texture.h"
-#include "tetra/preint.h"
+#include "tetra/context_caches.h"
 #include "tetra/render_detail.h"
-#include "tetra/vicp_data.h"
-#include "tetra/vicp_program.h"
+#include "tetra/tables/preint.h"
+#include "tetra/vicp/vicp_data.h"
+#include "tetra/vicp/vicp_program.h"
 
 namespace tetrast::tetra::detail {
 
@@ -117,24 +117,12 @@ void finalSpare0(pipeline::CombinerSetup& s) {
     s.final.g = alphaIn(CombReg::Spare0);
 }
 
-std::shared_ptr<const raster::Texture> minimumTexture(int n, pipeline::MinimumTextureLayout lay,
+// Built once per (size, layout, upload rounding) into the context's cache.
+std::shared_ptr<const raster::Texture> minimumTexture(MinimumTextureCache& cache, int n,
+                                                      pipeline::MinimumTextureLayout lay,
                                                       const raster::TextureKnobs& knobs) {
-    // Built once per (size, layout, upload rounding): the only knob the upload reads.
-    struct Entry {
-        int n;
-        pipeline::MinimumTextureLayout layout;
-        raster::FixRound round;
-        std::shared_ptr<const raster::Texture> tex;
-    };
-    static std::mutex mu;
-    static std::vector<Entry> cache;
-    std::lock_guard<std::mutex> lock(mu);
-    for (const Entry& e : cache)
-        if (e.n == n && e.layout == lay && e.round == knobs.uploadRound) return e.tex;
-    auto tex = std::make_shared<const raster::Texture>(pipeline::makeMinimumTexture(n, lay, knobs));
-    cache.push_back({n, lay, knobs.uploadRound, tex});
-    if (cache.size() > 4) cache.erase(cache.begin());
-    return tex;
+    return cache.getOrBuild({n, lay, knobs.uploadRound},
+                            [&] { return pipeline::makeMinimumTexture(n, lay, knobs); });
 }
 
 // Their Fig. 10 table: texel (i, j) at (s_f, s_b) = (sAt(i), sAt(j)) holds the colour of the
@@ -165,17 +153,13 @@ std::vector<float> isoTable(const OpticalParams& optics, const TableLayout& L) {
 }
 
 raster::SamplerState tableSampler(bool nearest) {
-    raster::SamplerState smp;
-    smp.wrap = {raster::WrapMode::ClampToEdge, raster::WrapMode::ClampToEdge,
-                raster::WrapMode::ClampToEdge};
-    smp.minFilter = smp.magFilter =
-        nearest ? raster::TexFilter::Nearest : raster::TexFilter::Linear;
-    return smp;
+    return clampedSampler(nearest ? raster::TexFilter::Nearest : raster::TexFilter::Linear);
 }
 
 // What a vicp draw shares between the two forms: the model's checks, the cells, the vertex
 // arrays, the table and the vertex program parameters.
 struct VicpDraw {
+    VicpKnobs knobs;
     std::string name;  // "vicp/gf3", "vicp/fragment"
     bool gf3 = true;
     bool thickness = false, iso = false, table3D = false;
@@ -193,7 +177,8 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
     d.name = "vicp/" + var.method();
     if (var.method() != "gf3" && var.method() != "fragment")
         throw InputError(fmt::format("{} is not implemented", d.name));
-    d.gf3 = var.method() == "gf3";
+    d.knobs = VicpKnobs::from(var);
+    d.gf3 = d.knobs.gf3;
     if (d.gf3)
         requireOrthographic(rq.camera, "vicp/gf3");
     else if (!rq.profile.fp.available)
@@ -201,7 +186,7 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
             "vicp/fragment needs ARB_fragment_program, which profile '{}' does not expose "
             "(fp.available=false): use profile nv3x (or nv40, exact)",
             rq.profile.name));
-    d.thickness = var.get("debug") == "thickness";
+    d.thickness = d.knobs.debugThickness;
     d.model = rq.optics.model;
     const char* name = d.name.c_str();
     if (rq.optics.lighting)
@@ -220,7 +205,8 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
          rq.background[3] != 0))
         throw InputError(
             fmt::format("{} mip: the MAX blend equation needs a black background (§5.1)", name));
-    if (!(d.thickness || d.iso || isOrderIndependent(d.model)) && var.get("sort") == "none")
+    if (!(d.thickness || d.iso || isOrderIndependent(d.model)) &&
+        CellKnobs::from(var).sort == "none")
         throw InputError(fmt::format(
             "{}: emission_absorption needs a visibility order (sort=auto, mpvo, ...); unsorted "
             "rendering is for emission, absorption and mip",
@@ -230,11 +216,11 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
 }
 
 // The pre-integrated table (iso: their Fig. 10 table; thickness: none) as an RGBA8 texture.
-void buildTables(const RenderRequest& rq, VicpDraw& d) {
-    const Variant& var = rq.variant;
+void buildTables(const Frame& f, VicpDraw& d) {
+    const RenderRequest& rq = f.rq;
     TableLayout& L = d.L;
-    L.nFront = L.nBack = var.getInt("lut_size");
-    L.nLength = var.getInt("lut_length");
+    L.nFront = L.nBack = d.knobs.lut.size;
+    L.nLength = d.knobs.lut.length;
     L.sMin = d.cells.sMin;
     L.sMax = d.cells.sMax;
     L.lMax = d.cells.lMax;
@@ -245,15 +231,13 @@ void buildTables(const RenderRequest& rq, VicpDraw& d) {
                                                        raster::TexFormat::RGBA8, L.nFront, L.nBack);
         d.tableTex->uploadFloat(isoTable(rq.optics, L), knobs);
     } else if (!d.thickness) {
-        d.table = cachedTable(rq.tf, rq.optics, L, {});
-        const int nl = d.table3D ? L.nLength : 1;
-        d.tableTex = std::make_shared<raster::Texture>(
-            d.table3D ? raster::TexTarget::Tex3D : raster::TexTarget::Tex2D,
-            raster::TexFormat::RGBA8, L.nFront, L.nBack, nl);
-        std::vector<float> texels(d.table->rgba.size());
-        for (size_t i = 0; i < texels.size(); ++i)
-            texels[i] = static_cast<float>(d.table->rgba[i] / d.table->scale[i % 4]);
-        d.tableTex->uploadFloat(texels, knobs);
+        d.table = cachedTable(f.caches.tables, rq.tf, rq.optics, L, {});
+        TETRAST_CHECK(d.table->is3D == d.table3D);
+        // Quantised once per (table, upload knobs), like the PT variants' tables.
+        d.tableTex = cachedTableTextures(f.caches.tableTextures, d.table, "vicp-rgba8", knobs, [&] {
+                         return TextureList{rgbaTableTexture(*d.table, raster::TexFormat::RGBA8,
+                                                             d.table->scale, knobs)};
+                     }).front();
     }
 }
 
@@ -281,23 +265,19 @@ void baseProgramParams(const RenderRequest& rq, VicpDraw& d) {
 
 // vicp/gf3's fragment path: the minimum texture on unit 0, the Fig. 8 texture shaders, the
 // table on unit 2 (2D) or 3 (3D), the register combiners.
-void bindGf3Path(const RenderRequest& rq, VicpDraw& d, pipeline::Device& dev) {
-    const Variant& var = rq.variant;
+void bindGf3Path(const Frame& f, VicpDraw& d, pipeline::Device& dev) {
+    const RenderRequest& rq = f.rq;
     const pipeline::Profile& prof = rq.profile;
     const OpticalModel model = d.model;
     const bool thickness = d.thickness, iso = d.iso, table3D = d.table3D;
-    const std::string minFmt = var.get("min_format");
-    const pipeline::MinimumTextureLayout minLayout =
-        minFmt == "la8"        ? pipeline::MinimumTextureLayout::La8
-        : minFmt == "rgba8"    ? pipeline::MinimumTextureLayout::Rgba8BlueOne
-        : prof.ts.version >= 3 ? pipeline::MinimumTextureLayout::La8
-                               : pipeline::MinimumTextureLayout::Rgba8BlueOne;
-    dev.bindTexture(0, minimumTexture(var.getInt("min_tex"), minLayout, prof.tex),
+    const pipeline::MinimumTextureLayout minLayout = d.knobs.minimumLayout(prof.ts.version);
+    dev.bindTexture(0,
+                    minimumTexture(f.caches.minimumTextures, d.knobs.minTex, minLayout, prof.tex),
                     pipeline::minimumTextureSampler());
 
     VicpProgramParams& pp = d.pp;
-    pp.edgeFix = var.get("edge_fix") == "on";
-    pp.big = var.getNumber("big");
+    pp.edgeFix = d.knobs.edgeFix;
+    pp.big = d.knobs.big;
     if (thickness || model == OpticalModel::Emission) {
         // PRIMARY = q / qMax turns stage 0's l/q into l/qMax
         pp.emissionScale = 1.0 / d.cells.lMax;
@@ -382,42 +362,15 @@ void bindFragmentPath(const RenderRequest& rq, const VicpDraw& d, pipeline::Devi
         fprog, pipeline::FpEnvironment(), rq.profile.fp));
 }
 
-}  // namespace
-
-Image renderVicp(const RenderRequest& rq, RenderStats& st) {
-    const TetMesh& mesh = *rq.mesh;
-    const Variant& var = rq.variant;
-    VicpDraw d;
-    checkRequest(rq, d);
-    d.cells = prepareCells(rq, d.thickness || d.iso || isOrderIndependent(d.model), st);
-    auto t0 = Clock::now();
-    d.data = cachedVicpVertexData(mesh, parseVicpLayout(var.get("layout")));
-    st.prepareSeconds += since(t0);
-
-    t0 = Clock::now();
-    buildTables(rq, d);
-    st.tablesSeconds = since(t0);
-
-    // ---- device: state both forms share, then the form's fragment path --------------------
-    t0 = Clock::now();
-    const pipeline::Profile& prof = rq.profile;
-    baseProgramParams(rq, d);
-    pipeline::Device dev(prof);
-    dev.resize(rq.camera.width, rq.camera.height);
-    dev.clear({rq.background[0], rq.background[1], rq.background[2], rq.background[3]});
-    dev.setCullFace(raster::CullFace::Back);
-    dev.setFrontFace(raster::FrontFace::Ccw);
-    raster::BlendState blend;
-    blend.enabled = true;
+// The blend (or, for isosurfaces, the alpha and depth tests) of the model: additive for
+// emission and the thickness image, MAX for mip, over for the others.
+void setBlending(const VicpDraw& d, pipeline::Device& dev) {
+    raster::BlendState blend = overBlend();
     if (d.thickness || d.model == OpticalModel::Emission) {
-        blend.srcRgb = blend.srcAlpha = raster::BlendFactor::One;
         blend.dstRgb = blend.dstAlpha = raster::BlendFactor::One;
     } else if (d.model == OpticalModel::Mip) {
         blend.equationRgb = blend.equationAlpha = raster::BlendEquation::Max;
-        blend.srcRgb = blend.srcAlpha = blend.dstRgb = blend.dstAlpha = raster::BlendFactor::One;
-    } else {
-        blend.srcRgb = blend.srcAlpha = raster::BlendFactor::One;
-        blend.dstRgb = blend.dstAlpha = raster::BlendFactor::OneMinusSrcAlpha;
+        blend.dstRgb = blend.dstAlpha = raster::BlendFactor::One;
     }
     if (d.iso) {  // opaque: alpha test + depth test instead of blending
         blend.enabled = false;
@@ -425,20 +378,54 @@ Image renderVicp(const RenderRequest& rq, RenderStats& st) {
         dev.setDepthTest({true, raster::CompareFunc::Less, true});
     }
     dev.setBlend(blend);
+}
+
+// Device state both forms share, then the form's fragment path and the vertex program.
+void setUpDevice(const Frame& f, VicpDraw& d, pipeline::Device& dev) {
+    const RenderRequest& rq = f.rq;
+    const pipeline::Profile& prof = rq.profile;
+    baseProgramParams(rq, d);
+    startDevice(dev, rq);
+    dev.setCullFace(raster::CullFace::Back);
+    dev.setFrontFace(raster::FrontFace::Ccw);
+    setBlending(d, dev);
     if (d.gf3)
-        bindGf3Path(rq, d, dev);
+        bindGf3Path(f, d, dev);
     else
         bindFragmentPath(rq, d, dev);
-
     pipeline::VpParameterState params;
     pipeline::VpMatrixState matrices;
     vicpProgramState(*d.data, d.pp, params, matrices);
+    const auto program =
+        vicpVertexProgram(f.caches.vicpPrograms, static_cast<int>(d.pp.lights.size()),
+                          d.gf3 ? VicpForm::Gf3 : VicpForm::Fragment);
     dev.setVertexStage(std::make_shared<pipeline::VertexProgramStage>(
-        pipeline::VpRoutine(vicpVertexProgram(static_cast<int>(d.pp.lights.size()),
-                                              d.gf3 ? VicpForm::Gf3 : VicpForm::Fragment),
-                            params, matrices, prof.vp),
-        prof.ff.transform));
+        pipeline::VpRoutine(*program, params, matrices, prof.vp), prof.ff.transform));
+}
 
+}  // namespace
+
+Image renderVicp(const Frame& f) {
+    const RenderRequest& rq = f.rq;
+    RenderStats& st = f.st;
+    VicpDraw d;
+    checkRequest(rq, d);
+    d.cells = prepareCells(f, d.thickness || d.iso || isOrderIndependent(d.model));
+    {
+        PhaseTimer t(st.prepareSeconds);
+        d.data = cachedVicpVertexData(f.caches.vicpData, *rq.mesh, d.knobs.layout);
+    }
+    {
+        PhaseTimer t(st.tablesSeconds);
+        buildTables(f, d);
+    }
+
+    const auto t0 = Clock::now();  // draw: set-up and the device
+    pipeline::Device dev(rq.profile);
+    {
+        PhaseTimer t(st.setupSeconds);
+        setUpDevice(f, d, dev);
+    }
     const VicpVertexData& data = *d.data;
     pipeline::VertexArrays va;
     va.count = data.tetCount * kVicpVerticesPerTet;
@@ -452,10 +439,7 @@ Image renderVicp(const RenderRequest& rq, RenderStats& st) {
         for (uint32_t i = 0; i < kVicpVerticesPerTet; ++i)
             indices.push_back(t * kVicpVerticesPerTet + i);
     st.tetsDrawn = d.cells.drawList.size();
-    st.draw = dev.draw(va, indices);
-    Image img = dev.readBack();
-    st.drawSeconds = since(t0);
-    return img;
+    return drawFrame(dev, va, indices, st, t0);
 }
 
 }  // namespace tetrast::tetra::detail

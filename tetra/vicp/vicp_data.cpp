@@ -1,4 +1,4 @@
-#include "tetra/vicp_data.h"
+#include "tetra/vicp/vicp_data.h"
 
 #include <fmt/format.h>
 
@@ -190,28 +190,10 @@ uint64_t meshHash(const TetMesh& mesh) {
 
 }  // namespace
 
-std::shared_ptr<const VicpVertexData> cachedVicpVertexData(const TetMesh& mesh, VicpLayout layout) {
-    struct Entry {
-        uint64_t hash;
-        size_t tets, vertices;
-        VicpLayout layout;
-        std::shared_ptr<const VicpVertexData> data;
-    };
-    static std::mutex mu;
-    static std::vector<Entry> cache;  // most recent last, at most 2
-    const uint64_t h = meshHash(mesh);
-    {
-        std::lock_guard<std::mutex> lock(mu);
-        for (const Entry& e : cache)
-            if (e.hash == h && e.tets == mesh.tetCount() && e.vertices == mesh.vertexCount() &&
-                e.layout == layout)
-                return e.data;
-    }
-    auto data = std::make_shared<const VicpVertexData>(buildVicpVertexData(mesh, layout));
-    std::lock_guard<std::mutex> lock(mu);
-    cache.push_back({h, mesh.tetCount(), mesh.vertexCount(), layout, data});
-    if (cache.size() > 2) cache.erase(cache.begin());
-    return data;
+std::shared_ptr<const VicpVertexData> cachedVicpVertexData(VicpDataCache& cache,
+                                                           const TetMesh& mesh, VicpLayout layout) {
+    const VicpDataKey key{meshHash(mesh), mesh.tetCount(), mesh.vertexCount(), layout};
+    return cache.getOrBuild(key, [&] { return buildVicpVertexData(mesh, layout); });
 }
 
 }  // namespace tetrast::tetra

@@ -1,12 +1,10 @@
-#include "tetra/preint.h"
+#include "tetra/tables/preint.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <mutex>
-#include <unordered_map>
 
 #include "core/error.h"
 #include "core/parallel.h"
@@ -421,16 +419,13 @@ double maxTableDifference(const PreintTable& a, const PreintTable& b) {
 // ---- cache --------------------------------------------------------------------------------
 
 namespace {
-std::mutex gCacheMutex;
-std::unordered_map<std::string, std::shared_ptr<const PreintTable>> gCache;
-
 template <typename T>
 void appendBytes(std::string& key, const T& v) {
     key.append(reinterpret_cast<const char*>(&v), sizeof(v));
 }
 }  // namespace
 
-std::shared_ptr<const PreintTable> cachedTable(const TransferFunction& tf,
+std::shared_ptr<const PreintTable> cachedTable(TableCache& cache, const TransferFunction& tf,
                                                const OpticalParams& optics, const TableLayout& L,
                                                const TableOptions& opt) {
     // The key is the exact bytes of every input (no hash collisions possible).
@@ -449,21 +444,12 @@ std::shared_ptr<const PreintTable> cachedTable(const TransferFunction& tf,
           static_cast<int>(L.quantity), static_cast<int>(opt.build)})
         appendBytes(key, v);
     for (double v : {L.sMin, L.sMax, L.lMax, opt.tolerance}) appendBytes(key, v);
-    {
-        std::lock_guard lock(gCacheMutex);
-        if (auto it = gCache.find(key); it != gCache.end()) return it->second;
-    }
-    const bool twoD = optics.model == OpticalModel::Emission || optics.model == OpticalModel::Mip;
-    auto table = std::make_shared<const PreintTable>(
-        twoD ? buildTable2D(tf, optics.model, L, optics.mipUnitLength)
-             : buildTable3D(tf, optics.model, L, opt));
-    std::lock_guard lock(gCacheMutex);
-    return gCache.try_emplace(key, table).first->second;
-}
-
-size_t tableCacheSize() {
-    std::lock_guard lock(gCacheMutex);
-    return gCache.size();
+    return cache.getOrBuild(key, [&] {
+        const bool twoD =
+            optics.model == OpticalModel::Emission || optics.model == OpticalModel::Mip;
+        return twoD ? buildTable2D(tf, optics.model, L, optics.mipUnitLength)
+                    : buildTable3D(tf, optics.model, L, opt);
+    });
 }
 
 }  // namespace tetrast::tetra

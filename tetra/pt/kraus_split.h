@@ -26,7 +26,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "tetra/pt_classify.h"
+#include "tetra/pt/pt_classify.h"
 
 namespace tetrast::tetra {
 

@@ -1,4 +1,4 @@
-#include "tetra/pt_classify.h"
+#include "tetra/pt/pt_classify.h"
 
 #include <algorithm>
 #include <cmath>

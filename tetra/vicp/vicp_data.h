@@ -34,6 +34,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/lru_cache.h"
 #include "core/tet_mesh.h"
 
 namespace tetrast::tetra {
@@ -64,8 +65,17 @@ struct VicpVertexData {
 // Builds the arrays for every tet of `mesh` (validated, positively oriented, scalar active).
 VicpVertexData buildVicpVertexData(const TetMesh& mesh, VicpLayout layout);
 
-// The same, cached by a hash of the mesh's positions, tets and active scalar and the layout
-// (the two most recent meshes are kept).
-std::shared_ptr<const VicpVertexData> cachedVicpVertexData(const TetMesh& mesh, VicpLayout layout);
+// The same, kept across renders (tetra::RenderContext owns the cache), keyed by a 64-bit FNV-1a
+// hash of the mesh's positions, tets and active scalar, the tet and vertex counts and the
+// layout.
+struct VicpDataKey {
+    uint64_t hash = 0;
+    size_t tets = 0, vertices = 0;
+    VicpLayout layout = VicpLayout::Float;
+    bool operator==(const VicpDataKey&) const = default;
+};
+using VicpDataCache = LruCache<VicpDataKey, VicpVertexData>;
+std::shared_ptr<const VicpVertexData> cachedVicpVertexData(VicpDataCache& cache,
+                                                           const TetMesh& mesh, VicpLayout layout);
 
 }  // namespace tetrast::tetra

@@ -6,15 +6,17 @@
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/camera.h"
 #include "core/optical_model.h"
 #include "pipeline/vertex_program.h"
-#include "tetra/vicp_data.h"
+#include "tetra/vicp/vicp_data.h"
 
 namespace tetrast::tetra {
 
@@ -31,7 +33,7 @@ struct VicpProgramParams {
     glm::dvec3 eye{0.0};
     double colorScale = 1.0;  // k: COL0.rgb ·= k (the isosurface shade is sent halved)
     // Flat shading of isosurfaces (§5.2): shade = colorOffset + Σ diffuse·max(0, n·L) with n
-    // the normalised gradient turned towards the viewer. Needs vicpVertexProgram(lights.size()).
+    // the normalised gradient turned towards the viewer. Needs assembleVicpVertexProgram(lights.size()).
     std::vector<DirectionalLight> lights;
     double big = 4.0;     // entering / unbounded ray parameters become big·q (> 1 after /q)
     bool edgeFix = true;  // §4.3
@@ -57,9 +59,13 @@ inline constexpr int kVicpMaxLights = 16;  // 62 + 7 + 3·16 = 117 ≤ 128 instr
 
 // vicp_gf3.vp (or vicp_fragment.vp), with `lights` directional lights (0: the text as it is;
 // n > 0: the normal and three instructions per light inserted at its `# @lights` line),
-// assembled once per (form, count). More than kVicpMaxLights: InputError.
-const pipeline::VertexProgram& vicpVertexProgram(int lights = 0, VicpForm form = VicpForm::Gf3);
-// The program text vicpVertexProgram(lights, form) assembles.
+// assembled. More than kVicpMaxLights: InputError.
+pipeline::VertexProgram assembleVicpVertexProgram(int lights = 0, VicpForm form = VicpForm::Gf3);
+// The same, assembled once per (lights, form) and kept in `cache` (tetra::RenderContext's).
+using VicpProgramCache = LruCache<std::pair<int, VicpForm>, pipeline::VertexProgram>;
+std::shared_ptr<const pipeline::VertexProgram> vicpVertexProgram(VicpProgramCache& cache,
+                                                                 int lights, VicpForm form);
+// The program text assembleVicpVertexProgram(lights, form) assembles.
 std::string vicpProgramSource(int lights, VicpForm form = VicpForm::Gf3);
 
 // vicp_fragment.fp cut to a variant (selectProgramText): `perspective` picks proj, `model` is

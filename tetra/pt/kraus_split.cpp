@@ -1,4 +1,4 @@
-#include "tetra/kraus_split.h"
+#include "tetra/pt/kraus_split.h"
 
 namespace tetrast::tetra {
 

@@ -1,11 +1,9 @@
-#include "tetra/vicp_program.h"
+#include "tetra/vicp/vicp_program.h"
 
 #include <fmt/format.h>
 
 #include <glm/geometric.hpp>
-#include <map>
 #include <memory>
-#include <mutex>
 
 #include "core/error.h"
 #include "tetra/programs.h"
@@ -97,16 +95,14 @@ std::string vicpProgramSource(int lights, VicpForm form) {
     return text.insert(at + 1, block);
 }
 
-const pipeline::VertexProgram& vicpVertexProgram(int lights, VicpForm form) {
-    static std::mutex mu;
-    static std::map<std::pair<int, VicpForm>, std::unique_ptr<pipeline::VertexProgram>> progs;
-    const std::string src = vicpProgramSource(lights, form);
-    std::lock_guard<std::mutex> lock(mu);
-    auto& p = progs[{lights, form}];
-    if (!p)
-        p = std::make_unique<pipeline::VertexProgram>(
-            pipeline::VertexProgram::assemble(src, vertexProgramName(form)));
-    return *p;
+pipeline::VertexProgram assembleVicpVertexProgram(int lights, VicpForm form) {
+    return pipeline::VertexProgram::assemble(vicpProgramSource(lights, form),
+                                             vertexProgramName(form));
+}
+
+std::shared_ptr<const pipeline::VertexProgram> vicpVertexProgram(VicpProgramCache& cache,
+                                                                 int lights, VicpForm form) {
+    return cache.getOrBuild({lights, form}, [&] { return assembleVicpVertexProgram(lights, form); });
 }
 
 std::string vicpFragmentProgramSource(bool perspective, std::string_view model) {

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/lru_cache.h"
 #include "core/optical_model.h"
 #include "core/transfer_function.h"
 
@@ -89,13 +90,14 @@ PreintTable buildTable3D(const TransferFunction& tf, OpticalModel model, const T
 PreintTable buildTable2D(const TransferFunction& tf, OpticalModel model, const TableLayout& layout,
                          double mipUnitLength = 1.0);
 
-// Tables are cached by a hash of (TF, model, layout, options); the same request returns the
-// same table object.
-std::shared_ptr<const PreintTable> cachedTable(const TransferFunction& tf,
+// Tables kept across renders (tetra::RenderContext owns one cache), keyed by the exact bytes of
+// every input (TF points, model, layout, options): the same request returns the same table
+// object, and no hash collision can return another's.
+using TableCache = LruCache<std::string, PreintTable>;
+std::shared_ptr<const PreintTable> cachedTable(TableCache& cache, const TransferFunction& tf,
                                                const OpticalParams& optics,
                                                const TableLayout& layout,
                                                const TableOptions& opt = {});
-size_t tableCacheSize();
 
 // Largest absolute per-channel difference between two tables of the same layout.
 double maxTableDifference(const PreintTable& a, const PreintTable& b);
