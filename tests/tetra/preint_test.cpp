@@ -208,16 +208,17 @@ TEST(Preint, TablesAreCachedByTheirInputs) {
     EXPECT_EQ(cache.size(), 2u);
     L.axis = LengthAxis::Log;
     EXPECT_NE(cachedTable(cache, a, optics, L).get(), t1.get());
-    // Bounded: the third table evicted the least recently used one (b's).
+    // Bounded: the third table evicted the least recently used one (a's uniform table, last
+    // used before b's was built).
     EXPECT_EQ(cache.size(), 2u);
     const CacheCounters c = cache.counters();
     EXPECT_EQ(c.hits, 1u);
     EXPECT_EQ(c.misses, 3u);
     EXPECT_EQ(c.evictions, 1u);
     L.axis = LengthAxis::Uniform;
-    EXPECT_EQ(cachedTable(cache, a, optics, L).get(), t1.get());  // still held
-    EXPECT_NE(cachedTable(cache, b, optics, L).get(), t3.get());  // rebuilt
-    EXPECT_EQ(maxTableDifference(*cachedTable(cache, b, optics, L), *t3), 0.0);  // same values
+    EXPECT_EQ(cachedTable(cache, b, optics, L).get(), t3.get());  // still held
+    EXPECT_NE(cachedTable(cache, a, optics, L).get(), t1.get());  // rebuilt
+    EXPECT_EQ(maxTableDifference(*cachedTable(cache, a, optics, L), *t1), 0.0);  // same values
 }
 
 TEST(Preint, BadLayoutsAreInputErrors) {
