@@ -48,7 +48,8 @@ Scene gridScene(uint32_t n, const glm::dvec3& eye) {
 }
 
 Image renderScene(const Scene& s, const char* method, const char* profile,
-                  std::initializer_list<const char*> knobs = {}, RenderStats* st = nullptr) {
+                  std::initializer_list<const char*> knobs = {}, RenderStats* st = nullptr,
+                  RenderContext* context = nullptr) {
     RenderRequest rq;
     rq.mesh = &s.mesh;
     rq.topo = &s.topo;
@@ -58,7 +59,7 @@ Image renderScene(const Scene& s, const char* method, const char* profile,
     rq.variant.set("sort", "mpvonc");
     for (const char* k : knobs) rq.variant.setAssignment(k);
     rq.profile = pipeline::Profile::preset(profile);
-    return render(rq, st);
+    return render(rq, st, context);
 }
 
 bool sameImage(const Image& a, const Image& b) {
@@ -70,6 +71,10 @@ const char* const kKrausHilo[] = {"lut=hilo16", "lut_scale=log", "lut_size=64"};
 
 Image renderKrausHilo(const Scene& s, RenderStats* st = nullptr) {
     return renderScene(s, "kraus", "nv3x", {kKrausHilo[0], kKrausHilo[1], kKrausHilo[2]}, st);
+}
+Image renderKrausHiloIn(const Scene& s, RenderStats* st, RenderContext* context) {
+    return renderScene(s, "kraus", "nv3x", {kKrausHilo[0], kKrausHilo[1], kKrausHilo[2]}, st,
+                       context);
 }
 
 TEST(RenderCaches, CameraChangesBetweenCachedFramesGiveTheFreshImages) {
@@ -244,6 +249,44 @@ TEST(RenderCaches, EyeInsideTheMeshIdenticalOnOneAndTwoThreads) {
         EXPECT_EQ(a.class2, b.class2);
         EXPECT_EQ(a.draw.fragments, b.draw.fragments);
     }
+}
+
+// Each context owns its caches: a render through one never reuses another's sorter or table,
+// the images are the same, and what each holds is bounded and reported.
+TEST(RenderContext, OwnsBoundedCachesAndReportsThem) {
+    Scene s = gridScene(5, {2.5, 1.8, 3.5});
+    RenderContextLimits limits;
+    limits.tables = 1;
+    RenderContext a(limits), b;
+    RenderStats st;
+    const Image first = renderKrausHiloIn(s, &st, &a);
+    EXPECT_GT(st.sortBuildSeconds, 0.0);
+    EXPECT_TRUE(sameImage(renderKrausHiloIn(s, &st, &a), first));
+    EXPECT_EQ(st.sortBuildSeconds, 0.0);  // a's sorter
+    EXPECT_TRUE(sameImage(renderKrausHiloIn(s, &st, &b), first));
+    EXPECT_GT(st.sortBuildSeconds, 0.0);  // b built its own
+    nlohmann::json r = a.cacheReport();
+    EXPECT_EQ(r["tables"]["size"], 1u);
+    EXPECT_EQ(r["tables"]["capacity"], 1u);
+    EXPECT_EQ(r["tables"]["misses"], 1u);
+    EXPECT_EQ(r["tables"]["hits"], 1u);
+    EXPECT_EQ(r["sorters"]["size"], 1u);
+    EXPECT_EQ(r["table_textures"]["size"], 1u);
+    EXPECT_EQ(r["scratch_idle"]["kraus"], 1u);  // the split arrays, back in the pool
+    // A second transfer function evicts the first table from a (capacity 1).
+    const TransferFunction tf = s.tf;
+    s.tf = TransferFunction({{0.0, 0.1, 0.9, 0.2, 4.0}, {1.0, 0.8, 0.1, 0.6, 0.5}});
+    renderKrausHiloIn(s, &st, &a);
+    r = a.cacheReport();
+    EXPECT_EQ(r["tables"]["size"], 1u);
+    EXPECT_EQ(r["tables"]["evictions"], 1u);
+    s.tf = tf;
+    EXPECT_TRUE(sameImage(renderKrausHiloIn(s, &st, &a), first));  // rebuilt, same image
+    a.clear();
+    r = a.cacheReport();
+    EXPECT_EQ(r["tables"]["size"], 0u);
+    EXPECT_EQ(r["sorters"]["size"], 0u);
+    EXPECT_EQ(b.cacheReport()["tables"]["size"], 1u);  // b untouched
 }
 
 }  // namespace
