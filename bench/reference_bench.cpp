@@ -1,4 +1,4 @@
-// Reference renderer speed (issue 3): Blunt Fin (187K tets, PLOT3D density, split 5),
+// Reference renderer speed: Blunt Fin (187K tets, PLOT3D density, split 5),
 // 800×600, emission_absorption, exact mode, on 1 and 2 threads. The scene is
 // scenes/bluntfin.json with the image size overridden. Also checks that the images of the
 // thread counts are bit-identical (aborts otherwise). Results: bench/RESULTS.md.

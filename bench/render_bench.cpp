@@ -1,4 +1,4 @@
-// Whole-scene PT renders (issue 9): Blunt Fin (187K tets), 800×600, each variant on 1 and 2
+// Whole-scene PT renders: Blunt Fin (187K tets), 800×600, each variant on 1 and 2
 // threads, gf3 profile. Reports tets/s over sort + draw and the render statistics.
 #include "bench_main.h"
 #include <benchmark/benchmark.h>

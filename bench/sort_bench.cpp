@@ -1,4 +1,4 @@
-// Per-frame cost of the visibility sorts (issue 8): centroid, mpvo, mpvonc, convexify on a
+// Per-frame cost of the visibility sorts: centroid, mpvo, mpvonc, convexify on a
 // 32³ grid split 5 (148,955 tets), a 60³ grid split 5 (1,026,895 tets), Blunt Fin (PLOT3D,
 // split 5) and SPX. One thread (the seed's 2.1 M tets/s MPVO was single-threaded); the
 // view-independent preprocessing is reported as a counter, not timed per frame.

@@ -1,4 +1,4 @@
-// Vertex program interpreter throughput (issue 5): vertices/s for a 40-instruction
+// Vertex program interpreter throughput: vertices/s for a 40-instruction
 // NV_vertex_program 1.1 program (every instruction kind) on 1 and 2 threads, in each ALU
 // (binary32 round-toward-zero = gf3, binary32 nearest, binary64 = exact).
 #include "bench_main.h"

@@ -1,4 +1,4 @@
-// Their Table 1 / Table 2 analogue (Weiler, Kraus & Ertl 2002 §7; issue 10): tets/s of
+// Their Table 1 / Table 2 analogue (Weiler, Kraus & Ertl 2002 §7): tets/s of
 // vicp/gf3 (profile gf3) and of the per-fragment form vicp/fragment (their §8, profile nv3x),
 // unsorted emission, orthographic, on Blunt Fin (scenes/bluntfin.json, 187,395 tets)
 // and a generated orbital field of 148,955 tets (32³ grid split 5, as theirs), 1 and 2 threads,

@@ -24,6 +24,13 @@ if(TARGET tetrast_apps_tests)
   add_dependencies(tetrast_apps_tests tetrast)
 endif()
 
+# The golden images (tests/golden/images.txt): every shipped algorithm family on the demo,
+# Blunt Fin and SPX, hashed pixel for pixel by OpenImageIO's iinfo against
+# tests/golden/hashes.txt. Label `golden`; skipped (code 77) when the data sets are absent.
+add_test(NAME golden_images
+  COMMAND bash ${TETRAST_SOURCE_DIR}/scripts/golden-images.sh --tetrast $<TARGET_FILE:tetrast>)
+set_tests_properties(golden_images PROPERTIES LABELS golden SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # The report opened in a real browser (headless Chromium): label `browser`. Disabled when
 # chromium is not installed at configure time; `scripts/browser-test.sh` installs it and
 # runs the same check by hand.
