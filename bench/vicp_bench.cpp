@@ -68,46 +68,21 @@ void BM_Vicp(benchmark::State& st, int which, const char* layout, const char* me
     st.counters["tets_per_s"] = static_cast<double>(rs.tetsDrawn) * n / drawSum;
     setThreadCount(0);
 }
-BENCHMARK_CAPTURE(BM_Vicp, bluntfin_float, 0, "float", "gf3")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, bluntfin_short, 0, "short", "gf3")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, orbital_float, 1, "float", "gf3")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, orbital_short, 1, "short", "gf3")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, bluntfin_fragment_float, 0, "float", "fragment")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, bluntfin_fragment_short, 0, "short", "fragment")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, orbital_fragment_float, 1, "float", "fragment")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(BM_Vicp, orbital_fragment_short, 1, "short", "fragment")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+// Each row on 1 and 2 threads, wall-clock milliseconds.
+#define VICP_ROW(name, scene, layout, method)            \
+    BENCHMARK_CAPTURE(BM_Vicp, name, scene, layout, method) \
+        ->Arg(1)                                          \
+        ->Arg(2)                                          \
+        ->Unit(benchmark::kMillisecond)                   \
+        ->UseRealTime()
+VICP_ROW(bluntfin_float, 0, "float", "gf3");
+VICP_ROW(bluntfin_short, 0, "short", "gf3");
+VICP_ROW(orbital_float, 1, "float", "gf3");
+VICP_ROW(orbital_short, 1, "short", "gf3");
+VICP_ROW(bluntfin_fragment_float, 0, "float", "fragment");
+VICP_ROW(bluntfin_fragment_short, 0, "short", "fragment");
+VICP_ROW(orbital_fragment_float, 1, "float", "fragment");
+VICP_ROW(orbital_fragment_short, 1, "short", "fragment");
 
 // The vertex programs alone (their "6.4 M vertices/s through our vertex programs"): vicp_gf3.vp
 // and vicp_fragment.vp on the float arrays of the first 20,000 Blunt Fin tets (240,000
