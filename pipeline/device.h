@@ -1,11 +1,16 @@
 // pipeline::Device — the emulated GL-like device (design.md §4, style.md §2–3).
 //
-// Bound state (viewport, depth range, cull/front face, scissor, texture units with textures
-// and env modes, alpha/depth test, blend state, the framebuffer, and optional programmable
-// vertex/fragment stages) is reduced at draw time to per-stage normalised keys
-// (zero-filled, memcmp-comparable, disabled features zeroed). A cache maps each fragment key
-// to a routine: the generic routine (the specification) or a fused fast path that is
-// bit-identical to it (tests/pipeline/device_test.cpp checks this on seeded random state).
+// Bound state (PipelineState: viewport, depth range, cull/front face, scissor, texture units
+// with textures and env modes, alpha/depth test, blend state, and optional programmable
+// vertex/fragment stages), with the profile and the framebuffer's formats, is reduced to
+// per-stage normalised keys (zero-filled, memcmp-comparable, disabled features zeroed) and
+// the draw's routines. The setters mark what they change dirty; the next draw derives the
+// dirty parts once and every later draw with unchanged state reuses them. A hash map caches
+// a routine per fragment key: the generic routine (the specification) or a fused fast path
+// that is bit-identical to it (tests/pipeline/device_test.cpp checks this on seeded random
+// state). The implementation lives in pipeline/device/ (state.cpp: the setters and the
+// derivation; draw.cpp: the draw; tiles.cpp: binning and the tile schedule; routines.cpp and
+// fused.cpp: the tile routines).
 //
 // draw(vertices, indices): the vertex stage runs once on every vertex the indices use;
 // triangles are assembled, clipped (near/far + guard band, raster/clip.h), snapped, set up
@@ -21,6 +26,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/image.h"
@@ -81,9 +87,44 @@ struct DrawStats {
     std::string str() const;
 };
 
-struct PipelineCounters {  // routine cache behaviour, for tests and reports
-    uint64_t routineLookups = 0;
+struct PipelineCounters {  // state derivation and routine cache behaviour, for tests and reports
+    uint64_t derivations = 0;     // draws that derived their state (a setter changed it)
+    uint64_t routineLookups = 0;  // fragment-key lookups (derivations with fast paths on)
     uint64_t routineMisses = 0;
+};
+
+// The bound state: what the application set, field for field as the GL names it. A bound
+// texture's target, format and size, and a bound stage's interface (inputs, depth write,
+// lane independence), are read when the state is derived; texel data is read by every draw.
+struct PipelineState {
+    raster::Viewport viewport{};
+    double depthNear = 0.0, depthFar = 1.0;
+    raster::CullFace cull = raster::CullFace::None;
+    raster::FrontFace front = raster::FrontFace::Ccw;
+    std::optional<raster::Rect> scissor;
+    glm::dmat4 mvp{1.0};  // fixed-function clip-from-object matrix
+    // Current attributes (no derived part: every draw reads them as they are).
+    std::array<std::array<double, 4>, kVertexAttribs> current{};
+    struct Unit {
+        std::shared_ptr<const raster::Texture> texture;
+        raster::SamplerState sampler;
+        TexEnvMode env = TexEnvMode::Modulate;
+        bool enabled = false;
+    };
+    std::array<Unit, kMaxTextureUnits> units{};
+    raster::AlphaTestState alpha{};
+    raster::DepthTestState depth{};
+    raster::BlendState blend{};
+    std::shared_ptr<const VertexStage> vertexStage;
+    std::shared_ptr<const FragmentStage> fragmentStage;
+};
+
+// What a setter invalidates (Device::draw re-derives the marked parts).
+enum DirtyBits : uint32_t {
+    kDirtyRaster = 1u,    // viewport, depth range, faces, scissor, framebuffer size
+    kDirtyVertex = 2u,    // MVP, vertex stage
+    kDirtyFragment = 4u,  // texture units, fragment stage, tests, blend, formats, fast paths
+    kDirtyAll = 7u,
 };
 
 class Device {
@@ -109,11 +150,11 @@ class Device {
     // ---- transform and rasterization state (GL names) ----------------------------------
     void setViewport(int x, int y, int width, int height);
     void setDepthRange(double nearZ, double farZ);  // clamped to [0, 1]
-    void setCullFace(raster::CullFace c) { cull_ = c; }
-    void setFrontFace(raster::FrontFace f) { front_ = f; }
-    void setScissor(std::optional<raster::Rect> r) { scissor_ = r; }
+    void setCullFace(raster::CullFace c) { set(state_.cull, c, kDirtyRaster); }
+    void setFrontFace(raster::FrontFace f) { set(state_.front, f, kDirtyRaster); }
+    void setScissor(std::optional<raster::Rect> r) { set(state_.scissor, r, kDirtyRaster); }
     // Fixed-function clip-from-object matrix (column-major glm).
-    void setMvp(const glm::dmat4& mvp) { mvp_ = mvp; }
+    void setMvp(const glm::dmat4& mvp) { set(state_.mvp, mvp, kDirtyVertex); }
     // The GL current attribute a (used where no array is bound). Default (0,0,0,1), except
     // COL0 = (1,1,1,1).
     void setCurrentAttrib(int a, const std::array<double, 4>& v);
@@ -125,13 +166,18 @@ class Device {
     void enableTexture(int unit, bool on);  // glEnable(GL_TEXTURE_xD) for the unit
 
     // ---- per-fragment operations ----------------------------------------------------------
-    void setAlphaTest(const raster::AlphaTestState& s) { alpha_ = s; }
-    void setDepthTest(const raster::DepthTestState& s) { depth_ = s; }
-    void setBlend(const raster::BlendState& s) { blend_ = s; }
+    void setAlphaTest(const raster::AlphaTestState& s) { set(state_.alpha, s, kDirtyFragment); }
+    void setDepthTest(const raster::DepthTestState& s) { set(state_.depth, s, kDirtyFragment); }
+    void setBlend(const raster::BlendState& s) { set(state_.blend, s, kDirtyFragment); }
 
     // ---- programmable stages (nullptr = fixed function) ----------------------------------
-    void setVertexStage(std::shared_ptr<const VertexStage> s) { vertexStage_ = std::move(s); }
-    void setFragmentStage(std::shared_ptr<const FragmentStage> s) { fragmentStage_ = std::move(s); }
+    void setVertexStage(std::shared_ptr<const VertexStage> s) {
+        set(state_.vertexStage, std::move(s), kDirtyVertex);
+    }
+    void setFragmentStage(std::shared_ptr<const FragmentStage> s) {
+        set(state_.fragmentStage, std::move(s), kDirtyFragment);
+    }
+    const PipelineState& state() const { return state_; }
 
     // Draws indexed triangles (3 indices each). Bad indices → InputError naming the
     // position and value; state the hardware cannot do → UnsupportedError before any pixel
@@ -140,38 +186,30 @@ class Device {
 
     // Testing / reporting: disable fast paths (always run the generic routine); the name
     // of the routine the last draw used; cache counters.
-    void setFastPaths(bool on) { fastPaths_ = on; }
+    void setFastPaths(bool on) { set(fastPaths_, on, kDirtyFragment); }
     const std::string& lastRoutine() const { return lastRoutine_; }
     const PipelineCounters& counters() const { return counters_; }
 
     struct Impl;
 
   private:
+    template <class T, class V>
+    void set(T& field, V&& value, uint32_t dirty) {
+        field = std::forward<V>(value);
+        dirty_ |= dirty;
+    }
+    // Derives the dirty parts of the state (device/state.cpp); clears dirty_ once all succeed.
+    void derive();
+    void deriveFragment(const std::array<TexEnvUnit, kMaxTextureUnits>& ffUnits);
+
     Profile profile_;
     raster::Framebuffer fb_;
-    raster::Viewport viewport_{};
-    double depthNear_ = 0.0, depthFar_ = 1.0;
-    raster::CullFace cull_ = raster::CullFace::None;
-    raster::FrontFace front_ = raster::FrontFace::Ccw;
-    std::optional<raster::Rect> scissor_;
-    glm::dmat4 mvp_{1.0};
-    std::array<std::array<double, 4>, kVertexAttribs> current_{};
-    struct Unit {
-        std::shared_ptr<const raster::Texture> texture;
-        raster::SamplerState sampler;
-        TexEnvMode env = TexEnvMode::Modulate;
-        bool enabled = false;
-    };
-    std::array<Unit, kMaxTextureUnits> units_{};
-    raster::AlphaTestState alpha_{};
-    raster::DepthTestState depth_{};
-    raster::BlendState blend_{};
-    std::shared_ptr<const VertexStage> vertexStage_;
-    std::shared_ptr<const FragmentStage> fragmentStage_;
+    PipelineState state_;
+    uint32_t dirty_ = kDirtyAll;
     bool fastPaths_ = true;
     std::string lastRoutine_;
     PipelineCounters counters_{};
-    std::unique_ptr<Impl> impl_;  // routine cache
+    std::unique_ptr<Impl> impl_;  // derived state and routine cache
 };
 
 }  // namespace tetrast::pipeline

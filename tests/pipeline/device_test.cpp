@@ -613,6 +613,65 @@ class MixFragmentStage final : public QuadFnStage<MixFragmentStage> {
     }
 };
 
+// A setter marks the state dirty and the next draw derives it again (a new routine when the
+// key changes, a cache hit when it returns to a known one); draws with unchanged state reuse
+// the derived routine without a look-up.
+TEST(Device, StateChangesReDeriveAndUnchangedStateReusesTheRoutine) {
+    Device dev(Profile::gf3());
+    dev.resize(16, 16);
+    Mesh m;
+    m.pos = {-1, -1, 0, 1, 1, -1, 0, 1, 1, 1, 0, 1, -1, 1, 0, 1};
+    m.idx = {0, 1, 2, 0, 2, 3};
+    VertexArrays va = m.arrays();
+    DrawStats st = dev.draw(va, m.idx);
+    EXPECT_EQ(dev.lastRoutine(), "fast:col0");
+    EXPECT_EQ(st.fragments, 256u);
+    EXPECT_EQ(dev.counters().derivations, 1u);
+    EXPECT_EQ(dev.counters().routineLookups, 1u);
+    st = dev.draw(va, m.idx);  // unchanged: no derivation, no look-up
+    EXPECT_EQ(dev.lastRoutine(), "fast:col0");
+    EXPECT_EQ(st.written, 256u);
+    EXPECT_EQ(dev.counters().derivations, 1u);
+    EXPECT_EQ(dev.counters().routineLookups, 1u);
+
+    raster::BlendState over;
+    over.enabled = true;
+    over.srcRgb = over.srcAlpha = BlendFactor::One;
+    over.dstRgb = over.dstAlpha = BlendFactor::OneMinusSrcAlpha;
+    dev.setBlend(over);
+    dev.draw(va, m.idx);
+    EXPECT_EQ(dev.lastRoutine(), "fused:col0>over8");
+    EXPECT_EQ(dev.counters().derivations, 2u);
+    EXPECT_EQ(dev.counters().routineMisses, 2u);
+
+    dev.setFragmentStage(std::make_shared<TestFragmentStage>());
+    st = dev.draw(va, m.idx);
+    EXPECT_EQ(dev.lastRoutine(), "generic");
+    EXPECT_EQ(st.killedStage, 128u);
+    dev.setFragmentStage(nullptr);  // back to a cached key
+    st = dev.draw(va, m.idx);
+    EXPECT_EQ(dev.lastRoutine(), "fused:col0>over8");
+    EXPECT_EQ(st.killedStage, 0u);
+    EXPECT_EQ(dev.counters().derivations, 4u);
+    EXPECT_EQ(dev.counters().routineLookups, 4u);
+    EXPECT_EQ(dev.counters().routineMisses, 3u);
+
+    // A vertex-side change re-derives the vertex stage only: the same routine, no look-up.
+    dev.setMvp(glm::dmat4(glm::dvec4(0.5, 0, 0, 0), glm::dvec4(0, 0.5, 0, 0),
+                          glm::dvec4(0, 0, 1, 0), glm::dvec4(0, 0, 0, 1)));
+    st = dev.draw(va, m.idx);
+    EXPECT_EQ(st.fragments, 64u);
+    EXPECT_EQ(dev.lastRoutine(), "fused:col0>over8");
+    EXPECT_EQ(dev.counters().derivations, 5u);
+    EXPECT_EQ(dev.counters().routineLookups, 4u);
+    // Without fast paths: the generic routine, chosen without the cache.
+    dev.setFastPaths(false);
+    dev.draw(va, m.idx);
+    EXPECT_EQ(dev.lastRoutine(), "generic");
+    EXPECT_EQ(dev.counters().derivations, 6u);
+    EXPECT_EQ(dev.counters().routineLookups, 4u);
+}
+
 TEST(Device, ProgrammableOverBlendWriteEqualsTheGenericWrite) {
     for (uint32_t seed = 60; seed < 66; ++seed) {
         RandomScene s = makeScene(seed, true, 300);

@@ -1,4 +1,4 @@
-// Fused SSE2 tile routines of the Device (device_internal.h): fixed-function binary32, no
+// Fused SSE2 tile routines of the Device (device/internal.h): fixed-function binary32, no
 // alpha/depth test, COL0 perspective-correct and quantised to 8 bits (half up), optionally
 // one unit-0 3D RGBA8 trilinear lookup with MODULATE or REPLACE, RGBA8 "over" blending
 // (ONE/ONE_MINUS_SRC_ALPHA, exact blender, half up, no dither, full colour mask).
@@ -22,7 +22,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "pipeline/device_internal.h"
+#include "pipeline/device/internal.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
