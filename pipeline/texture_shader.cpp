@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.h"
@@ -326,6 +327,395 @@ TextureShaderProgram TextureShaderProgram::compile(const TextureShaderSetup& set
     return p;
 }
 
+// ---- the stage ops ------------------------------------------------------------------------------
+
+template <class Real, class M>
+struct TsQuadState {
+    const TextureShaderSetup& setup;
+    const TsPlan<Real>& plan;
+    const FragmentQuad<Real>& quad;
+    TextureShaderQuadResult<Real>& out;
+    // Shader results in the math type: [stage][component][lane]; dots per stage.
+    M val[kMaxTextureUnits][4][4] = {};
+    M dot[kMaxTextureUnits][4] = {};
+    // The current stage's texel (when `fetched`) and the _SCALE ops' RGB factor (`scaled`).
+    raster::QuadColor<Real> texel{};
+    bool fetched = false;
+    bool scaled = false;
+    M rgbScale[4] = {};
+
+    M coord(int unit, int c, int k) const { return static_cast<M>(quad.v[3 + unit][c][k]); }
+    // Fetches unit's texture at (s, t, r) into texel.
+    void fetch(int unit, const M s[4], const M t[4], const M r[4]) {
+        raster::QuadCoords<Real> qc;
+        for (int k = 0; k < 4; ++k) {
+            qc.s[k] = static_cast<Real>(s[k]);
+            qc.t[k] = static_cast<Real>(t[k]);
+            qc.r[k] = static_cast<Real>(r[k]);
+        }
+        constexpr uint32_t allLanes = 0xF;
+        plan.tex.sample(unit, qc, texel, allLanes);  // the plan's samplers expand for texture shaders
+        fetched = true;
+    }
+    // Dot product of the stage's (s, t, r) with the remapped previous result.
+    M dotWith(int i, int k) const {
+        const TextureShaderStage& st = setup.stages[size_t(i)];
+        const int p = st.previous;
+        const M s = coord(i, 0, k), t = coord(i, 1, k), r = coord(i, 2, k);
+        const M a = val[p][0][k], b = val[p][1][k], c = val[p][2][k];
+        M z = c;
+        M x = a, y = b;
+        switch (plan.resolution.type[size_t(p)]) {
+            case TsResultType::UnsignedHilo:
+                z = M(1);
+                break;
+            case TsResultType::SignedHilo: {
+                M w = (M(1) - a * a) - b * b;
+                if (!(w > M(0))) w = M(0);
+                z = std::sqrt(w);
+                break;
+            }
+            case TsResultType::UnsignedRgba:
+                if (st.mapping == TsDotMapping::ExpandNormal) {
+                    x = M(2) * a - M(1);
+                    y = M(2) * b - M(1);
+                    z = M(2) * c - M(1);
+                } else if (st.mapping == TsDotMapping::ForceBlueToOne) {
+                    z = M(1);
+                }
+                break;
+            default:  // signed RGBA: as is
+                break;
+        }
+        const M st0 = s * x;
+        const M st1 = t * y;
+        const M st2 = r * z;
+        return (st0 + st1) + st2;
+    }
+};
+
+namespace {
+
+template <class Real, class M>
+using Q = TsQuadState<Real, M>;
+
+// NONE (consistent: a zero result), and the ops compile() refuses.
+template <class Real, class M>
+void opNone(Q<Real, M>&, int) {}
+
+// TEXTURE_1D/2D/RECTANGLE/3D: at (s, t, r)/q.
+template <class Real, class M>
+void opTexture(Q<Real, M>& q, int i) {
+    M s[4], t[4], r[4];
+    for (int k = 0; k < 4; ++k) {
+        const M w = q.coord(i, 3, k);
+        s[k] = q.coord(i, 0, k) / w;
+        t[k] = q.coord(i, 1, k) / w;
+        r[k] = q.coord(i, 2, k) / w;
+    }
+    q.fetch(i, s, t, r);
+}
+
+// TEXTURE_CUBE_MAP: the direction (s, t, r); q is ignored.
+template <class Real, class M>
+void opTextureCubeMap(Q<Real, M>& q, int i) {
+    M s[4], t[4], r[4];
+    for (int k = 0; k < 4; ++k) {
+        s[k] = q.coord(i, 0, k);
+        t[k] = q.coord(i, 1, k);
+        r[k] = q.coord(i, 2, k);
+    }
+    q.fetch(i, s, t, r);
+}
+
+template <class Real, class M>
+void opPassThrough(Q<Real, M>& q, int i) {
+    for (int k = 0; k < 4; ++k)
+        for (int c = 0; c < 4; ++c) q.val[i][c][k] = clamp01(q.coord(i, c, k));
+}
+
+template <class Real, class M>
+void opCullFragment(Q<Real, M>& q, int i) {
+    const TextureShaderStage& st = q.setup.stages[size_t(i)];
+    for (int k = 0; k < 4; ++k)
+        for (int c = 0; c < 4; ++c) {
+            const M x = q.coord(i, c, k);
+            const bool pass = st.cull[size_t(c)] == TsCull::Less ? x < M(0) : x >= M(0);
+            if (!pass) q.out.kill |= 1u << k;
+        }
+}
+
+// The OFFSET_ ops: (ds, dt) from a texture offset group (ds, dt, mag, vib) or a signed HILO
+// (hi, lo, 0, 0): components 0 and 1 either way. kProj: s, t ÷ q first; kScale: the RGB
+// scale from the previous input's magnitude (component 2).
+template <class Real, class M, bool kProj, bool kScale>
+void opOffset(Q<Real, M>& q, int i) {
+    const TextureShaderStage& st = q.setup.stages[size_t(i)];
+    const auto& m = st.offsetMatrix;
+    const M a1 = M(m[0]), a2 = M(m[1]), a3 = M(m[2]), a4 = M(m[3]);
+    const int p = st.previous;
+    M s[4], t[4], r[4];
+    for (int k = 0; k < 4; ++k) {
+        M s0 = q.coord(i, 0, k), t0 = q.coord(i, 1, k);
+        if constexpr (kProj) {
+            const M w = q.coord(i, 3, k);
+            s0 = s0 / w;
+            t0 = t0 / w;
+        }
+        const M ds = q.val[p][0][k], dt = q.val[p][1][k];
+        s[k] = (s0 + a1 * ds) + a3 * dt;
+        t[k] = (t0 + a2 * ds) + a4 * dt;
+        r[k] = M(0);
+    }
+    q.fetch(i, s, t, r);
+    if constexpr (kScale) {
+        const M scale = M(st.offsetScale), bias = M(st.offsetBias);
+        for (int k = 0; k < 4; ++k) q.rgbScale[k] = clamp01(scale * q.val[p][2][k] + bias);
+        q.scaled = true;
+    }
+}
+
+// DEPENDENT_RGB_TEXTURE_CUBE_MAP: unsigned RGB expands to 2c − 1 (the spec's 2(c − ½));
+// signed RGB as is.
+template <class Real, class M>
+void opDependentRgbCubeMap(Q<Real, M>& q, int i) {
+    const int p = q.setup.stages[size_t(i)].previous;
+    const bool expand = q.plan.resolution.type[size_t(p)] == TsResultType::UnsignedRgba;
+    M s[4], t[4], r[4];
+    M* dst[3] = {s, t, r};
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 4; ++k)
+            dst[c][k] = expand ? M(2) * q.val[p][c][k] - M(1) : q.val[p][c][k];
+    q.fetch(i, s, t, r);
+}
+
+// DOT_PRODUCT_TEXTURE_CUBE_MAP at N = (dotPP, dotP, dotC); the REFLECT ops at
+// R = 2(N·E)/(N·N)·N − E, E = the q of stages i−2, i−1, i, or CONST_EYE.
+template <class Real, class M, TsOp kOp>
+void opDotCubeMap(Q<Real, M>& q, int i) {
+    M s[4], t[4], r[4];
+    for (int k = 0; k < 4; ++k) {
+        q.dot[i][k] = q.dotWith(i, k);
+        const M nx = q.dot[i - 2][k], ny = q.dot[i - 1][k], nz = q.dot[i][k];
+        if constexpr (kOp == TsOp::DotProductTextureCubeMap) {
+            s[k] = nx;
+            t[k] = ny;
+            r[k] = nz;
+            continue;
+        }
+        M ex, ey, ez;
+        if constexpr (kOp == TsOp::DotProductReflectCubeMap) {
+            ex = q.coord(i - 2, 3, k);
+            ey = q.coord(i - 1, 3, k);
+            ez = q.coord(i, 3, k);
+        } else {
+            ex = M(q.setup.constEye[0]);
+            ey = M(q.setup.constEye[1]);
+            ez = M(q.setup.constEye[2]);
+        }
+        const M ne = (nx * ex + ny * ey) + nz * ez;
+        const M nn = (nx * nx + ny * ny) + nz * nz;
+        const M f = (M(2) * ne) / nn;
+        s[k] = f * nx - ex;
+        t[k] = f * ny - ey;
+        r[k] = f * nz - ez;
+    }
+    q.fetch(i, s, t, r);
+}
+
+// DEPENDENT_AR/GB/HILO_TEXTURE_2D, DEPENDENT_RGB_TEXTURE_3D: at components of the previous
+// result.
+template <class Real, class M, TsOp kOp>
+void opDependent(Q<Real, M>& q, int i) {
+    const int p = q.setup.stages[size_t(i)].previous;
+    const auto& v = q.val[p];
+    M s[4], t[4], r[4];
+    for (int k = 0; k < 4; ++k) {
+        if constexpr (kOp == TsOp::DependentArTexture2D) {
+            s[k] = v[3][k];
+            t[k] = v[0][k];
+            r[k] = M(0);
+        } else if constexpr (kOp == TsOp::DependentGbTexture2D) {
+            s[k] = v[1][k];
+            t[k] = v[2][k];
+            r[k] = M(0);
+        } else if constexpr (kOp == TsOp::DependentHiloTexture2D) {
+            s[k] = v[0][k];
+            t[k] = v[1][k];
+            r[k] = M(0);
+        } else {
+            s[k] = v[0][k];
+            t[k] = v[1][k];
+            r[k] = v[2][k];
+        }
+    }
+    q.fetch(i, s, t, r);
+}
+
+template <class Real, class M>
+void opDotProduct(Q<Real, M>& q, int i) {
+    for (int k = 0; k < 4; ++k) {
+        q.dot[i][k] = q.dotWith(i, k);
+        q.val[i][0][k] = q.dot[i][k];
+    }
+}
+
+template <class Real, class M>
+void opDotProductPassThrough(Q<Real, M>& q, int i) {
+    for (int k = 0; k < 4; ++k) {
+        q.dot[i][k] = q.dotWith(i, k);
+        const M v = clamp01(q.dot[i][k]);
+        for (int c = 0; c < 4; ++c) q.val[i][c][k] = v;
+    }
+}
+
+// DOT_PRODUCT_TEXTURE_1D at (dotC), 2D/RECTANGLE at (dotP, dotC), 3D at (dotPP, dotP, dotC).
+template <class Real, class M, TsOp kOp>
+void opDotTexture(Q<Real, M>& q, int i) {
+    M s[4], t[4], r[4];
+    for (int k = 0; k < 4; ++k) {
+        q.dot[i][k] = q.dotWith(i, k);
+        if constexpr (kOp == TsOp::DotProductTexture1D) {
+            s[k] = q.dot[i][k];
+            t[k] = M(0);
+            r[k] = M(0);
+        } else if constexpr (kOp == TsOp::DotProductTexture3D) {
+            s[k] = q.dot[i - 2][k];
+            t[k] = q.dot[i - 1][k];
+            r[k] = q.dot[i][k];
+        } else {
+            s[k] = q.dot[i - 1][k];
+            t[k] = q.dot[i][k];
+            r[k] = M(0);
+        }
+    }
+    q.fetch(i, s, t, r);
+}
+
+// DOT_PRODUCT_DEPTH_REPLACE: depth = dotP/dotC; the AFFINE form (kAffine): depth = dotC. A
+// lane outside the depth range (or NaN) is killed.
+template <class Real, class M, bool kAffine>
+void opDepthReplace(Q<Real, M>& q, int i) {
+    const double lo = std::min(q.setup.depthRange[0], q.setup.depthRange[1]);
+    const double hi = std::max(q.setup.depthRange[0], q.setup.depthRange[1]);
+    q.out.depthReplaced = true;
+    for (int k = 0; k < 4; ++k) {
+        q.dot[i][k] = q.dotWith(i, k);
+        const M z = kAffine ? q.dot[i][k] : q.dot[i - 1][k] / q.dot[i][k];
+        q.out.depth[k] = static_cast<Real>(z);
+        const double zd = static_cast<double>(z);
+        if (!(zd >= lo && zd <= hi)) q.out.kill |= 1u << k;
+    }
+}
+
+// The routine of an op (resolve() stores one per consistent stage).
+template <class Real, class M>
+TsStageFn<Real, M> stageRoutine(TsOp op) {
+    switch (op) {
+        case TsOp::Texture1D:
+        case TsOp::Texture2D:
+        case TsOp::TextureRectangle:
+        case TsOp::Texture3D:
+            return &opTexture<Real, M>;
+        case TsOp::TextureCubeMap:
+            return &opTextureCubeMap<Real, M>;
+        case TsOp::PassThrough:
+            return &opPassThrough<Real, M>;
+        case TsOp::CullFragment:
+            return &opCullFragment<Real, M>;
+        case TsOp::OffsetTexture2D:
+        case TsOp::OffsetTexture2DScale:
+        case TsOp::OffsetTextureRectangle:
+        case TsOp::OffsetTextureRectangleScale:
+        case TsOp::OffsetProjectiveTexture2D:
+        case TsOp::OffsetProjectiveTexture2DScale:
+        case TsOp::OffsetProjectiveTextureRectangle:
+        case TsOp::OffsetProjectiveTextureRectangleScale:
+        case TsOp::OffsetHiloTexture2D:
+        case TsOp::OffsetHiloTextureRectangle:
+        case TsOp::OffsetHiloProjectiveTexture2D:
+        case TsOp::OffsetHiloProjectiveTextureRectangle:
+            if (isProjectiveOffset(op))
+                return isOffsetScale(op) ? &opOffset<Real, M, true, true>
+                                         : &opOffset<Real, M, true, false>;
+            return isOffsetScale(op) ? &opOffset<Real, M, false, true>
+                                     : &opOffset<Real, M, false, false>;
+        case TsOp::DependentRgbTextureCubeMap:
+            return &opDependentRgbCubeMap<Real, M>;
+        case TsOp::DotProductTextureCubeMap:
+            return &opDotCubeMap<Real, M, TsOp::DotProductTextureCubeMap>;
+        case TsOp::DotProductReflectCubeMap:
+            return &opDotCubeMap<Real, M, TsOp::DotProductReflectCubeMap>;
+        case TsOp::DotProductConstEyeReflectCubeMap:
+            return &opDotCubeMap<Real, M, TsOp::DotProductConstEyeReflectCubeMap>;
+        case TsOp::DependentArTexture2D:
+            return &opDependent<Real, M, TsOp::DependentArTexture2D>;
+        case TsOp::DependentGbTexture2D:
+            return &opDependent<Real, M, TsOp::DependentGbTexture2D>;
+        case TsOp::DependentHiloTexture2D:
+            return &opDependent<Real, M, TsOp::DependentHiloTexture2D>;
+        case TsOp::DependentRgbTexture3D:
+            return &opDependent<Real, M, TsOp::DependentRgbTexture3D>;
+        case TsOp::DotProduct:
+            return &opDotProduct<Real, M>;
+        case TsOp::DotProductPassThrough:
+            return &opDotProductPassThrough<Real, M>;
+        case TsOp::DotProductTexture1D:
+            return &opDotTexture<Real, M, TsOp::DotProductTexture1D>;
+        case TsOp::DotProductTexture2D:
+            return &opDotTexture<Real, M, TsOp::DotProductTexture2D>;
+        case TsOp::DotProductTextureRectangle:
+            return &opDotTexture<Real, M, TsOp::DotProductTextureRectangle>;
+        case TsOp::DotProductTexture3D:
+            return &opDotTexture<Real, M, TsOp::DotProductTexture3D>;
+        case TsOp::DotProductDepthReplace:
+            return &opDepthReplace<Real, M, false>;
+        case TsOp::DotProductAffineDepthReplace:
+            return &opDepthReplace<Real, M, true>;
+        default:  // NONE, and the ops compile() refuses
+            return &opNone<Real, M>;
+    }
+}
+
+// Stage i's shader result (the typed result, from val) and texture unit RGBA result (the
+// TEXTUREi register), after its op ran.
+template <class Real, class M>
+void storeStageResult(Q<Real, M>& q, int i) {
+    if (q.fetched) {
+        for (int k = 0; k < 4; ++k) {
+            q.val[i][0][k] = static_cast<M>(q.texel.r[k]);
+            q.val[i][1][k] = static_cast<M>(q.texel.g[k]);
+            q.val[i][2][k] = static_cast<M>(q.texel.b[k]);
+            q.val[i][3][k] = static_cast<M>(q.texel.a[k]);
+        }
+    }
+    const TsResultType type = q.plan.resolution.type[size_t(i)];
+    const bool alphaRgbZero = q.plan.alphaRgbZero[size_t(i)];
+    auto& sh = q.out.shader[size_t(i)];
+    auto& reg = q.out.tex[size_t(i)];
+    for (int k = 0; k < 4; ++k) {
+        sh.r[k] = static_cast<Real>(q.val[i][0][k]);
+        sh.g[k] = static_cast<Real>(q.val[i][1][k]);
+        sh.b[k] = static_cast<Real>(q.val[i][2][k]);
+        sh.a[k] = static_cast<Real>(q.val[i][3][k]);
+    }
+    if (type == TsResultType::UnsignedRgba || type == TsResultType::SignedRgba) {
+        reg = sh;
+        if (alphaRgbZero)
+            for (int k = 0; k < 4; ++k) reg.r[k] = reg.g[k] = reg.b[k] = Real(0);
+        if (q.scaled && !alphaRgbZero)  // (0 stays 0)
+            for (int k = 0; k < 4; ++k) {
+                reg.r[k] = static_cast<Real>(q.val[i][0][k] * q.rgbScale[k]);
+                reg.g[k] = static_cast<Real>(q.val[i][1][k] * q.rgbScale[k]);
+                reg.b[k] = static_cast<Real>(q.val[i][2][k] * q.rgbScale[k]);
+            }
+    } else if (type == TsResultType::DsdtMagVib) {
+        for (int k = 0; k < 4; ++k) reg.a[k] = sh.a[k];  // (0, 0, 0, vibrance): Table 3.E
+    }
+    // HILO, DS/DT(/MAG), Float, Invalid: the texture unit RGBA result is (0,0,0,0).
+}
+
+}  // namespace
 // ---- resolve ------------------------------------------------------------------------------------
 
 template <class Real>
@@ -391,6 +781,10 @@ TsPlan<Real> TextureShaderProgram::resolve(const TextureAccess<Real>& tex) const
         plan.alphaRgbZero[size_t(i)] =
             ok && oi.target != Tgt::None && knobs_.alphaRgb == TsAlphaRgb::Zero &&
             raster::baseFormat(tex.units[size_t(i)].texture->format()) == raster::BaseFormat::Alpha;
+        if (ok) {
+            plan.stageF[size_t(i)] = stageRoutine<Real, float>(st.op);
+            plan.stageD[size_t(i)] = stageRoutine<Real, double>(st.op);
+        }
     }
     return plan;
 }
@@ -412,305 +806,22 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
                                 TextureShaderQuadResult<Real>& out) const noexcept {
     out = TextureShaderQuadResult<Real>{};
     const TsResolution& res = plan.resolution;
-    const TextureAccess<Real>& tex = plan.tex;
-    // Shader results in the math type: [stage][component][lane]; dots per stage.
-    M val[kMaxTextureUnits][4][4] = {};
-    M dot[kMaxTextureUnits][4] = {};
-    const uint32_t allLanes = 0xF;
-
-    auto coord = [&](int unit, int c, int k) -> M {
-        return static_cast<M>(quad.v[3 + unit][c][k]);
-    };
-    auto fetch = [&](int unit, const M s[4], const M t[4], const M r[4],
-                     raster::QuadColor<Real>& c) {
-        raster::QuadCoords<Real> qc;
-        for (int k = 0; k < 4; ++k) {
-            qc.s[k] = static_cast<Real>(s[k]);
-            qc.t[k] = static_cast<Real>(t[k]);
-            qc.r[k] = static_cast<Real>(r[k]);
-        }
-        tex.sample(unit, qc, c, allLanes);  // the plan's samplers expand for texture shaders
-    };
-    // Dot product of the stage's (s, t, r) with the remapped previous result.
-    auto dotWith = [&](int i, int k) -> M {
-        const TextureShaderStage& st = setup_.stages[size_t(i)];
-        const int p = st.previous;
-        const M s = coord(i, 0, k), t = coord(i, 1, k), r = coord(i, 2, k);
-        const M a = val[p][0][k], b = val[p][1][k], c = val[p][2][k];
-        M z = c;
-        M x = a, y = b;
-        switch (res.type[size_t(p)]) {
-            case TsResultType::UnsignedHilo:
-                z = M(1);
-                break;
-            case TsResultType::SignedHilo: {
-                M w = (M(1) - a * a) - b * b;
-                if (!(w > M(0))) w = M(0);
-                z = std::sqrt(w);
-                break;
-            }
-            case TsResultType::UnsignedRgba:
-                if (st.mapping == TsDotMapping::ExpandNormal) {
-                    x = M(2) * a - M(1);
-                    y = M(2) * b - M(1);
-                    z = M(2) * c - M(1);
-                } else if (st.mapping == TsDotMapping::ForceBlueToOne) {
-                    z = M(1);
-                }
-                break;
-            default:  // signed RGBA: as is
-                break;
-        }
-        const M st0 = s * x;
-        const M st1 = t * y;
-        const M st2 = r * z;
-        return (st0 + st1) + st2;
-    };
-
+    const auto& routines = [&]() -> const auto& {
+        if constexpr (std::is_same_v<M, double>)
+            return plan.stageD;
+        else
+            return plan.stageF;
+    }();
+    TsQuadState<Real, M> q{setup_, plan, quad, out};
     for (int i = 0; i < stages_; ++i) {
-        const TextureShaderStage& st = setup_.stages[size_t(i)];
-        if (!res.consistent[size_t(i)]) continue;  // NONE: (0,0,0,0), invalid
-        raster::QuadColor<Real> texel{};
-        bool fetched = false;
-        bool scaled = false;  // the _SCALE ops: TEXTUREi RGB × rgbScale
-        M rgbScale[4] = {};
-        M s[4], t[4], r[4];
-        switch (st.op) {
-            case TsOp::None:
-                break;
-            case TsOp::Texture1D:
-            case TsOp::Texture2D:
-            case TsOp::TextureRectangle:
-            case TsOp::Texture3D:
-                for (int k = 0; k < 4; ++k) {
-                    const M q = coord(i, 3, k);
-                    s[k] = coord(i, 0, k) / q;
-                    t[k] = coord(i, 1, k) / q;
-                    r[k] = coord(i, 2, k) / q;
-                }
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                break;
-            case TsOp::TextureCubeMap:  // the direction (s, t, r); q is ignored
-                for (int k = 0; k < 4; ++k) {
-                    s[k] = coord(i, 0, k);
-                    t[k] = coord(i, 1, k);
-                    r[k] = coord(i, 2, k);
-                }
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                break;
-            case TsOp::PassThrough:
-                for (int k = 0; k < 4; ++k)
-                    for (int c = 0; c < 4; ++c) val[i][c][k] = clamp01(coord(i, c, k));
-                break;
-            case TsOp::CullFragment:
-                for (int k = 0; k < 4; ++k)
-                    for (int c = 0; c < 4; ++c) {
-                        const M x = coord(i, c, k);
-                        const bool pass = st.cull[size_t(c)] == TsCull::Less ? x < M(0) : x >= M(0);
-                        if (!pass) out.kill |= 1u << k;
-                    }
-                break;
-            case TsOp::OffsetTexture2D:
-            case TsOp::OffsetTexture2DScale:
-            case TsOp::OffsetTextureRectangle:
-            case TsOp::OffsetTextureRectangleScale:
-            case TsOp::OffsetProjectiveTexture2D:
-            case TsOp::OffsetProjectiveTexture2DScale:
-            case TsOp::OffsetProjectiveTextureRectangle:
-            case TsOp::OffsetProjectiveTextureRectangleScale:
-            case TsOp::OffsetHiloTexture2D:
-            case TsOp::OffsetHiloTextureRectangle:
-            case TsOp::OffsetHiloProjectiveTexture2D:
-            case TsOp::OffsetHiloProjectiveTextureRectangle: {
-                // (ds, dt): a texture offset group (ds, dt, mag, vib) or a signed HILO
-                // (hi, lo, 0, 0): components 0 and 1 either way.
-                const bool proj = isProjectiveOffset(st.op);
-                const auto& m = st.offsetMatrix;
-                const M a1 = M(m[0]), a2 = M(m[1]), a3 = M(m[2]), a4 = M(m[3]);
-                const int p = st.previous;
-                for (int k = 0; k < 4; ++k) {
-                    M s0 = coord(i, 0, k), t0 = coord(i, 1, k);
-                    if (proj) {
-                        const M q = coord(i, 3, k);
-                        s0 = s0 / q;
-                        t0 = t0 / q;
-                    }
-                    const M ds = val[p][0][k], dt = val[p][1][k];
-                    s[k] = (s0 + a1 * ds) + a3 * dt;
-                    t[k] = (t0 + a2 * ds) + a4 * dt;
-                    r[k] = M(0);
-                }
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                if (isOffsetScale(st.op)) {
-                    // RGB scale from the previous input's magnitude (component 2).
-                    const M scale = M(st.offsetScale), bias = M(st.offsetBias);
-                    for (int k = 0; k < 4; ++k) rgbScale[k] = clamp01(scale * val[p][2][k] + bias);
-                    scaled = true;
-                }
-                break;
-            }
-            case TsOp::DependentRgbTextureCubeMap: {
-                // Unsigned RGB expands to 2c − 1 (the spec's 2(c − ½)); signed RGB as is.
-                const int p = st.previous;
-                const bool expand = res.type[size_t(p)] == TsResultType::UnsignedRgba;
-                M* dst[3] = {s, t, r};
-                for (int c = 0; c < 3; ++c)
-                    for (int k = 0; k < 4; ++k)
-                        dst[c][k] = expand ? M(2) * val[p][c][k] - M(1) : val[p][c][k];
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                break;
-            }
-            case TsOp::DotProductTextureCubeMap:
-            case TsOp::DotProductReflectCubeMap:
-            case TsOp::DotProductConstEyeReflectCubeMap:
-                for (int k = 0; k < 4; ++k) {
-                    dot[i][k] = dotWith(i, k);
-                    const M nx = dot[i - 2][k], ny = dot[i - 1][k], nz = dot[i][k];
-                    if (st.op == TsOp::DotProductTextureCubeMap) {
-                        s[k] = nx;
-                        t[k] = ny;
-                        r[k] = nz;
-                        continue;
-                    }
-                    // R = 2(N·E)/(N·N)·N − E; E = the q of stages i−2, i−1, i, or CONST_EYE.
-                    M ex, ey, ez;
-                    if (st.op == TsOp::DotProductReflectCubeMap) {
-                        ex = coord(i - 2, 3, k);
-                        ey = coord(i - 1, 3, k);
-                        ez = coord(i, 3, k);
-                    } else {
-                        ex = M(setup_.constEye[0]);
-                        ey = M(setup_.constEye[1]);
-                        ez = M(setup_.constEye[2]);
-                    }
-                    const M ne = (nx * ex + ny * ey) + nz * ez;
-                    const M nn = (nx * nx + ny * ny) + nz * nz;
-                    const M f = (M(2) * ne) / nn;
-                    s[k] = f * nx - ex;
-                    t[k] = f * ny - ey;
-                    r[k] = f * nz - ez;
-                }
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                break;
-            case TsOp::DependentArTexture2D:
-            case TsOp::DependentGbTexture2D:
-            case TsOp::DependentHiloTexture2D:
-            case TsOp::DependentRgbTexture3D: {
-                const int p = st.previous;
-                for (int k = 0; k < 4; ++k) {
-                    if (st.op == TsOp::DependentArTexture2D) {
-                        s[k] = val[p][3][k];
-                        t[k] = val[p][0][k];
-                        r[k] = M(0);
-                    } else if (st.op == TsOp::DependentGbTexture2D) {
-                        s[k] = val[p][1][k];
-                        t[k] = val[p][2][k];
-                        r[k] = M(0);
-                    } else if (st.op == TsOp::DependentHiloTexture2D) {
-                        s[k] = val[p][0][k];
-                        t[k] = val[p][1][k];
-                        r[k] = M(0);
-                    } else {
-                        s[k] = val[p][0][k];
-                        t[k] = val[p][1][k];
-                        r[k] = val[p][2][k];
-                    }
-                }
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                break;
-            }
-            case TsOp::DotProduct:
-                for (int k = 0; k < 4; ++k) {
-                    dot[i][k] = dotWith(i, k);
-                    val[i][0][k] = dot[i][k];
-                }
-                break;
-            case TsOp::DotProductPassThrough:
-                for (int k = 0; k < 4; ++k) {
-                    dot[i][k] = dotWith(i, k);
-                    const M v = clamp01(dot[i][k]);
-                    for (int c = 0; c < 4; ++c) val[i][c][k] = v;
-                }
-                break;
-            case TsOp::DotProductTexture1D:
-            case TsOp::DotProductTexture2D:
-            case TsOp::DotProductTextureRectangle:
-            case TsOp::DotProductTexture3D:
-                for (int k = 0; k < 4; ++k) {
-                    dot[i][k] = dotWith(i, k);
-                    if (st.op == TsOp::DotProductTexture1D) {
-                        s[k] = dot[i][k];
-                        t[k] = M(0);
-                        r[k] = M(0);
-                    } else if (st.op == TsOp::DotProductTexture3D) {
-                        s[k] = dot[i - 2][k];
-                        t[k] = dot[i - 1][k];
-                        r[k] = dot[i][k];
-                    } else {
-                        s[k] = dot[i - 1][k];
-                        t[k] = dot[i][k];
-                        r[k] = M(0);
-                    }
-                }
-                fetch(i, s, t, r, texel);
-                fetched = true;
-                break;
-            case TsOp::DotProductDepthReplace:
-            case TsOp::DotProductAffineDepthReplace: {
-                const double lo = std::min(setup_.depthRange[0], setup_.depthRange[1]);
-                const double hi = std::max(setup_.depthRange[0], setup_.depthRange[1]);
-                out.depthReplaced = true;
-                for (int k = 0; k < 4; ++k) {
-                    dot[i][k] = dotWith(i, k);
-                    const M z = st.op == TsOp::DotProductDepthReplace ? dot[i - 1][k] / dot[i][k]
-                                                                      : dot[i][k];
-                    out.depth[k] = static_cast<Real>(z);
-                    const double zd = static_cast<double>(z);
-                    if (!(zd >= lo && zd <= hi)) out.kill |= 1u << k;
-                }
-                break;
-            }
-            default:  // not emulated: compile() refused it
-                break;
-        }
-        if (fetched) {
-            for (int k = 0; k < 4; ++k) {
-                val[i][0][k] = static_cast<M>(texel.r[k]);
-                val[i][1][k] = static_cast<M>(texel.g[k]);
-                val[i][2][k] = static_cast<M>(texel.b[k]);
-                val[i][3][k] = static_cast<M>(texel.a[k]);
-            }
-        }
-        // Typed shader result and the texture unit RGBA result (the TEXTUREi register).
-        const TsResultType type = res.type[size_t(i)];
-        auto& sh = out.shader[size_t(i)];
-        auto& reg = out.tex[size_t(i)];
-        for (int k = 0; k < 4; ++k) {
-            sh.r[k] = static_cast<Real>(val[i][0][k]);
-            sh.g[k] = static_cast<Real>(val[i][1][k]);
-            sh.b[k] = static_cast<Real>(val[i][2][k]);
-            sh.a[k] = static_cast<Real>(val[i][3][k]);
-        }
-        if (type == TsResultType::UnsignedRgba || type == TsResultType::SignedRgba) {
-            reg = sh;
-            if (plan.alphaRgbZero[size_t(i)])
-                for (int k = 0; k < 4; ++k) reg.r[k] = reg.g[k] = reg.b[k] = Real(0);
-            if (scaled && !plan.alphaRgbZero[size_t(i)])  // (0 stays 0)
-                for (int k = 0; k < 4; ++k) {
-                    reg.r[k] = static_cast<Real>(val[i][0][k] * rgbScale[k]);
-                    reg.g[k] = static_cast<Real>(val[i][1][k] * rgbScale[k]);
-                    reg.b[k] = static_cast<Real>(val[i][2][k] * rgbScale[k]);
-                }
-        } else if (type == TsResultType::DsdtMagVib) {
-            for (int k = 0; k < 4; ++k) reg.a[k] = sh.a[k];  // (0, 0, 0, vibrance): Table 3.E
-        }
-        // HILO, DS/DT(/MAG), Float, Invalid: the texture unit RGBA result is (0,0,0,0).
+        const TsStageFn<Real, M> op = routines[size_t(i)];
+        if (!op) continue;  // inconsistent: NONE, (0,0,0,0), invalid
+        q.texel = raster::QuadColor<Real>{};
+        q.fetched = false;
+        q.scaled = false;
+        for (M& f : q.rgbScale) f = M(0);
+        op(q, i);
+        storeStageResult(q, i);
     }
     for (int i = 0; i < kMaxTextureUnits; ++i) {
         out.type[size_t(i)] = i < stages_ ? res.type[size_t(i)] : TsResultType::Invalid;

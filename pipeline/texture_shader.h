@@ -178,18 +178,28 @@ struct TsResolution {
     int depthStage = -1;  // the consistent depth-replace stage, if any
 };
 
+// The working state of one quad in TextureShaderProgram::run (texture_shader.cpp), and the
+// routine of one stage's op on it: Real the quad's type, M the ts.arith math type.
+template <class Real, class M>
+struct TsQuadState;
+template <class Real, class M>
+using TsStageFn = void (*)(TsQuadState<Real, M>& q, int stage);
+
 // The per-draw plan of a program (TextureShaderProgram::resolve): everything that depends on
 // the bound textures but not on the fragment, worked out once per draw instead of per quad —
-// the consistency pass, and each unit's sampler already set for the texture-shader consumer
-// (ALPHA → (1,1,1,A), HILO/DSDT → their typed components; TextureAccess's consumer form
-// would otherwise copy the sampler on every fetch). Plain data; a draw shares one plan
-// across threads (run() only reads it).
+// the consistency pass, each stage's op routine, and each unit's sampler already set for the
+// texture-shader consumer (ALPHA → (1,1,1,A), HILO/DSDT → their typed components;
+// TextureAccess's consumer form would otherwise copy the sampler on every fetch). Plain
+// data; a draw shares one plan across threads (run() only reads it).
 template <class Real>
 struct TsPlan {
     TsResolution resolution;
     TextureAccess<Real> tex;  // the draw's units, consumer = TexConsumer::TextureShader
     // Unit i fetches an ALPHA texture and ts.alpha_rgb = zero: its TEXTUREi RGB is 0.
     std::array<uint8_t, kMaxTextureUnits> alphaRgbZero{};
+    // Stage i's op with binary32 / binary64 arithmetic; nullptr for an inconsistent stage.
+    std::array<TsStageFn<Real, float>, kMaxTextureUnits> stageF{};
+    std::array<TsStageFn<Real, double>, kMaxTextureUnits> stageD{};
 };
 
 class TextureShaderProgram {
