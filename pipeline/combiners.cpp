@@ -392,176 +392,219 @@ CombinerProgram CombinerProgram::compile(const CombinerSetup& setup, const Profi
     return compile(setup, profile.combiner);
 }
 
-CombinerProgram CombinerProgram::compile(const CombinerSetup& setupIn, const CombinerKnobs& knobs) {
+namespace {
+
+using OpInput = CombinerProgram::OpInput;
+using OpPortion = CombinerProgram::OpPortion;
+using Constants = std::array<double, 4>;
+
+// The knobs and the setup's GL INVALID_VALUE / INVALID_OPERATION rules.
+void validateSetup(const CombinerSetup& setup, const CombinerKnobs& knobs) {
     if (knobs.stages < 2 || knobs.stages > kMaxGeneralCombiners)
         throw InputError(fmt::format("combiner.stages = {}: expected 2..{}", knobs.stages,
                                      kMaxGeneralCombiners));
     if (knobs.bits < 2 || knobs.bits > 16)
         throw InputError(fmt::format("combiner.bits = {}: expected 2..16", knobs.bits));
-    if (setupIn.numGeneral < 1 || setupIn.numGeneral > knobs.stages)
+    if (setup.numGeneral < 1 || setup.numGeneral > knobs.stages)
         invalid("NUM_GENERAL_COMBINERS",
                 fmt::format("{} is outside 1..{} (MAX_GENERAL_COMBINERS, combiner.stages)",
-                            setupIn.numGeneral, knobs.stages));
-    for (int s = 0; s < setupIn.numGeneral; ++s) {
-        checkPortion(setupIn.general[size_t(s)].rgb, s, false);
-        checkPortion(setupIn.general[size_t(s)].alpha, s, true);
+                            setup.numGeneral, knobs.stages));
+    for (int s = 0; s < setup.numGeneral; ++s) {
+        checkPortion(setup.general[size_t(s)].rgb, s, false);
+        checkPortion(setup.general[size_t(s)].alpha, s, true);
     }
-    checkFinal(setupIn.final);
+    checkFinal(setup.final);
+}
 
-    CombinerProgram p;
-    p.setup_ = setupIn;
-    p.knobs_ = knobs;
-    p.scale_ = (1 << (knobs.bits - 1)) - 1;
-    auto clamp01 = [](std::array<double, 4>& c) {
+// The constant colours clamped to [0, 1] (NaN → 0).
+void clampConstants(CombinerSetup& setup) {
+    auto clamp01 = [](Constants& c) {
         for (double& x : c) x = x != x ? 0.0 : std::clamp(x, 0.0, 1.0);
     };
-    clamp01(p.setup_.constant0);
-    clamp01(p.setup_.constant1);
-    for (GeneralCombiner& g : p.setup_.general) {
+    clamp01(setup.constant0);
+    clamp01(setup.constant1);
+    for (GeneralCombiner& g : setup.general) {
         clamp01(g.constant0);
         clamp01(g.constant1);
     }
-    const int64_t S = p.scale_;
-    const bool fixed = p.fixedPoint();
+}
 
-    // Read set: a register read before a stage wrote that component group (rgb or alpha) comes
-    // from the caller; SPARE0's alpha read before a write is TEXTURE0's alpha.
-    CombRegMask writtenRgb = 0, writtenAlpha = 0;
-    auto noteRead = [&](CombReg r, bool alphaGroup) {
+// The read set, built in stage order: a register read before a stage wrote that component
+// group (rgb or alpha) comes from the caller; SPARE0's alpha read before a write is
+// TEXTURE0's alpha.
+struct ReadSet {
+    CombRegMask read = 0, writtenRgb = 0, writtenAlpha = 0;
+    void note(CombReg r, bool alphaGroup) {
         if (!inRegFile(r) || r == CombReg::Zero || r == CombReg::Constant0 ||
             r == CombReg::Constant1 || r == CombReg::Spare1)
             return;
         const bool done = ((alphaGroup ? writtenAlpha : writtenRgb) & combBit(r)) != 0;
         if (done) return;
         if (r == CombReg::Spare0) {
-            if (alphaGroup) p.readMask_ |= combBit(CombReg::Texture0);
+            if (alphaGroup) read |= combBit(CombReg::Texture0);
             return;
         }
-        p.readMask_ |= combBit(r);
-    };
-    auto noteInput = [&](const CombInput& in) { noteRead(in.reg, in.usage == CombUsage::Alpha); };
+        read |= combBit(r);
+    }
+    void noteInput(const CombInput& in) { note(in.reg, in.usage == CombUsage::Alpha); }
+};
 
+// The input mapping as mapped = mul·x + add: fixed in units of 1/(2S), and float.
+void setMapping(OpInput& oi, CombMapping m, int32_t Si) {
+    switch (m) {
+        case CombMapping::UnsignedIdentity:
+            oi.mulFixed = 2, oi.addFixed = 0;
+            oi.mulFloat = 1, oi.addFloat = 0;
+            break;
+        case CombMapping::UnsignedInvert:
+            oi.mulFixed = -2, oi.addFixed = 2 * Si;
+            oi.mulFloat = -1, oi.addFloat = 1;
+            break;
+        case CombMapping::ExpandNormal:
+            oi.mulFixed = 4, oi.addFixed = -2 * Si;
+            oi.mulFloat = 2, oi.addFloat = -1;
+            break;
+        case CombMapping::ExpandNegate:
+            oi.mulFixed = -4, oi.addFixed = 2 * Si;
+            oi.mulFloat = -2, oi.addFloat = 1;
+            break;
+        case CombMapping::HalfBiasNormal:
+            oi.mulFixed = 2, oi.addFixed = -Si;
+            oi.mulFloat = 1, oi.addFloat = -0.5;
+            break;
+        case CombMapping::HalfBiasNegate:
+            oi.mulFixed = -2, oi.addFixed = Si;
+            oi.mulFloat = -1, oi.addFloat = 0.5;
+            break;
+        case CombMapping::SignedIdentity:
+            oi.mulFixed = 2, oi.addFixed = 0;
+            oi.mulFloat = 1, oi.addFloat = 0;
+            break;
+        case CombMapping::SignedNegate:
+            oi.mulFixed = -2, oi.addFixed = 0;
+            oi.mulFloat = -1, oi.addFloat = 0;
+            break;
+    }
+}
+
+// One variable (A..D) of a portion; a constant register is folded into konst. Returns
+// whether the input is the constant 0 in every channel.
+bool compileInput(const CombinerProgram& p, int64_t S, const CombInput& in, bool alpha,
+                  const Constants& c0, const Constants& c1, OpInput& oi) {
+    for (int ch = 0; ch < 3; ++ch)
+        oi.comp[ch] = static_cast<uint8_t>(componentOf(in.usage, alpha ? 3 : ch));
+    const CombMapping m = in.mapping;
+    oi.isSigned = m == CombMapping::SignedIdentity || m == CombMapping::SignedNegate;
+    setMapping(oi, m, static_cast<int32_t>(S));
+    const bool isConst = in.reg == CombReg::Zero || in.reg == CombReg::Constant0 ||
+                         in.reg == CombReg::Constant1;
+    if (!isConst) {
+        oi.reg = static_cast<int8_t>(idx(in.reg));
+        return false;
+    }
+    oi.reg = -1;
+    bool zero = true;
+    for (int ch = 0; ch < 3; ++ch) {
+        const int comp = oi.comp[ch];
+        const double val = in.reg == CombReg::Zero        ? 0.0
+                           : in.reg == CombReg::Constant0 ? c0[size_t(comp)]
+                                                          : c1[size_t(comp)];
+        if (p.fixedPoint()) {
+            const FixedAr ar{S, false, false};
+            oi.konstFixed[ch] = ar.mapped(p.encode(val), m);
+            if (oi.konstFixed[ch] != 0) zero = false;
+        } else {
+            oi.konstFloat[ch] = FloatAr{}.mapped(p.quantize(val), m);
+            if (oi.konstFloat[ch] != 0) zero = false;
+        }
+    }
+    return zero;
+}
+
+// The rgb or alpha portion of a general stage; its reads into `reads`, the registers it
+// writes into `written`.
+OpPortion compilePortion(const CombinerProgram& p, int64_t S, const CombPortion& src, bool alpha,
+                         const Constants& c0, const Constants& c1, ReadSet& reads,
+                         CombRegMask& written) {
+    OpPortion op;
+    auto outIdx = [](CombReg r) -> int8_t {
+        return r == CombReg::Discard ? int8_t(-1) : static_cast<int8_t>(idx(r));
+    };
+    op.abOut = outIdx(src.abOutput);
+    op.cdOut = outIdx(src.cdOutput);
+    op.sumOut = outIdx(src.sumOutput);
+    op.active = op.abOut >= 0 || op.cdOut >= 0 || op.sumOut >= 0;
+    op.abDot = src.abDot;
+    op.cdDot = src.cdDot;
+    op.mux = src.mux;
+    op.needAb = op.abOut >= 0 || op.sumOut >= 0;
+    op.needCd = op.cdOut >= 0 || op.sumOut >= 0;
+    op.scaleMul = src.scale == CombScale::Two ? 2 : src.scale == CombScale::Four ? 4 : 1;
+    op.halfScale = src.scale == CombScale::Half;
+    op.biasHalf = src.bias == CombBias::MinusHalf;
+    const CombInput* ins[4] = {&src.a, &src.b, &src.c, &src.d};
+    bool zero[4] = {false, false, false, false};
+    for (int v = 0; v < 4; ++v) {
+        zero[v] = compileInput(p, S, *ins[v], alpha, c0, c1, op.in[v]);
+        if (op.in[v].reg >= 0 && op.active && ((v < 2 && op.needAb) || (v >= 2 && op.needCd)))
+            reads.noteInput(*ins[v]);
+    }
+    // A product with a constant-0 factor is 0 (x·0 = 0 exactly in both arithmetics up to the
+    // sign of zero, which the register write removes).
+    op.abZero = zero[0] || zero[1];
+    op.cdZero = zero[2] || zero[3];
+    if (op.active && op.mux && op.sumOut >= 0) reads.note(CombReg::Spare0, true);
+    for (int8_t o : {op.abOut, op.cdOut, op.sumOut})
+        if (o >= 0) written |= static_cast<CombRegMask>(1u << o);
+    return op;
+}
+
+// The final combiner's reads (E, F only when EF_PRODUCT is used; SPARE0 and SECONDARY when
+// SPARE0_PLUS_SECONDARY is).
+void noteFinalReads(const FinalCombiner& f, ReadSet& reads) {
+    const bool efUsed = f.a.reg == CombReg::EfProduct || f.b.reg == CombReg::EfProduct ||
+                        f.c.reg == CombReg::EfProduct || f.d.reg == CombReg::EfProduct;
+    const bool ssUsed = f.b.reg == CombReg::Spare0PlusSecondary ||
+                        f.c.reg == CombReg::Spare0PlusSecondary ||
+                        f.d.reg == CombReg::Spare0PlusSecondary;
+    for (const CombInput* in : {&f.a, &f.b, &f.c, &f.d}) reads.noteInput(*in);
+    reads.note(f.g.reg, f.g.usage == CombUsage::Alpha);
+    if (efUsed) {
+        reads.noteInput(f.e);
+        reads.noteInput(f.f);
+    }
+    if (ssUsed) {
+        reads.note(CombReg::Spare0, false);
+        reads.note(CombReg::Secondary, false);
+    }
+}
+
+}  // namespace
+
+CombinerProgram CombinerProgram::compile(const CombinerSetup& setupIn, const CombinerKnobs& knobs) {
+    validateSetup(setupIn, knobs);
+    CombinerProgram p;
+    p.setup_ = setupIn;
+    p.knobs_ = knobs;
+    p.scale_ = (1 << (knobs.bits - 1)) - 1;
+    clampConstants(p.setup_);
+    const int64_t S = p.scale_;
+    ReadSet reads;
     for (int s = 0; s < p.setup_.numGeneral; ++s) {
         const GeneralCombiner& g = p.setup_.general[size_t(s)];
         const auto& c0 = p.setup_.perStageConstants ? g.constant0 : p.setup_.constant0;
         const auto& c1 = p.setup_.perStageConstants ? g.constant1 : p.setup_.constant1;
         OpStage st;
         CombRegMask stageRgb = 0, stageAlpha = 0;
-        for (int alpha = 0; alpha < 2; ++alpha) {
-            const CombPortion& src = alpha ? g.alpha : g.rgb;
-            OpPortion& op = alpha ? st.alpha : st.rgb;
-            const CombInput* ins[4] = {&src.a, &src.b, &src.c, &src.d};
-            auto outIdx = [](CombReg r) -> int8_t {
-                return r == CombReg::Discard ? int8_t(-1) : static_cast<int8_t>(idx(r));
-            };
-            op.abOut = outIdx(src.abOutput);
-            op.cdOut = outIdx(src.cdOutput);
-            op.sumOut = outIdx(src.sumOutput);
-            op.active = op.abOut >= 0 || op.cdOut >= 0 || op.sumOut >= 0;
-            op.abDot = src.abDot;
-            op.cdDot = src.cdDot;
-            op.mux = src.mux;
-            op.needAb = op.abOut >= 0 || op.sumOut >= 0;
-            op.needCd = op.cdOut >= 0 || op.sumOut >= 0;
-            op.scaleMul = src.scale == CombScale::Two ? 2 : src.scale == CombScale::Four ? 4 : 1;
-            op.halfScale = src.scale == CombScale::Half;
-            op.biasHalf = src.bias == CombBias::MinusHalf;
-            bool zero[4] = {false, false, false, false};
-            for (int v = 0; v < 4; ++v) {
-                const CombInput& in = *ins[v];
-                OpInput& oi = op.in[v];
-                for (int ch = 0; ch < 3; ++ch)
-                    oi.comp[ch] = static_cast<uint8_t>(componentOf(in.usage, alpha ? 3 : ch));
-                const CombMapping m = in.mapping;
-                oi.isSigned = m == CombMapping::SignedIdentity || m == CombMapping::SignedNegate;
-                const int32_t Si = static_cast<int32_t>(S);
-                switch (m) {
-                    case CombMapping::UnsignedIdentity:
-                        oi.mulFixed = 2, oi.addFixed = 0;
-                        oi.mulFloat = 1, oi.addFloat = 0;
-                        break;
-                    case CombMapping::UnsignedInvert:
-                        oi.mulFixed = -2, oi.addFixed = 2 * Si;
-                        oi.mulFloat = -1, oi.addFloat = 1;
-                        break;
-                    case CombMapping::ExpandNormal:
-                        oi.mulFixed = 4, oi.addFixed = -2 * Si;
-                        oi.mulFloat = 2, oi.addFloat = -1;
-                        break;
-                    case CombMapping::ExpandNegate:
-                        oi.mulFixed = -4, oi.addFixed = 2 * Si;
-                        oi.mulFloat = -2, oi.addFloat = 1;
-                        break;
-                    case CombMapping::HalfBiasNormal:
-                        oi.mulFixed = 2, oi.addFixed = -Si;
-                        oi.mulFloat = 1, oi.addFloat = -0.5;
-                        break;
-                    case CombMapping::HalfBiasNegate:
-                        oi.mulFixed = -2, oi.addFixed = Si;
-                        oi.mulFloat = -1, oi.addFloat = 0.5;
-                        break;
-                    case CombMapping::SignedIdentity:
-                        oi.mulFixed = 2, oi.addFixed = 0;
-                        oi.mulFloat = 1, oi.addFloat = 0;
-                        break;
-                    case CombMapping::SignedNegate:
-                        oi.mulFixed = -2, oi.addFixed = 0;
-                        oi.mulFloat = -1, oi.addFloat = 0;
-                        break;
-                }
-                const bool isConst = in.reg == CombReg::Zero || in.reg == CombReg::Constant0 ||
-                                     in.reg == CombReg::Constant1;
-                if (isConst) {
-                    oi.reg = -1;
-                    zero[v] = true;
-                    for (int ch = 0; ch < 3; ++ch) {
-                        const int comp = oi.comp[ch];
-                        const double val = in.reg == CombReg::Zero        ? 0.0
-                                           : in.reg == CombReg::Constant0 ? c0[size_t(comp)]
-                                                                          : c1[size_t(comp)];
-                        if (fixed) {
-                            const FixedAr ar{S, false, false};
-                            oi.konstFixed[ch] = ar.mapped(p.encode(val), m);
-                            if (oi.konstFixed[ch] != 0) zero[v] = false;
-                        } else {
-                            oi.konstFloat[ch] = FloatAr{}.mapped(p.quantize(val), m);
-                            if (oi.konstFloat[ch] != 0) zero[v] = false;
-                        }
-                    }
-                } else {
-                    oi.reg = static_cast<int8_t>(idx(in.reg));
-                    if (op.active && ((v < 2 && op.needAb) || (v >= 2 && op.needCd))) noteInput(in);
-                }
-            }
-            // A product with a constant-0 factor is 0 (x·0 = 0 exactly in both arithmetics
-            // up to the sign of zero, which the register write removes).
-            op.abZero = zero[0] || zero[1];
-            op.cdZero = zero[2] || zero[3];
-            if (op.active && op.mux && op.sumOut >= 0) noteRead(CombReg::Spare0, true);
-            for (int8_t o : {op.abOut, op.cdOut, op.sumOut})
-                if (o >= 0) (alpha ? stageAlpha : stageRgb) |= static_cast<CombRegMask>(1u << o);
-        }
-        writtenRgb |= stageRgb;
-        writtenAlpha |= stageAlpha;
+        st.rgb = compilePortion(p, S, g.rgb, false, c0, c1, reads, stageRgb);
+        st.alpha = compilePortion(p, S, g.alpha, true, c0, c1, reads, stageAlpha);
+        reads.writtenRgb |= stageRgb;
+        reads.writtenAlpha |= stageAlpha;
         p.stages_.push_back(st);
     }
-    p.writeMask_ = writtenRgb | writtenAlpha;
-    const FinalCombiner& f = p.setup_.final;
-    const bool efUsed = f.a.reg == CombReg::EfProduct || f.b.reg == CombReg::EfProduct ||
-                        f.c.reg == CombReg::EfProduct || f.d.reg == CombReg::EfProduct;
-    const bool ssUsed = f.b.reg == CombReg::Spare0PlusSecondary ||
-                        f.c.reg == CombReg::Spare0PlusSecondary ||
-                        f.d.reg == CombReg::Spare0PlusSecondary;
-    for (const CombInput* in : {&f.a, &f.b, &f.c, &f.d}) noteInput(*in);
-    noteRead(f.g.reg, f.g.usage == CombUsage::Alpha);
-    if (efUsed) {
-        noteInput(f.e);
-        noteInput(f.f);
-    }
-    if (ssUsed) {
-        noteRead(CombReg::Spare0, false);
-        noteRead(CombReg::Secondary, false);
-    }
+    p.writeMask_ = reads.writtenRgb | reads.writtenAlpha;
+    noteFinalReads(p.setup_.final, reads);
+    p.readMask_ = reads.read;
     return p;
 }
 
