@@ -105,7 +105,7 @@ inline uint64_t pop(uint32_t m) {
 
 // Fused binary32 routines for the fixed-function volume-rendering fragment with the RGBA8
 // ONE/ONE_MINUS_SRC_ALPHA blend (DrawContext::inlineOver8), SSE2, all four lanes of a quad in
-// one register (device_fused.cpp). Bit-identical to the generic routine; they need edge
+// one register (fused.cpp). Bit-identical to the generic routine; they need edge
 // functions exact in binary64, i.e. subpixel bits ≤ kFusedMaxSubpixelBits (|E| < 2^(31+2b)).
 enum class FusedKind : uint8_t { Col0, Col0TimesTex3d, ReplaceTex3d };
 inline constexpr int kFusedMaxSubpixelBits = 11;
