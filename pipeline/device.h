@@ -127,9 +127,32 @@ enum DirtyBits : uint32_t {
     kDirtyAll = 7u,
 };
 
+// The per-draw buffers of Devices (post-transform vertices, triangle records, tile bins): tens
+// of MB for the largest meshes, and renderers create a Device per frame, so they are leased
+// from pools and keep their capacity from draw to draw (no page faults, no zero-fill in the
+// steady state). Several Devices may draw at once: each draw leases its own buffers. A
+// tetra::RenderContext owns one; a Device given none uses DeviceScratch::process().
+class DeviceScratch {
+  public:
+    DeviceScratch();
+    ~DeviceScratch();
+    DeviceScratch(const DeviceScratch&) = delete;
+    DeviceScratch& operator=(const DeviceScratch&) = delete;
+    static DeviceScratch& process();
+    // Buffers kept idle for the next draws (binary32 and binary64 draws have their own).
+    size_t idle() const;
+    struct Pools;  // device/internal.h
+    Pools& pools() { return *pools_; }
+
+  private:
+    std::unique_ptr<Pools> pools_;
+};
+
 class Device {
   public:
-    explicit Device(Profile profile = Profile::gf3());
+    // `scratch`: where draws lease their buffers (null: DeviceScratch::process()); it must
+    // outlive the Device.
+    explicit Device(Profile profile = Profile::gf3(), DeviceScratch* scratch = nullptr);
     ~Device();
     Device(const Device&) = delete;
     Device& operator=(const Device&) = delete;
@@ -210,6 +233,7 @@ class Device {
     std::string lastRoutine_;
     PipelineCounters counters_{};
     std::unique_ptr<Impl> impl_;  // derived state and routine cache
+    DeviceScratch* scratch_;
 };
 
 }  // namespace tetrast::pipeline

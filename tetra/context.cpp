@@ -41,7 +41,8 @@ nlohmann::json RenderContext::cacheReport() const {
             {"scratch_idle",
              {{"cells", c.cellArrays.idle()},
               {"pt", c.fanArrays.idle()},
-              {"kraus", c.krausArrays.idle()}}}};
+              {"kraus", c.krausArrays.idle()},
+              {"device", c.deviceScratch.idle()}}}};
 }
 
 void RenderContext::clear() {

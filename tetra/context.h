@@ -1,6 +1,7 @@
 // RenderContext — the owner of everything a render keeps from one frame to the next: the
 // pre-integration tables and their textures, the view-independent vertex arrays, assembled
-// programs, the minimum textures, the visibility sorters, and the per-frame scratch arrays.
+// programs, the minimum textures, the visibility sorters, the per-frame scratch arrays and the
+// Devices' per-draw buffers.
 // Each cache is bounded (RenderContextLimits) and reports its size and hit counts
 // (cacheReport). Renderers receive a context; render(request) without one uses the process's
 // default context, RenderContext::process(), which the CLI uses too.

@@ -5,6 +5,7 @@
 
 #include "core/lru_cache.h"
 #include "core/scratch_pool.h"
+#include "pipeline/device.h"
 #include "pipeline/texture_shader.h"
 #include "raster/texture.h"
 #include "sort/sorter.h"
@@ -44,6 +45,7 @@ struct ContextCaches {
     ScratchPool<PreparedCells::Arrays> cellArrays;
     ScratchPool<FanArrays> fanArrays;
     ScratchPool<KrausArrays> krausArrays;
+    pipeline::DeviceScratch deviceScratch;  // the Devices' per-draw buffers
 };
 
 }  // namespace tetrast::tetra::detail

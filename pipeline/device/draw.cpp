@@ -47,14 +47,6 @@ std::string DrawStats::str() const {
 
 namespace {
 
-// Scratch objects shared by all Devices (several may draw at once; each draw leases its own
-// Scratch for its duration, returned on exceptions too).
-template <class Real>
-ScratchPool<Scratch<Real>, 4>& scratchPool() {
-    static ScratchPool<Scratch<Real>, 4> pool;
-    return pool;
-}
-
 constexpr uint32_t kUnused = 0xFFFFFFFFu;
 constexpr size_t kVertexChunk = 512;
 constexpr size_t kTriangleChunk = 4096;
@@ -314,11 +306,11 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
     const DerivedState& d = impl_->derived;
     lastRoutine_ = d.routineName;
     if (d.f64) {
-        const auto scratch = scratchPool<double>().acquire();
+        const auto scratch = scratch_->pools().get<double>().acquire();
         return drawT<double>(d.in, d.ctxD, d.routineD, va, state_.current, indices, fb_,
                              *scratch);
     }
-    const auto scratch = scratchPool<float>().acquire();
+    const auto scratch = scratch_->pools().get<float>().acquire();
     return drawT<float>(d.in, d.ctxF, d.routineF, va, state_.current, indices, fb_, *scratch);
 }
 

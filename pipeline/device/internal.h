@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <type_traits>
 #include <unordered_map>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "core/scratch_pool.h"
 #include "pipeline/device.h"
 #include "pipeline/fixed_function.h"
 #include "pipeline/stages.h"
@@ -243,10 +245,7 @@ struct PrimOut {
     DrawStats stats;
 };
 
-// Buffers of one draw. They are large (tens of MB of post-transform vertices and triangle
-// records for the largest meshes) and the renderers create a Device per frame, so they live
-// in a process-wide pool (ScratchPool) and keep their capacity from draw to draw: no page
-// faults and no zero-fill in the steady state.
+// Buffers of one draw, leased from a DeviceScratch (pipeline/device.h) for its duration.
 template <class Real>
 struct Scratch {
     UninitVector<uint32_t> dense, usedList;
@@ -257,6 +256,26 @@ struct Scratch {
     UninitVector<const RasterTri<Real>*> binItems;
     std::vector<TileStats> tileStats;
 };
+
+}  // namespace tetrast::pipeline::device_detail
+
+namespace tetrast::pipeline {
+
+struct DeviceScratch::Pools {
+    ScratchPool<device_detail::Scratch<float>, 4> f32;
+    ScratchPool<device_detail::Scratch<double>, 4> f64;
+    template <class Real>
+    ScratchPool<device_detail::Scratch<Real>, 4>& get() {
+        if constexpr (std::is_same_v<Real, double>)
+            return f64;
+        else
+            return f32;
+    }
+};
+
+}  // namespace tetrast::pipeline
+
+namespace tetrast::pipeline::device_detail {
 
 // The framebuffer's kTileSize × kTileSize tiles, row-major.
 struct TileGrid {

@@ -15,7 +15,20 @@ using namespace device_detail;
 
 // ---- the bound state -------------------------------------------------------------------------
 
-Device::Device(Profile profile) : profile_(std::move(profile)), impl_(std::make_unique<Impl>()) {
+DeviceScratch::DeviceScratch() : pools_(std::make_unique<Pools>()) {}
+DeviceScratch::~DeviceScratch() = default;
+
+DeviceScratch& DeviceScratch::process() {
+    static DeviceScratch scratch;
+    return scratch;
+}
+
+size_t DeviceScratch::idle() const { return pools_->f32.idle() + pools_->f64.idle(); }
+
+Device::Device(Profile profile, DeviceScratch* scratch)
+    : profile_(std::move(profile)),
+      impl_(std::make_unique<Impl>()),
+      scratch_(scratch ? scratch : &DeviceScratch::process()) {
     for (auto& c : state_.current) c = {0.0, 0.0, 0.0, 1.0};
     state_.current[kAttribColor0] = {1.0, 1.0, 1.0, 1.0};
 }

@@ -272,7 +272,8 @@ TEST(RenderContext, OwnsBoundedCachesAndReportsThem) {
     EXPECT_EQ(r["tables"]["hits"], 1u);
     EXPECT_EQ(r["sorters"]["size"], 1u);
     EXPECT_EQ(r["table_textures"]["size"], 1u);
-    EXPECT_EQ(r["scratch_idle"]["kraus"], 1u);  // the split arrays, back in the pool
+    EXPECT_EQ(r["scratch_idle"]["kraus"], 1u);   // the split arrays, back in the pool
+    EXPECT_EQ(r["scratch_idle"]["device"], 1u);  // the draw's buffers (one binary32 draw)
     // A second transfer function evicts the first table from a (capacity 1).
     const TransferFunction tf = s.tf;
     s.tf = TransferFunction({{0.0, 0.1, 0.9, 0.2, 4.0}, {1.0, 0.8, 0.1, 0.6, 0.5}});

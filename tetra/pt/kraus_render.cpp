@@ -272,7 +272,7 @@ Image renderKraus(const Frame& f) {
         PhaseTimer t(st.splitSeconds);
         splitCells(f, cells, buf);
     }
-    pipeline::Device dev(profile);
+    pipeline::Device dev(profile, &f.caches.deviceScratch);
     pipeline::VertexArrays va;
     {
         PhaseTimer t(st.setupSeconds);

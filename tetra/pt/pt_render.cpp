@@ -313,7 +313,7 @@ Image renderPt(const Frame& f) {
         PhaseTimer t(st.splitSeconds);
         buildFans(f, k, cells, tables, fa);
     }
-    pipeline::Device dev(rq.profile);
+    pipeline::Device dev(rq.profile, &f.caches.deviceScratch);
     pipeline::VertexArrays va;
     {
         PhaseTimer t(st.setupSeconds);

@@ -421,7 +421,7 @@ Image renderVicp(const Frame& f) {
     }
 
     const auto t0 = Clock::now();  // draw: set-up and the device
-    pipeline::Device dev(rq.profile);
+    pipeline::Device dev(rq.profile, &f.caches.deviceScratch);
     {
         PhaseTimer t(st.setupSeconds);
         setUpDevice(f, d, dev);
