@@ -7,7 +7,7 @@
 #include <string>
 
 #include "apps/scene/scene.h"
-#include "tetra/generators.h"
+#include "tetra/mesh/generators.h"
 
 namespace {
 

@@ -1,12 +1,12 @@
-// Mesh loading throughput (tetra/mesh_io.h) on the real data sets: read + split + validate,
+// Mesh loading throughput (tetra/mesh/mesh_io.h) on the real data sets: read + split + validate,
 // and the validation steps alone. Results in bench/RESULTS.md ("Mesh I/O").
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <filesystem>
 
-#include "tetra/mesh_io.h"
-#include "tetra/validate.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/validate.h"
 
 namespace {
 

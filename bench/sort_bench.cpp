@@ -16,8 +16,8 @@
 #include "core/camera.h"
 #include "core/parallel.h"
 #include "sort/sorter.h"
-#include "tetra/mesh_io.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/structured.h"
 
 namespace {
 

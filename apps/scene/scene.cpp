@@ -15,9 +15,9 @@
 
 #include "apps/scene/json_lines.h"
 #include "apps/scene/validate.h"
-#include "tetra/fields.h"
-#include "tetra/generators.h"
-#include "tetra/surface_io.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/generators.h"
+#include "tetra/mesh/surface_io.h"
 
 namespace tetrast::scene {
 

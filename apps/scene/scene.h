@@ -16,7 +16,7 @@
 #include "core/optical_model.h"
 #include "core/tet_mesh.h"
 #include "core/transfer_function.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::scene {
 

@@ -19,9 +19,9 @@
 #include "apps/tetrast/commands.h"
 #include "core/error.h"
 #include "core/tet_mesh.h"
-#include "tetra/generators.h"
-#include "tetra/mesh_io.h"
-#include "tetra/surface_io.h"
+#include "tetra/mesh/generators.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/surface_io.h"
 
 namespace tetrast::cli {
 

@@ -11,8 +11,8 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "reference/renderer.h"
-#include "tetra/fields.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::reference {
 namespace {

@@ -10,9 +10,9 @@
 
 #include "reference/renderer.h"
 #include "test_data.h"
-#include "tetra/generators.h"
-#include "tetra/mesh_io.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/generators.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::reference {
 namespace {

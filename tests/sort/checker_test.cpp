@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "sort/sort_test_meshes.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::sort {
 namespace {

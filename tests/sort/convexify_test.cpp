@@ -9,8 +9,8 @@
 #include "sort/sort_test_meshes.h"
 #include "sort/sorter.h"
 #include "test_data.h"
-#include "tetra/generators.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/generators.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::sort {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "core/camera.h"
 #include "core/tet_mesh.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::sort::test {
 

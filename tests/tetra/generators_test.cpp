@@ -1,5 +1,5 @@
 // Generators (grids with analytic fields, TetGen shapes) and the surface readers.
-#include "tetra/generators.h"
+#include "tetra/mesh/generators.h"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "tetra/surface_io.h"
+#include "tetra/mesh/surface_io.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "io_fixture.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::tetra {
 namespace {

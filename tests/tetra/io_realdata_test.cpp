@@ -7,8 +7,8 @@
 #include <glm/geometric.hpp>
 
 #include "test_data.h"
-#include "tetra/mesh_io.h"
-#include "tetra/validate.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/validate.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "io_fixture.h"
 #include "test_data.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::tetra {
 namespace {

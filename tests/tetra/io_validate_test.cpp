@@ -8,8 +8,8 @@
 #include <random>
 
 #include "io_fixture.h"
-#include "tetra/mesh_io.h"
-#include "tetra/validate.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/validate.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "io_fixture.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -12,11 +12,11 @@
 #include "pipeline/fragment_program.h"
 #include "reference/metrics.h"
 #include "reference/renderer.h"
-#include "tetra/fields.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/structured.h"
 #include "tetra/preint.h"
 #include "tetra/render.h"
 #include "tetra/render_detail.h"
-#include "tetra/structured.h"
 
 namespace tetrast::tetra {
 namespace {

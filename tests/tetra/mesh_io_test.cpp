@@ -1,6 +1,6 @@
-// Mesh readers and writers (tetra/mesh_io.h): TetGen and legacy VTK on fixtures written by
+// Mesh readers and writers (tetra/mesh/mesh_io.h): TetGen and legacy VTK on fixtures written by
 // the tests, conforming cell splits, located errors, and write → read round trips.
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "io_fixture.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -9,10 +9,10 @@
 
 #include "core/parallel.h"
 #include "sort/sorter.h"
-#include "tetra/fields.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/structured.h"
 #include "tetra/render.h"
 #include "tetra/render_detail.h"
-#include "tetra/structured.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "reference/renderer.h"
 #include "test_data.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 #include "tetra/render.h"
 
 namespace tetrast::tetra {

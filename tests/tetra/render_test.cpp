@@ -8,8 +8,8 @@
 
 #include "reference/metrics.h"
 #include "reference/renderer.h"
-#include "tetra/fields.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra {
 namespace {

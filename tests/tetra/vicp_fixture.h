@@ -13,9 +13,9 @@
 
 #include "reference/metrics.h"
 #include "reference/renderer.h"
-#include "tetra/fields.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/structured.h"
 #include "tetra/render.h"
-#include "tetra/structured.h"
 
 namespace tetrast::tetra::vicptest {
 

@@ -10,7 +10,7 @@
 
 #include <unordered_map>
 
-#include "tetra/io_detail.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
 

@@ -1,4 +1,4 @@
-#include "tetra/structured.h"
+#include "tetra/mesh/structured.h"
 
 #include <utility>
 

@@ -14,8 +14,8 @@
 
 #include <cmath>
 
-#include "tetra/io_detail.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/io_detail.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra {
 

@@ -10,7 +10,7 @@
 //    points stay as unused vertices and keep their scalars; the tets are renumbered.
 //  * zero volume: a tet is degenerate when it repeats a vertex or |6V| ≤ volumeTolerance ·
 //    Lmax³ (Lmax its longest edge). 6V/Lmax³ is scale-free: 0.707 for a regular tet.
-#include "tetra/validate.h"
+#include "tetra/mesh/validate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::tetra {
 

@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "core/tet_mesh.h"
-#include "tetra/fields.h"
-#include "tetra/mesh_io.h"
-#include "tetra/structured.h"
+#include "tetra/mesh/fields.h"
+#include "tetra/mesh/mesh_io.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra {
 

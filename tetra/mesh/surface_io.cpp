@@ -2,7 +2,7 @@
 // (ascii / binary). Formats: OFF — Geomview's Object File Format; PLY — Turk's Stanford
 // polygon file format; STL — 3D Systems' stereolithography format (binary: 80-byte header,
 // uint32 count, 50 bytes per facet).
-#include "tetra/surface_io.h"
+#include "tetra/mesh/surface_io.h"
 
 #include <fmt/format.h>
 

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "tetra/io_detail.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
 

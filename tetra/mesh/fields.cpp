@@ -1,4 +1,4 @@
-#include "tetra/fields.h"
+#include "tetra/mesh/fields.h"
 
 #include <cmath>
 #include <glm/geometric.hpp>

@@ -9,7 +9,7 @@
 
 #include <filesystem>
 
-#include "tetra/generators.h"
+#include "tetra/mesh/generators.h"
 
 namespace tetrast::tetra {
 

@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "tetra/io_detail.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
 

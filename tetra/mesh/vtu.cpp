@@ -12,7 +12,7 @@
 #include <cmath>
 #include <optional>
 
-#include "tetra/io_detail.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
 

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <unordered_map>
 
-#include "tetra/io_detail.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
 

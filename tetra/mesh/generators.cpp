@@ -1,6 +1,6 @@
 // Generators: structured grids with analytic fields, built-in closed surfaces (torus,
 // hollow sphere, helical gear, two interleaved gears) and their TetGen tetrahedralization.
-#include "tetra/generators.h"
+#include "tetra/mesh/generators.h"
 
 #include <fmt/format.h>
 #include <sys/wait.h>

@@ -20,7 +20,7 @@
 
 #include "core/error.h"
 #include "core/tet_mesh.h"
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::tetra::detail {
 

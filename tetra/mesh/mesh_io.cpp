@@ -1,14 +1,14 @@
 // Mesh file dispatch by extension and the legacy VTK writer (tetra/mesh_io.h). The format
 // readers live in io_tetgen.cpp, io_vtk.cpp, io_plot3d.cpp (PLOT3D and raw), io_gmsh.cpp
 // and io_ucd.cpp; validation in validate.cpp.
-#include "tetra/mesh_io.h"
+#include "tetra/mesh/mesh_io.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cctype>
 
-#include "tetra/io_detail.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra {
 
