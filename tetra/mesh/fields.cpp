@@ -1,3 +1,4 @@
+// The analytic scalar fields of tetra/mesh/fields.h, evaluated in binary64.
 #include "tetra/mesh/fields.h"
 
 #include <cmath>

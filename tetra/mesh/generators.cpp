@@ -21,6 +21,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "tetra/mesh/points.h"
 
 namespace tetrast::tetra {
 
@@ -537,14 +538,7 @@ TetMesh tetrahedralize(const SurfaceMesh& s, const std::string& switches, const 
 
     TetMesh mesh;
     const size_t np = run.points.size() / 3;
-    mesh.x.resize(np);
-    mesh.y.resize(np);
-    mesh.z.resize(np);
-    for (size_t i = 0; i < np; ++i) {
-        mesh.x[i] = run.points[3 * i];
-        mesh.y[i] = run.points[3 * i + 1];
-        mesh.z[i] = run.points[3 * i + 2];
-    }
+    setPointsXyz(mesh, run.points);
     const size_t nt = run.tets.size() / 4;
     mesh.tets.resize(nt);
     const int first = run.first;

@@ -1,6 +1,6 @@
-// Mesh generators (issue 2, design.md §9): structured grids carrying the analytic fields
-// of tetra/fields.h, and TetGen tetrahedralizations of closed surfaces — read from
-// .off/.ply/.stl (tetra/surface_io.h) or built in: torus, hollow_sphere (two boundary
+// Mesh generators (design.md §9): structured grids carrying the analytic fields
+// of tetra/mesh/fields.h, and TetGen tetrahedralizations of closed surfaces — read from
+// .off/.ply/.stl (tetra/mesh/surface_io.h) or built in: torus, hollow_sphere (two boundary
 // shells), gear (helical, i.e. slanted, teeth: a classic source of visibility cycles) and
 // two_gears (two interleaved gears that never touch: two components). Every generated mesh
 // goes through tetra::validateMesh, so it obeys the same rules as a mesh read from a file.

@@ -47,155 +47,207 @@ bool isSurfaceOrLowerGmsh(int64_t t) {
     }
 }
 
+// One .msh read: the cursor, the mesh so far and the node id → point index map. Each
+// section has its own step; read() dispatches on the section names.
+class GmshReader {
+  public:
+    GmshReader(std::string_view text, std::string file, LoadReport& report)
+        : c_(text, file), file_(std::move(file)), report_(report) {}
+
+    TetMesh read();
+
+  private:
+    // The "$End..." line that closes the section `name` ("$Nodes" → "$EndNodes").
+    void endSection(std::string_view name);
+    void readMeshFormat();
+    void readNodes();
+    void readElements();
+    void readElement();
+    void readNodeData();
+    void skipSection(std::string_view sec);
+    uint32_t point(int64_t nid, int64_t element);
+
+    TextCursor c_;
+    std::string file_;
+    LoadReport& report_;
+    TetMesh mesh_;
+    bool haveFormat_ = false, haveNodes_ = false, haveElements_ = false;
+    std::unordered_map<int64_t, uint32_t> index_;  // node id → point index
+};
+
+void GmshReader::endSection(std::string_view name) {
+    const std::string want = "$End" + std::string(name.substr(1));
+    const std::string_view t = c_.token(want);
+    if (t != want) c_.fail(fmt::format("expected {}, found {}", want, quote(t)));
+}
+
+void GmshReader::readMeshFormat() {
+    const std::string_view ver = c_.token("version number");
+    const int64_t type = c_.integer("file type (0 for ASCII)");
+    c_.integer("data size");
+    if (ver.empty() || ver[0] != '2')
+        TETRAST_UNSUPPORTED(
+            fmt::format("{}:{}: Gmsh MSH version {} (save as version 2 "
+                        "ASCII)",
+                        file_, c_.tokenLine(), ver));
+    if (type != 0)
+        TETRAST_UNSUPPORTED(
+            fmt::format("{}:{}: binary Gmsh MSH (save as ASCII)", file_, c_.tokenLine()));
+    endSection("$MeshFormat");
+    haveFormat_ = true;
+}
+
+void GmshReader::readNodes() {
+    if (!haveFormat_) c_.fail("$Nodes before $MeshFormat");
+    if (haveNodes_) c_.fail("a second $Nodes section (one is expected)");
+    const int64_t n = c_.integer("number of nodes");
+    const int64_t line = c_.tokenLine();
+    if (n < 0 || n > int64_t{kNoTet}) c_.fail(fmt::format("number of nodes {} out of range", n));
+    readIdNodes(c_, n, line, mesh_, index_);
+    endSection("$Nodes");
+    haveNodes_ = true;
+}
+
+uint32_t GmshReader::point(int64_t nid, int64_t element) {
+    const auto it = index_.find(nid);
+    if (it == index_.end())
+        c_.fail(fmt::format("element {}: node id {} is not in $Nodes", element, nid));
+    return it->second;
+}
+
+// One element line: id, type, tags, node ids.
+void GmshReader::readElement() {
+    const int64_t id = c_.integer("element id");
+    const int64_t type = c_.integer("element type");
+    const int64_t elemLine = c_.tokenLine();
+    const int np = nodesPerType(type);
+    if (np == 0)
+        c_.fail(fmt::format("element {}: unknown element type {}, expected 1..31", id, type));
+    const int64_t ntags = c_.integer("number of tags");
+    if (ntags < 0 || ntags > 64) c_.fail(fmt::format("number of tags {} out of range", ntags));
+    for (int64_t t = 0; t < ntags; ++t) c_.integer("tag");
+    uint32_t ids[64];
+    for (int k = 0; k < np; ++k) ids[k] = point(c_.integer("node id"), id);
+    if (isSurfaceOrLowerGmsh(type)) {
+        ++report_.cellsSkipped;
+    } else if (type == 4) {
+        mesh_.tets.push_back({ids[0], ids[1], ids[2], ids[3]});
+    } else if (type >= 5 && type <= 7) {
+        // Gmsh hexahedron / prism / pyramid node orders equal VTK's 12 / 13 / 14.
+        appendSplitCell(mesh_, static_cast<int>(type) + 7, ids);
+    } else {
+        TETRAST_UNSUPPORTED(
+            fmt::format("{}:{}: Gmsh element type {} (second-order "
+                        "3D elements; use first order, -order 1)",
+                        file_, elemLine, type));
+    }
+}
+
+void GmshReader::readElements() {
+    if (!haveNodes_) c_.fail("$Elements before $Nodes");
+    if (haveElements_) c_.fail("a second $Elements section (one is expected)");
+    const int64_t n = c_.integer("number of elements");
+    const int64_t line = c_.tokenLine();
+    if (n < 0) c_.fail(fmt::format("number of elements {} out of range", n));
+    for (int64_t e = 0; e < n; ++e) {
+        c_.expectItem(static_cast<size_t>(e), static_cast<size_t>(n), "elements", line);
+        readElement();
+    }
+    endSection("$Elements");
+    haveElements_ = true;
+}
+
+// A $NodeData view: string tags (the first is the name), real tags, integer tags (time step,
+// components, count, ...), then "node-id value..." lines. Only one-component views become
+// fields, and they must cover every node.
+void GmshReader::readNodeData() {
+    if (!haveNodes_) c_.fail("$NodeData before $Nodes");
+    const int64_t ns = c_.integer("number of string tags");
+    c_.restOfLine();
+    std::string name = "node_data";
+    for (int64_t s = 0; s < ns; ++s) {
+        std::string_view l = c_.restOfLine();
+        while (!l.empty() && (l.front() == ' ' || l.front() == '"')) l.remove_prefix(1);
+        while (!l.empty() && (l.back() == ' ' || l.back() == '"')) l.remove_suffix(1);
+        if (s == 0 && !l.empty()) name = std::string(l);
+    }
+    const int64_t nr = c_.integer("number of real tags");
+    for (int64_t r = 0; r < nr; ++r) c_.real("real tag");
+    const int64_t ni = c_.integer("number of integer tags");
+    if (ni < 3)
+        c_.fail(
+            fmt::format("{} integer tags, expected at least 3 (time step, "
+                        "components, count)",
+                        ni));
+    const int64_t step = c_.integer("time step");
+    const int64_t ncomp = c_.integer("number of components");
+    const int64_t count = c_.integer("number of values");
+    for (int64_t t = 3; t < ni; ++t) c_.integer("integer tag");
+    std::vector<double> values(mesh_.vertexCount(), 0.0);
+    std::vector<bool> seen(mesh_.vertexCount(), false);
+    for (int64_t i = 0; i < count; ++i) {
+        const int64_t nid = c_.integer("node id");
+        const auto it = index_.find(nid);
+        if (it == index_.end()) c_.fail(fmt::format("node id {} is not in $Nodes", nid));
+        for (int64_t k = 0; k < ncomp; ++k) {
+            const double v = c_.finiteReal("node value");
+            if (k == 0) values[it->second] = v;
+        }
+        seen[it->second] = true;
+    }
+    endSection("$NodeData");
+    if (ncomp != 1) return;  // vectors and tensors are not scalars
+    const auto missing = static_cast<size_t>(std::count(seen.begin(), seen.end(), false));
+    if (missing)
+        c_.failAt(c_.tokenLine(), fmt::format("$NodeData '{}' has no value for {} of the "
+                                              "{} nodes, expected one per node",
+                                              name, missing, mesh_.vertexCount()));
+    for (const auto& f : mesh_.fields)
+        if (f.name == name) name += fmt::format("_{}", step);
+    mesh_.fields.push_back({name, std::move(values)});
+}
+
+// Any other section ($PhysicalNames, $ElementData, $Periodic, ...): skipped.
+void GmshReader::skipSection(std::string_view sec) {
+    const std::string want = "$End" + std::string(sec.substr(1));
+    const int64_t line = c_.tokenLine();
+    bool found = false;
+    while (c_.skipSpace())
+        if (c_.token(want) == want) {
+            found = true;
+            break;
+        }
+    if (!found) c_.failAt(line, fmt::format("section {} has no {}", sec, want));
+}
+
+TetMesh GmshReader::read() {
+    while (c_.skipSpace()) {
+        const std::string_view sec = c_.token("section");
+        if (sec.empty() || sec[0] != '$')
+            c_.fail(fmt::format("expected a section such as $Nodes, found {}", quote(sec)));
+        if (sec == "$MeshFormat")
+            readMeshFormat();
+        else if (sec == "$Nodes")
+            readNodes();
+        else if (sec == "$Elements")
+            readElements();
+        else if (sec == "$NodeData")
+            readNodeData();
+        else
+            skipSection(sec);
+    }
+    if (!haveElements_) throw InputError(FileLoc(file_), "no $Elements section");
+    mesh_.activeField = 0;
+    report_.tetsRead = mesh_.tetCount();
+    return std::move(mesh_);
+}
+
 }  // namespace
 
 TetMesh readGmsh(const std::filesystem::path& file, const LoadOptions&, LoadReport& report) {
     const std::string text = readFileBytes(file);
-    TextCursor c(text, file.string());
-    TetMesh mesh;
-    bool haveFormat = false, haveNodes = false, haveElements = false;
-    std::unordered_map<int64_t, uint32_t> index;  // node id → point index
-    auto endSection = [&](std::string_view name) {
-        const std::string want = "$End" + std::string(name.substr(1));
-        const std::string_view t = c.token(want);
-        if (t != want) c.fail(fmt::format("expected {}, found {}", want, quote(t)));
-    };
-    while (c.skipSpace()) {
-        const std::string_view sec = c.token("section");
-        if (sec.empty() || sec[0] != '$')
-            c.fail(fmt::format("expected a section such as $Nodes, found {}", quote(sec)));
-        if (sec == "$MeshFormat") {
-            const std::string_view ver = c.token("version number");
-            const int64_t type = c.integer("file type (0 for ASCII)");
-            c.integer("data size");
-            if (ver.empty() || ver[0] != '2')
-                TETRAST_UNSUPPORTED(
-                    fmt::format("{}:{}: Gmsh MSH version {} (save as version 2 "
-                                "ASCII)",
-                                file.string(), c.tokenLine(), ver));
-            if (type != 0)
-                TETRAST_UNSUPPORTED(fmt::format("{}:{}: binary Gmsh MSH (save as ASCII)",
-                                                file.string(), c.tokenLine()));
-            endSection(sec);
-            haveFormat = true;
-        } else if (sec == "$Nodes") {
-            if (!haveFormat) c.fail("$Nodes before $MeshFormat");
-            if (haveNodes) c.fail("a second $Nodes section (one is expected)");
-            const int64_t n = c.integer("number of nodes");
-            const int64_t line = c.tokenLine();
-            if (n < 0 || n > int64_t{kNoTet})
-                c.fail(fmt::format("number of nodes {} out of range", n));
-            readIdNodes(c, n, line, mesh, index);
-            endSection(sec);
-            haveNodes = true;
-        } else if (sec == "$Elements") {
-            if (!haveNodes) c.fail("$Elements before $Nodes");
-            if (haveElements) c.fail("a second $Elements section (one is expected)");
-            const int64_t n = c.integer("number of elements");
-            const int64_t line = c.tokenLine();
-            if (n < 0) c.fail(fmt::format("number of elements {} out of range", n));
-            for (int64_t e = 0; e < n; ++e) {
-                if (!c.skipSpace())
-                    c.failAt(c.line(), fmt::format("unexpected end of file: {} of the {} "
-                                                   "elements declared at line {} were found",
-                                                   e, n, line));
-                const int64_t id = c.integer("element id");
-                const int64_t type = c.integer("element type");
-                const int64_t elemLine = c.tokenLine();
-                const int np = nodesPerType(type);
-                if (np == 0)
-                    c.fail(fmt::format("element {}: unknown element type {}, expected 1..31", id,
-                                       type));
-                const int64_t ntags = c.integer("number of tags");
-                if (ntags < 0 || ntags > 64)
-                    c.fail(fmt::format("number of tags {} out of range", ntags));
-                for (int64_t t = 0; t < ntags; ++t) c.integer("tag");
-                uint32_t ids[64];
-                for (int k = 0; k < np; ++k) {
-                    const int64_t nid = c.integer("node id");
-                    const auto it = index.find(nid);
-                    if (it == index.end())
-                        c.fail(fmt::format("element {}: node id {} is not in $Nodes", id, nid));
-                    ids[k] = it->second;
-                }
-                if (isSurfaceOrLowerGmsh(type)) {
-                    ++report.cellsSkipped;
-                } else if (type == 4) {
-                    mesh.tets.push_back({ids[0], ids[1], ids[2], ids[3]});
-                } else if (type >= 5 && type <= 7) {
-                    // Gmsh hexahedron / prism / pyramid node orders equal VTK's 12 / 13 / 14.
-                    appendSplitCell(mesh, static_cast<int>(type) + 7, ids);
-                } else {
-                    TETRAST_UNSUPPORTED(
-                        fmt::format("{}:{}: Gmsh element type {} (second-order "
-                                    "3D elements; use first order, -order 1)",
-                                    file.string(), elemLine, type));
-                }
-            }
-            endSection(sec);
-            haveElements = true;
-        } else if (sec == "$NodeData") {
-            if (!haveNodes) c.fail("$NodeData before $Nodes");
-            const int64_t ns = c.integer("number of string tags");
-            c.restOfLine();
-            std::string name = "node_data";
-            for (int64_t s = 0; s < ns; ++s) {
-                std::string_view l = c.restOfLine();
-                while (!l.empty() && (l.front() == ' ' || l.front() == '"')) l.remove_prefix(1);
-                while (!l.empty() && (l.back() == ' ' || l.back() == '"')) l.remove_suffix(1);
-                if (s == 0 && !l.empty()) name = std::string(l);
-            }
-            const int64_t nr = c.integer("number of real tags");
-            for (int64_t r = 0; r < nr; ++r) c.real("real tag");
-            const int64_t ni = c.integer("number of integer tags");
-            if (ni < 3)
-                c.fail(
-                    fmt::format("{} integer tags, expected at least 3 (time step, "
-                                "components, count)",
-                                ni));
-            const int64_t step = c.integer("time step");
-            const int64_t ncomp = c.integer("number of components");
-            const int64_t count = c.integer("number of values");
-            for (int64_t t = 3; t < ni; ++t) c.integer("integer tag");
-            std::vector<double> values(mesh.vertexCount(), 0.0);
-            std::vector<bool> seen(mesh.vertexCount(), false);
-            for (int64_t i = 0; i < count; ++i) {
-                const int64_t nid = c.integer("node id");
-                const auto it = index.find(nid);
-                if (it == index.end()) c.fail(fmt::format("node id {} is not in $Nodes", nid));
-                for (int64_t k = 0; k < ncomp; ++k) {
-                    const double v = c.finiteReal("node value");
-                    if (k == 0) values[it->second] = v;
-                }
-                seen[it->second] = true;
-            }
-            endSection(sec);
-            if (ncomp != 1) continue;  // vectors and tensors are not scalars
-            const auto missing = static_cast<size_t>(std::count(seen.begin(), seen.end(), false));
-            if (missing)
-                c.failAt(c.tokenLine(), fmt::format("$NodeData '{}' has no value for {} of the "
-                                                    "{} nodes, expected one per node",
-                                                    name, missing, mesh.vertexCount()));
-            for (const auto& f : mesh.fields)
-                if (f.name == name) name += fmt::format("_{}", step);
-            mesh.fields.push_back({name, std::move(values)});
-        } else {
-            // Any other section ($PhysicalNames, $ElementData, $Periodic, ...): skipped.
-            const std::string want = "$End" + std::string(sec.substr(1));
-            const int64_t line = c.tokenLine();
-            bool found = false;
-            while (c.skipSpace())
-                if (c.token(want) == want) {
-                    found = true;
-                    break;
-                }
-            if (!found) c.failAt(line, fmt::format("section {} has no {}", sec, want));
-        }
-    }
-    if (!haveElements) throw InputError(FileLoc(file.string()), "no $Elements section");
-    mesh.activeField = 0;
-    report.tetsRead = mesh.tetCount();
-    return mesh;
+    GmshReader r(text, file.string(), report);
+    return r.read();
 }
 
 }  // namespace tetrast::tetra::detail

@@ -1,7 +1,8 @@
-// Internal helpers shared by the mesh readers and writers (tetra/io_*.cpp): whole-file
+// Internal helpers shared by the mesh readers and writers (tetra/mesh/*.cpp): whole-file
 // buffers, a located text cursor (std::from_chars on the buffer, no per-token iostreams),
-// byte-order helpers for binary formats, and the per-format entry points that mesh_io.cpp
-// dispatches to. Not part of the public API.
+// byte-order helpers for binary formats, the checks and field assembly several readers
+// share, and the per-format entry points that mesh_io.cpp dispatches to. Not part of the
+// public API.
 #pragma once
 
 #include <fmt/format.h>
@@ -62,6 +63,10 @@ class TextCursor {
 
     // Binary payload after a header line: skips to just past the line break.
     void startBinary();
+    // Moves to the first token of item i of n (declared at line declLine); at end of input
+    // fails with "unexpected end of file: I of the N <what> declared at line L were found".
+    void expectItem(size_t i, size_t n, std::string_view what, int64_t declLine);
+
     // Consumes n bytes of binary payload starting here; "expected N bytes of <what> at
     // offset X, file has Y" when short. Returns a pointer to them.
     const char* binary(size_t n, std::string_view what);
@@ -128,6 +133,14 @@ T load(const char* p, bool bigEndian) {
     if (bigEndian != (std::endian::native == std::endian::big)) v = byteSwap(v);
     return v;
 }
+
+// InputError naming `file` unless split is 5 or 6 (tets per hexahedron).
+void checkSplit(int split, const std::string& file);
+
+// Appends the ncomp components of a point array (npoints tuples of ncomp values) as point
+// fields: "name" for one component, else "name_0", "name_1", ...
+void appendComponentFields(TetMesh& mesh, const std::string& name, size_t ncomp, size_t npoints,
+                           std::span<const double> values);
 
 // Reads n node lines "id x y z" (Gmsh $Nodes, AVS UCD): appends the points to `mesh` and
 // maps each file id to its vertex index in `index`. Duplicate ids and a short file are

@@ -1,5 +1,6 @@
-// Shared reader machinery (tetra/io_detail.h): whole-file buffers, the located text cursor
-// and the conforming split of hexahedra, wedges and pyramids into tets.
+// Shared reader machinery (tetra/mesh/io_detail.h): whole-file buffers, the located text
+// cursor, the checks and field assembly several readers share, and the conforming split of
+// hexahedra, wedges and pyramids into tets.
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -217,6 +218,13 @@ void TextCursor::startBinary() {
     }
 }
 
+void TextCursor::expectItem(size_t i, size_t n, std::string_view what, int64_t declLine) {
+    if (!skipSpace())
+        failAt(line_, fmt::format("unexpected end of file: {} of the {} {} declared at line {} "
+                                  "were found",
+                                  i, n, what, declLine));
+}
+
 const char* TextCursor::binary(size_t n, std::string_view what) {
     if (n > s_.size() - pos_)
         failOffset(pos_, fmt::format("expected {} bytes of {} at offset {}, file has {}", n, what,
@@ -300,15 +308,27 @@ void appendSplitCell(TetMesh& mesh, int vtkType, const uint32_t* ids) {
     }
 }
 
+void checkSplit(int split, const std::string& file) {
+    if (split != 5 && split != 6)
+        throw InputError(FileLoc(file),
+                         fmt::format("split must be 5 or 6 tets per hexahedron, got {}", split));
+}
+
+void appendComponentFields(TetMesh& mesh, const std::string& name, size_t ncomp, size_t npoints,
+                           std::span<const double> values) {
+    for (size_t k = 0; k < ncomp; ++k) {
+        std::vector<double> f(npoints);
+        for (size_t i = 0; i < npoints; ++i) f[i] = values[i * ncomp + k];
+        mesh.fields.push_back({ncomp == 1 ? name : fmt::format("{}_{}", name, k), std::move(f)});
+    }
+}
+
 void readIdNodes(TextCursor& c, int64_t n, int64_t declLine, TetMesh& mesh,
                  std::unordered_map<int64_t, uint32_t>& index) {
     c.requireRoom(static_cast<size_t>(n), 8, "nodes");
     index.reserve(static_cast<size_t>(n));
     for (int64_t i = 0; i < n; ++i) {
-        if (!c.skipSpace())
-            c.failAt(c.line(), fmt::format("unexpected end of file: {} of the {} nodes declared "
-                                           "at line {} were found",
-                                           i, n, declLine));
+        c.expectItem(static_cast<size_t>(i), static_cast<size_t>(n), "nodes", declLine);
         const int64_t id = c.integer("node id");
         if (!index.try_emplace(id, static_cast<uint32_t>(i)).second)
             c.fail(fmt::format("node id {} appears twice", id));

@@ -1,6 +1,6 @@
-// Mesh file dispatch by extension and the legacy VTK writer (tetra/mesh_io.h). The format
-// readers live in io_tetgen.cpp, io_vtk.cpp, io_plot3d.cpp (PLOT3D and raw), io_gmsh.cpp
-// and io_ucd.cpp; validation in validate.cpp.
+// Mesh file dispatch by extension and the legacy VTK writer (tetra/mesh/mesh_io.h). The
+// format readers live beside it in tetra/mesh/: tetgen.cpp, vtk.cpp, vtu.cpp, plot3d.cpp
+// (PLOT3D and raw), gmsh.cpp and ucd.cpp; validation in validate.cpp.
 #include "tetra/mesh/mesh_io.h"
 
 #include <fmt/format.h>
@@ -30,10 +30,7 @@ TetMesh readMesh(const std::filesystem::path& file, const LoadOptions& opt, Load
     const std::string ext = lowerExtension(file);
     if (!std::filesystem::exists(file) && ext != ".node" && ext != ".ele")
         throw InputError(FileLoc(name), "no such file");
-    if (opt.split != 5 && opt.split != 6)
-        throw InputError(
-            FileLoc(name),
-            fmt::format("split must be 5 or 6 tets per hexahedron, got {}", opt.split));
+    detail::checkSplit(opt.split, name);
     TetMesh mesh;
     if (ext == ".node" || ext == ".ele") {
         mesh = detail::readTetgen(file, opt, rep);

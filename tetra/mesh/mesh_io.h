@@ -1,4 +1,4 @@
-// Mesh readers and writers (issue 2, design.md §6) and load-time validation.
+// Mesh readers and writers (design.md §6) and load-time validation.
 // Every reader reports errors as InputError with file and line (text) or element / byte
 // offset (binary), the bad value and what was expected. Repairs are counted in LoadReport,
 // or are errors with `strict`.
@@ -73,7 +73,7 @@ TetMesh readRaw(const std::filesystem::path& file, const RawVolume& vol,
 // keeps field names in a "# attributes:" comment that readMesh understands).
 void writeMesh(const std::filesystem::path& file, const TetMesh& mesh);
 
-// Load-time validation (issue 2), in this order:
+// Load-time validation, in this order:
 //  * errors: NaN/Inf coordinates or scalars (element = point), vertex indices out of range;
 //  * duplicate points (closer than mergeTolerance x bounding-box diagonal) merged into the
 //    lowest-numbered one: tets renumbered, vertex order kept, merged points left unused;

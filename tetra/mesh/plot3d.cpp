@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "tetra/mesh/io_detail.h"
+#include "tetra/mesh/points.h"
 #include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra {
@@ -151,41 +152,28 @@ double qFunction(const std::string& fn, const double q[5], bool& known) {
     return 0.0;
 }
 
-}  // namespace
-
-TetMesh readPlot3d(const std::filesystem::path& xyz, const std::filesystem::path& q,
-                   const std::string& function, const LoadOptions& opt, LoadReport* report) {
-    LoadReport local;
-    LoadReport& rep = report ? *report : local;
-    rep = {};
-    const std::string xyzName = xyz.string();
-    if (opt.split != 5 && opt.split != 6)
-        throw InputError(
-            FileLoc(xyzName),
-            fmt::format("split must be 5 or 6 tets per hexahedron, got {}", opt.split));
+// The PLOT3D function to compute: `function`, else opt.field, else density; an error naming
+// `file` if it is not one of qFunction's names.
+std::string resolveFunction(const std::string& function, const LoadOptions& opt,
+                            const std::string& file) {
     std::string fn = function.empty() ? opt.field : function;
     if (fn.empty()) fn = "density";
-    {
-        bool known;
-        const double dummy[5] = {1, 0, 0, 0, 1};
-        qFunction(fn, dummy, known);
-        if (!known)
-            throw InputError(FileLoc(q.empty() ? xyzName : q.string()),
-                             fmt::format("unknown PLOT3D function '{}', expected density, "
-                                         "x_momentum, y_momentum, z_momentum, energy, "
-                                         "velocity_magnitude, pressure or mach",
-                                         fn));
-    }
+    bool known;
+    const double dummy[5] = {1, 0, 0, 0, 1};
+    qFunction(fn, dummy, known);
+    if (!known)
+        throw InputError(FileLoc(file), fmt::format("unknown PLOT3D function '{}', expected "
+                                                    "density, x_momentum, y_momentum, "
+                                                    "z_momentum, energy, velocity_magnitude, "
+                                                    "pressure or mach",
+                                                    fn));
+    return fn;
+}
 
-    const std::string b = detail::readFileBytes(xyz);
-    const Grid g = detectXyz(b, xyzName);
-    const GridDims d = g.layout.dims;
-    if (d.ni < 2 || d.nj < 2 || d.nk < 2)
-        throw InputError(FileLoc(xyzName), fmt::format("grid {} x {} x {}: a volume needs at "
-                                                       "least 2 points per axis",
-                                                       d.ni, d.nj, d.nk));
-    const size_t n = d.pointCount(), s = g.payload.realSize;
-    TetMesh mesh;
+// The grid points of the XYZ file (x, y, z blocks) into `mesh`; with IBLANK, which points
+// are blanked (IBLANK 0) into `blanked`.
+void readXyzPoints(const std::string& b, const Grid& g, TetMesh& mesh, std::vector<bool>& blanked) {
+    const size_t n = g.layout.dims.pointCount(), s = g.payload.realSize;
     mesh.x.resize(n);
     mesh.y.resize(n);
     mesh.z.resize(n);
@@ -196,100 +184,133 @@ TetMesh readPlot3d(const std::filesystem::path& xyz, const std::filesystem::path
         mesh.y[i] = real(p + (n + i) * s, s, big);
         mesh.z[i] = real(p + (2 * n + i) * s, s, big);
     }
-    std::vector<bool> blanked;
     if (g.payload.iblank) {
         const char* ib = p + 3 * n * s;
         blanked.resize(n);
         for (size_t i = 0; i < n; ++i) blanked[i] = load<int32_t>(ib + 4 * i, big) == 0;
     }
+}
 
-    if (!q.empty()) {
-        const std::string qb = detail::readFileBytes(q);
-        const std::string qName = q.string();
-        bool done = false;
-        for (bool qbig : {big, !big}) {
-            for (const Layout& l : headerCandidates(qb, qbig, qName)) {
-                if (l.dims.ni != d.ni || l.dims.nj != d.nj || l.dims.nk != d.nk) continue;
-                size_t qs = 0, at = 0;
-                if (l.records) {
-                    size_t hl, ql;
-                    if (!record(qb, l.payload, qbig, hl) || (hl != 16 && hl != 32)) continue;
-                    qs = hl / 4;
-                    const size_t qat = l.payload + 8 + hl;
-                    if (!record(qb, qat, qbig, ql) || ql != 5 * n * qs) continue;
-                    at = qat + 4;
-                } else {
-                    for (size_t cs : {size_t{4}, size_t{8}}) {  // smallest first, as for XYZ
-                        const size_t need = 4 * cs + 5 * n * cs;
-                        if (need <= qb.size() - l.payload && allZero(qb, l.payload + need)) {
-                            qs = cs;
-                            break;
-                        }
-                    }
-                    if (!qs) continue;
-                    at = l.payload + 4 * qs;
-                }
-                const char* qp = qb.data() + at;
-                std::vector<double> v(n);
-                for (size_t i = 0; i < n; ++i) {
-                    double qv[5];
-                    for (size_t k = 0; k < 5; ++k) {
-                        qv[k] = real(qp + (k * n + i) * qs, qs, qbig);
-                        if (!std::isfinite(qv[k]))
-                            throw InputError(
-                                FileLoc::elem(qName, "offset",
-                                              static_cast<int64_t>(at + (k * n + i) * qs)),
-                                fmt::format("Q{} of point {} is {}, expected a finite number", k, i,
-                                            qv[k]));
-                    }
-                    bool known;
-                    v[i] = qFunction(fn, qv, known);
-                }
-                mesh.setField(fn, std::move(v));
-                done = true;
-                break;
-            }
-            if (done) break;
-        }
-        if (!done) {
-            std::string hdr = "unreadable";
-            if (qb.size() >= 12)
-                hdr = fmt::format("{} x {} x {}", load<int32_t>(qb.data(), big),
-                                  load<int32_t>(qb.data() + 4, big),
-                                  load<int32_t>(qb.data() + 8, big));
-            throw InputError(FileLoc(qName),
-                             fmt::format("not a PLOT3D Q file for the {} x {} x {} grid of {}: "
-                                         "header reads {}; expected the grid dimensions, 4 "
-                                         "reals (fsmach, alpha, re, time) and 5 x {} reals "
-                                         "({} bytes as float32), file has {} bytes",
-                                         d.ni, d.nj, d.nk, xyz.filename().string(), hdr, n,
-                                         12 + 16 + 20 * n, qb.size()));
+// Where the Q array of a candidate header layout starts (`at`) and its real size (`qs`);
+// false if the layout does not fit the file.
+bool qPayload(const std::string& qb, const Layout& l, size_t n, size_t& qs, size_t& at) {
+    if (l.records) {
+        size_t hl, ql;
+        if (!record(qb, l.payload, l.big, hl) || (hl != 16 && hl != 32)) return false;
+        qs = hl / 4;
+        const size_t qat = l.payload + 8 + hl;
+        if (!record(qb, qat, l.big, ql) || ql != 5 * n * qs) return false;
+        at = qat + 4;
+        return true;
+    }
+    for (size_t cs : {size_t{4}, size_t{8}}) {  // smallest first, as for XYZ
+        const size_t need = 4 * cs + 5 * n * cs;
+        if (need <= qb.size() - l.payload && allZero(qb, l.payload + need)) {
+            qs = cs;
+            at = l.payload + 4 * qs;
+            return true;
         }
     }
+    return false;
+}
 
-    appendStructuredTets(mesh, d, opt.split);
-    if (!blanked.empty()) {
-        // appendStructuredTets emits `split` tets per cell, cells in i-fastest order.
-        TETRAST_CHECK_EQ(mesh.tetCount(), d.cellCount() * static_cast<size_t>(opt.split));
-        size_t kept = 0, cell = 0;
-        for (uint32_t k = 0; k + 1 < d.nk; ++k)
-            for (uint32_t j = 0; j + 1 < d.nj; ++j)
-                for (uint32_t i = 0; i + 1 < d.ni; ++i, ++cell) {
-                    bool blank = false;
-                    for (uint32_t c = 0; c < 8; ++c)
-                        blank =
-                            blank ||
+// The function `fn` of the Q file's Q[5][n] (reals of size qs at byte `at`) per point.
+std::vector<double> qValues(const std::string& qb, const std::string& qName, size_t n, size_t qs,
+                            size_t at, bool big, const std::string& fn) {
+    const char* qp = qb.data() + at;
+    std::vector<double> v(n);
+    for (size_t i = 0; i < n; ++i) {
+        double qv[5];
+        for (size_t k = 0; k < 5; ++k) {
+            qv[k] = real(qp + (k * n + i) * qs, qs, big);
+            if (!std::isfinite(qv[k]))
+                throw InputError(
+                    FileLoc::elem(qName, "offset", static_cast<int64_t>(at + (k * n + i) * qs)),
+                    fmt::format("Q{} of point {} is {}, expected a finite number", k, i, qv[k]));
+        }
+        bool known;
+        v[i] = qFunction(fn, qv, known);
+    }
+    return v;
+}
+
+// Reads the Q file for the grid `d` of `xyzName` (tried in the XYZ file's byte order first)
+// and sets `fn` as the mesh's field.
+void readQField(const std::filesystem::path& q, const GridDims& d, bool xyzBig,
+                const std::filesystem::path& xyz, const std::string& fn, TetMesh& mesh) {
+    const std::string qb = detail::readFileBytes(q);
+    const std::string qName = q.string();
+    const size_t n = d.pointCount();
+    for (bool qbig : {xyzBig, !xyzBig})
+        for (const Layout& l : headerCandidates(qb, qbig, qName)) {
+            if (l.dims.ni != d.ni || l.dims.nj != d.nj || l.dims.nk != d.nk) continue;
+            size_t qs = 0, at = 0;
+            if (!qPayload(qb, l, n, qs, at)) continue;
+            mesh.setField(fn, qValues(qb, qName, n, qs, at, qbig, fn));
+            return;
+        }
+    std::string hdr = "unreadable";
+    if (qb.size() >= 12)
+        hdr =
+            fmt::format("{} x {} x {}", load<int32_t>(qb.data(), xyzBig),
+                        load<int32_t>(qb.data() + 4, xyzBig), load<int32_t>(qb.data() + 8, xyzBig));
+    throw InputError(FileLoc(qName),
+                     fmt::format("not a PLOT3D Q file for the {} x {} x {} grid of {}: "
+                                 "header reads {}; expected the grid dimensions, 4 "
+                                 "reals (fsmach, alpha, re, time) and 5 x {} reals "
+                                 "({} bytes as float32), file has {} bytes",
+                                 d.ni, d.nj, d.nk, xyz.filename().string(), hdr, n,
+                                 12 + 16 + 20 * n, qb.size()));
+}
+
+// Drops the tets of every cell with a blanked corner (counted in cellsSkipped).
+// appendStructuredTets emits `split` tets per cell, cells in i-fastest order.
+void dropBlankedCells(TetMesh& mesh, const GridDims& d, const std::vector<bool>& blanked, int split,
+                      LoadReport& rep) {
+    const auto per = static_cast<size_t>(split);
+    TETRAST_CHECK_EQ(mesh.tetCount(), d.cellCount() * per);
+    size_t kept = 0, cell = 0;
+    for (uint32_t k = 0; k + 1 < d.nk; ++k)
+        for (uint32_t j = 0; j + 1 < d.nj; ++j)
+            for (uint32_t i = 0; i + 1 < d.ni; ++i, ++cell) {
+                bool blank = false;
+                for (uint32_t c = 0; c < 8; ++c)
+                    blank = blank ||
                             blanked[(i + (c & 1)) + size_t{d.ni} * ((j + ((c >> 1) & 1)) +
                                                                     size_t{d.nj} * (k + (c >> 2)))];
-                    if (blank) {
-                        ++rep.cellsSkipped;
-                        continue;
-                    }
-                    for (size_t t = 0; t < static_cast<size_t>(opt.split); ++t)
-                        mesh.tets[kept++] = mesh.tets[cell * static_cast<size_t>(opt.split) + t];
+                if (blank) {
+                    ++rep.cellsSkipped;
+                    continue;
                 }
-        mesh.tets.resize(kept);
-    }
+                for (size_t t = 0; t < per; ++t) mesh.tets[kept++] = mesh.tets[cell * per + t];
+            }
+    mesh.tets.resize(kept);
+}
+
+}  // namespace
+
+TetMesh readPlot3d(const std::filesystem::path& xyz, const std::filesystem::path& q,
+                   const std::string& function, const LoadOptions& opt, LoadReport* report) {
+    LoadReport local;
+    LoadReport& rep = report ? *report : local;
+    rep = {};
+    const std::string xyzName = xyz.string();
+    detail::checkSplit(opt.split, xyzName);
+    const std::string fn = resolveFunction(function, opt, q.empty() ? xyzName : q.string());
+
+    const std::string b = detail::readFileBytes(xyz);
+    const Grid g = detectXyz(b, xyzName);
+    const GridDims d = g.layout.dims;
+    if (d.ni < 2 || d.nj < 2 || d.nk < 2)
+        throw InputError(FileLoc(xyzName), fmt::format("grid {} x {} x {}: a volume needs at "
+                                                       "least 2 points per axis",
+                                                       d.ni, d.nj, d.nk));
+    TetMesh mesh;
+    std::vector<bool> blanked;
+    readXyzPoints(b, g, mesh, blanked);
+    if (!q.empty()) readQField(q, d, g.layout.big, xyz, fn, mesh);
+    appendStructuredTets(mesh, d, opt.split);
+    if (!blanked.empty()) dropBlankedCells(mesh, d, blanked, opt.split, rep);
     rep.tetsRead = mesh.tetCount();
     if (opt.validate) validateMesh(mesh, opt, rep, xyzName);
     return mesh;
@@ -342,10 +363,7 @@ TetMesh readRaw(const std::filesystem::path& file, const RawVolume& vol, const L
                                                     "at least 2 points per axis",
                                                     ni, nj, nk));
     const GridDims d{ni, nj, nk};
-    if (opt.split != 5 && opt.split != 6)
-        throw InputError(
-            FileLoc(name),
-            fmt::format("split must be 5 or 6 tets per hexahedron, got {}", opt.split));
+    detail::checkSplit(opt.split, name);
     if (d.pointCount() > size_t{kNoTet})
         throw InputError(FileLoc(name), "raw volume dims exceed the 32-bit index range");
     for (int a = 0; a < 3; ++a)
@@ -368,46 +386,40 @@ TetMesh readRaw(const std::filesystem::path& file, const RawVolume& vol, const L
                                                     "{}",
                                                     n * s, ni, nj, nk, kTypeName[ti], b.size()));
     TetMesh mesh;
-    mesh.x.resize(n);
-    mesh.y.resize(n);
-    mesh.z.resize(n);
+    setRectilinearPoints(mesh, uniformAxis(vol.origin[0], vol.spacing[0], ni),
+                         uniformAxis(vol.origin[1], vol.spacing[1], nj),
+                         uniformAxis(vol.origin[2], vol.spacing[2], nk));
     std::vector<double> v(n);
-    size_t p = 0;
     const bool big = vol.bigEndian;
-    for (uint32_t k = 0; k < nk; ++k)
-        for (uint32_t j = 0; j < nj; ++j)
-            for (uint32_t i = 0; i < ni; ++i, ++p) {
-                mesh.x[p] = vol.origin[0] + vol.spacing[0] * static_cast<double>(i);
-                mesh.y[p] = vol.origin[1] + vol.spacing[1] * static_cast<double>(j);
-                mesh.z[p] = vol.origin[2] + vol.spacing[2] * static_cast<double>(k);
-                const char* q = b.data() + p * s;
-                switch (vol.type) {
-                    case RawType::Uint8:
-                        v[p] = static_cast<unsigned char>(*q);
-                        break;
-                    case RawType::Int8:
-                        v[p] = static_cast<signed char>(*q);
-                        break;
-                    case RawType::Uint16:
-                        v[p] = load<uint16_t>(q, big);
-                        break;
-                    case RawType::Int16:
-                        v[p] = load<int16_t>(q, big);
-                        break;
-                    case RawType::Uint32:
-                        v[p] = load<uint32_t>(q, big);
-                        break;
-                    case RawType::Int32:
-                        v[p] = load<int32_t>(q, big);
-                        break;
-                    case RawType::Float32:
-                        v[p] = static_cast<double>(load<float>(q, big));
-                        break;
-                    case RawType::Float64:
-                        v[p] = load<double>(q, big);
-                        break;
-                }
-            }
+    for (size_t p = 0; p < n; ++p) {
+        const char* q = b.data() + p * s;
+        switch (vol.type) {
+            case RawType::Uint8:
+                v[p] = static_cast<unsigned char>(*q);
+                break;
+            case RawType::Int8:
+                v[p] = static_cast<signed char>(*q);
+                break;
+            case RawType::Uint16:
+                v[p] = load<uint16_t>(q, big);
+                break;
+            case RawType::Int16:
+                v[p] = load<int16_t>(q, big);
+                break;
+            case RawType::Uint32:
+                v[p] = load<uint32_t>(q, big);
+                break;
+            case RawType::Int32:
+                v[p] = load<int32_t>(q, big);
+                break;
+            case RawType::Float32:
+                v[p] = static_cast<double>(load<float>(q, big));
+                break;
+            case RawType::Float64:
+                v[p] = load<double>(q, big);
+                break;
+        }
+    }
     mesh.setField("scalars", std::move(v));
     appendStructuredTets(mesh, d, opt.split);
     rep.tetsRead = mesh.tetCount();

@@ -1,3 +1,5 @@
+// Structured grids split into tetrahedra (tetra/mesh/structured.h): the 5- and 6-tet
+// hexahedron splits, their application to a whole grid, and regular grids.
 #include "tetra/mesh/structured.h"
 
 #include <utility>

@@ -259,12 +259,22 @@ SurfaceMesh readOff(const fs::path& file) {
     return s;
 }
 
-SurfaceMesh readPly(const fs::path& file) {
-    const std::string name = file.string();
-    const std::string data = readAll(file);
-    // Header: lines up to "end_header".
-    size_t pos = 0;
-    int64_t line = 0;
+namespace {
+
+enum class PlyFormat { Ascii, BinLE, BinBE };
+
+struct PlyHeader {
+    PlyFormat format = PlyFormat::Ascii;
+    std::vector<PlyElement> elems;
+    size_t bodyAt = 0;  // first byte after the end_header line
+    int64_t lines = 0;  // lines of the header, end_header included
+};
+
+// The header: lines from "ply" up to "end_header" (format, element, property, comments).
+PlyHeader readPlyHeader(const std::string& data, const std::string& name) {
+    PlyHeader h;
+    size_t& pos = h.bodyAt;
+    int64_t& line = h.lines;
     auto nextLine = [&](std::string& out) {
         if (pos >= data.size()) return false;
         size_t e = data.find('\n', pos);
@@ -283,9 +293,7 @@ SurfaceMesh readPly(const fs::path& file) {
         line = 1;
         failLine("expected the magic line 'ply'");
     }
-    enum class Fmt { Ascii, BinLE, BinBE } fmtKind = Fmt::Ascii;
     bool haveFormat = false, ended = false;
-    std::vector<PlyElement> elems;
     while (nextLine(l)) {
         std::istringstream ls(l);
         std::string kw;
@@ -299,11 +307,11 @@ SurfaceMesh readPly(const fs::path& file) {
             std::string f, ver;
             ls >> f >> ver;
             if (f == "ascii")
-                fmtKind = Fmt::Ascii;
+                h.format = PlyFormat::Ascii;
             else if (f == "binary_little_endian")
-                fmtKind = Fmt::BinLE;
+                h.format = PlyFormat::BinLE;
             else if (f == "binary_big_endian")
-                fmtKind = Fmt::BinBE;
+                h.format = PlyFormat::BinBE;
             else
                 failLine(
                     fmt::format("unknown PLY format '{}' (expected ascii, "
@@ -319,9 +327,9 @@ SurfaceMesh readPly(const fs::path& file) {
                 failLine("expected 'element NAME COUNT' with COUNT >= 0");
             e.count = static_cast<uint64_t>(c);
             e.line = line;
-            elems.push_back(e);
+            h.elems.push_back(e);
         } else if (kw == "property") {
-            if (elems.empty()) failLine("property before any element");
+            if (h.elems.empty()) failLine("property before any element");
             PlyProperty p;
             std::string t1;
             ls >> t1;
@@ -337,102 +345,119 @@ SurfaceMesh readPly(const fs::path& file) {
                 if (!plyType(t1, p.type)) failLine(fmt::format("unknown property type '{}'", t1));
             }
             if (p.name.empty()) failLine("property without a name");
-            elems.back().props.push_back(p);
+            h.elems.back().props.push_back(p);
         } else {
             failLine(fmt::format("unknown header keyword '{}'", kw));
         }
     }
     if (!ended) failLine("header has no 'end_header' line");
     if (!haveFormat) failLine("header has no 'format' line");
+    return h;
+}
 
+// The elements and properties a surface is built from: the vertex element with its x, y, z
+// properties and the face element with its vertex index list.
+struct PlyRoles {
     const PlyElement* vertexEl = nullptr;
     const PlyElement* faceEl = nullptr;
-    for (const auto& e : elems) {
-        if (e.name == "vertex") vertexEl = &e;
-        if (e.name == "face") faceEl = &e;
-    }
-    if (!vertexEl || !faceEl)
-        throw InputError(FileLoc(name), "PLY needs a 'vertex' and a 'face' element");
     int ix = -1, iy = -1, iz = -1, ifc = -1;
-    for (size_t k = 0; k < vertexEl->props.size(); ++k) {
-        const auto& p = vertexEl->props[k];
-        if (p.list) continue;
-        if (p.name == "x") ix = static_cast<int>(k);
-        if (p.name == "y") iy = static_cast<int>(k);
-        if (p.name == "z") iz = static_cast<int>(k);
+};
+
+PlyRoles plyRoles(const std::vector<PlyElement>& elems, const std::string& name) {
+    PlyRoles r;
+    for (const auto& e : elems) {
+        if (e.name == "vertex") r.vertexEl = &e;
+        if (e.name == "face") r.faceEl = &e;
     }
-    for (size_t k = 0; k < faceEl->props.size(); ++k) {
-        const auto& p = faceEl->props[k];
+    if (!r.vertexEl || !r.faceEl)
+        throw InputError(FileLoc(name), "PLY needs a 'vertex' and a 'face' element");
+    for (size_t k = 0; k < r.vertexEl->props.size(); ++k) {
+        const auto& p = r.vertexEl->props[k];
+        if (p.list) continue;
+        if (p.name == "x") r.ix = static_cast<int>(k);
+        if (p.name == "y") r.iy = static_cast<int>(k);
+        if (p.name == "z") r.iz = static_cast<int>(k);
+    }
+    for (size_t k = 0; k < r.faceEl->props.size(); ++k) {
+        const auto& p = r.faceEl->props[k];
         if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
-            ifc = static_cast<int>(k);
+            r.ifc = static_cast<int>(k);
             if (!plyIsInteger(p.type))
-                throw InputError(FileLoc::at(name, faceEl->line), "face indices must be integers");
+                throw InputError(FileLoc::at(name, r.faceEl->line),
+                                 "face indices must be integers");
         }
     }
-    if (ix < 0 || iy < 0 || iz < 0)
-        throw InputError(FileLoc::at(name, vertexEl->line), "vertex element needs x, y and z");
-    if (ifc < 0)
-        throw InputError(FileLoc::at(name, faceEl->line),
+    if (r.ix < 0 || r.iy < 0 || r.iz < 0)
+        throw InputError(FileLoc::at(name, r.vertexEl->line), "vertex element needs x, y and z");
+    if (r.ifc < 0)
+        throw InputError(FileLoc::at(name, r.faceEl->line),
                          "face element needs a list property vertex_indices");
-    if (vertexEl->count > (1u << 31) || faceEl->count > (1u << 31))
+    if (r.vertexEl->count > (1u << 31) || r.faceEl->count > (1u << 31))
         throw InputError(FileLoc(name), "too many vertices or faces");
+    return r;
+}
 
+// Sets coordinate k of a vertex if property k is x, y or z.
+void setPlyCoordinate(const PlyRoles& r, size_t k, double v, glm::dvec3& p) {
+    if (static_cast<int>(k) == r.ix) p.x = v;
+    if (static_cast<int>(k) == r.iy) p.y = v;
+    if (static_cast<int>(k) == r.iz) p.z = v;
+}
+
+// The body of an ASCII PLY; messages add the header length to the body's line numbers.
+SurfaceMesh readPlyAscii(const std::string& data, const PlyHeader& h, const PlyRoles& r,
+                         const std::string& name) {
     SurfaceMesh s;
-    const size_t nv = static_cast<size_t>(vertexEl->count);
-    if (fmtKind == Fmt::Ascii) {
-        // A cursor over the body; messages add the header length to its line numbers.
-        Tokens b(std::string_view(data).substr(pos), name, 0);
-        const int64_t headerLines = line;
-        auto relocate = [&](const InputError& e) {
-            const int64_t ln = e.loc().line.value_or(0) + headerLines;
-            return InputError(FileLoc::at(name, ln), e.message());
-        };
-        try {
-            for (const auto& e : elems) {
-                for (uint64_t i = 0; i < e.count; ++i) {
-                    const std::string what = fmt::format("{} {} of {}", e.name, i, e.count);
-                    glm::dvec3 p{0.0};
-                    std::vector<uint32_t> f;
-                    for (size_t k = 0; k < e.props.size(); ++k) {
-                        const auto& pr = e.props[k];
-                        if (pr.list) {
-                            const int64_t n = b.integer(what + " list count");
-                            if (n < 0 || n > (1 << 20)) b.fail(fmt::format("bad list count {}", n));
-                            for (int64_t q = 0; q < n; ++q) {
-                                if (&e == faceEl && static_cast<int>(k) == ifc)
-                                    f.push_back(checkIndex(b, b.integer(what), nv, "vertex"));
-                                else
-                                    b.real(what);
-                            }
-                        } else {
-                            const double v = plyIsInteger(pr.type)
-                                                 ? static_cast<double>(b.integer(what))
-                                                 : b.real(what);
-                            if (&e == vertexEl) {
-                                if (static_cast<int>(k) == ix) p.x = v;
-                                if (static_cast<int>(k) == iy) p.y = v;
-                                if (static_cast<int>(k) == iz) p.z = v;
-                            }
+    const size_t nv = static_cast<size_t>(r.vertexEl->count);
+    Tokens b(std::string_view(data).substr(h.bodyAt), name, 0);
+    try {
+        for (const auto& e : h.elems) {
+            for (uint64_t i = 0; i < e.count; ++i) {
+                const std::string what = fmt::format("{} {} of {}", e.name, i, e.count);
+                glm::dvec3 p{0.0};
+                std::vector<uint32_t> f;
+                for (size_t k = 0; k < e.props.size(); ++k) {
+                    const auto& pr = e.props[k];
+                    if (pr.list) {
+                        const int64_t n = b.integer(what + " list count");
+                        if (n < 0 || n > (1 << 20)) b.fail(fmt::format("bad list count {}", n));
+                        for (int64_t q = 0; q < n; ++q) {
+                            if (&e == r.faceEl && static_cast<int>(k) == r.ifc)
+                                f.push_back(checkIndex(b, b.integer(what), nv, "vertex"));
+                            else
+                                b.real(what);
                         }
-                    }
-                    if (&e == vertexEl) s.points.push_back(p);
-                    if (&e == faceEl) {
-                        if (f.size() < 3)
-                            b.fail(fmt::format("face {} has {} vertices (need at least 3)", i,
-                                               f.size()));
-                        s.faces.push_back(std::move(f));
+                    } else {
+                        const double v = plyIsInteger(pr.type)
+                                             ? static_cast<double>(b.integer(what))
+                                             : b.real(what);
+                        if (&e == r.vertexEl) setPlyCoordinate(r, k, v, p);
                     }
                 }
+                if (&e == r.vertexEl) s.points.push_back(p);
+                if (&e == r.faceEl) {
+                    if (f.size() < 3)
+                        b.fail(
+                            fmt::format("face {} has {} vertices (need at least 3)", i, f.size()));
+                    s.faces.push_back(std::move(f));
+                }
             }
-        } catch (const InputError& e) {
-            throw relocate(e);
         }
-        return s;
+    } catch (const InputError& e) {
+        const int64_t ln = e.loc().line.value_or(0) + h.lines;
+        throw InputError(FileLoc::at(name, ln), e.message());
     }
-    // Binary.
-    const bool be = fmtKind == Fmt::BinBE;
+    return s;
+}
+
+// The body of a binary PLY (either byte order); messages give byte offsets.
+SurfaceMesh readPlyBinary(const std::string& data, const PlyHeader& h, const PlyRoles& r,
+                          const std::string& name) {
+    SurfaceMesh s;
+    const size_t nv = static_cast<size_t>(r.vertexEl->count);
+    const bool be = h.format == PlyFormat::BinBE;
     const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
-    size_t off = pos;
+    size_t off = h.bodyAt;
     auto need = [&](size_t n, const std::string& what) {
         if (off + n > data.size())
             throw InputError(FileLoc(name),
@@ -440,7 +465,7 @@ SurfaceMesh readPly(const fs::path& file) {
                                          "{})",
                                          off, what, n, data.size() - off));
     };
-    for (const auto& e : elems) {
+    for (const auto& e : h.elems) {
         for (uint64_t i = 0; i < e.count; ++i) {
             glm::dvec3 p{0.0};
             std::vector<uint32_t> f;
@@ -459,7 +484,7 @@ SurfaceMesh readPly(const fs::path& file) {
                     need(n * plySize(pr.type), what);
                     for (size_t q = 0; q < n; ++q) {
                         const double v = plyDecode(bytes + off, pr.type, be);
-                        if (&e == faceEl && static_cast<int>(k) == ifc) {
+                        if (&e == r.faceEl && static_cast<int>(k) == r.ifc) {
                             if (v < 0 || v >= static_cast<double>(nv))
                                 throw InputError(
                                     FileLoc(name),
@@ -472,21 +497,19 @@ SurfaceMesh readPly(const fs::path& file) {
                 } else {
                     need(plySize(pr.type), what);
                     const double v = plyDecode(bytes + off, pr.type, be);
-                    if (&e == vertexEl) {
+                    if (&e == r.vertexEl) {
                         if (!std::isfinite(v))
                             throw InputError(FileLoc(name),
                                              fmt::format("byte {}: {}: coordinate is {} (expected "
                                                          "a finite number)",
                                                          off, what, v));
-                        if (static_cast<int>(k) == ix) p.x = v;
-                        if (static_cast<int>(k) == iy) p.y = v;
-                        if (static_cast<int>(k) == iz) p.z = v;
+                        setPlyCoordinate(r, k, v, p);
                     }
                     off += plySize(pr.type);
                 }
             }
-            if (&e == vertexEl) s.points.push_back(p);
-            if (&e == faceEl) {
+            if (&e == r.vertexEl) s.points.push_back(p);
+            if (&e == r.faceEl) {
                 if (f.size() < 3)
                     throw InputError(
                         FileLoc(name),
@@ -496,6 +519,17 @@ SurfaceMesh readPly(const fs::path& file) {
         }
     }
     return s;
+}
+
+}  // namespace
+
+SurfaceMesh readPly(const fs::path& file) {
+    const std::string name = file.string();
+    const std::string data = readAll(file);
+    const PlyHeader h = readPlyHeader(data, name);
+    const PlyRoles r = plyRoles(h.elems, name);
+    return h.format == PlyFormat::Ascii ? readPlyAscii(data, h, r, name)
+                                        : readPlyBinary(data, h, r, name);
 }
 
 SurfaceMesh readStl(const fs::path& file) {

@@ -1,4 +1,4 @@
-// Closed-surface readers for TetGen input (issue 2): Object File Format (.off, ASCII),
+// Closed-surface readers for TetGen input: Object File Format (.off, ASCII),
 // Stanford PLY (.ply: ascii, binary_little_endian, binary_big_endian; vertex x/y/z of any
 // numeric type, face vertex_indices / vertex_index lists; other elements and properties
 // skipped) and STL (.stl, ASCII and binary; binary is told apart by its exact size

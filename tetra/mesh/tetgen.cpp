@@ -82,10 +82,7 @@ TetMesh readTetgen(const std::filesystem::path& file, const LoadOptions&, LoadRe
         mesh.z.resize(np);
         std::vector<std::vector<double>> attr(static_cast<size_t>(nattr), std::vector<double>(np));
         for (size_t i = 0; i < np; ++i) {
-            if (!c.skipSpace())
-                c.failAt(c.line(), fmt::format("unexpected end of file: {} of the {} points "
-                                               "declared at line {} were found",
-                                               i, np, headerLine));
+            c.expectItem(i, np, "points", headerLine);
             const int64_t idx = c.integer("point index");
             if (i == 0) {
                 if (idx != 0 && idx != 1)
@@ -133,10 +130,7 @@ TetMesh readTetgen(const std::filesystem::path& file, const LoadOptions&, LoadRe
         mesh.tets.resize(nt);
         int64_t first = 0;
         for (size_t t = 0; t < nt; ++t) {
-            if (!c.skipSpace())
-                c.failAt(c.line(), fmt::format("unexpected end of file: {} of the {} tets "
-                                               "declared at line {} were found",
-                                               t, nt, headerLine));
+            c.expectItem(t, nt, "tets", headerLine);
             const int64_t idx = c.integer("tet index");
             if (t == 0)
                 first = idx;

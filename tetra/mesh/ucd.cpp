@@ -39,10 +39,7 @@ TetMesh readAvsUcd(const std::filesystem::path& file, const LoadOptions&, LoadRe
         return it->second;
     };
     for (int64_t e = 0; e < nc; ++e) {
-        if (!c.skipSpace())
-            c.failAt(c.line(), fmt::format("unexpected end of file: {} of the {} cells declared "
-                                           "at line {} were found",
-                                           e, nc, headerLine));
+        c.expectItem(static_cast<size_t>(e), static_cast<size_t>(nc), "cells", headerLine);
         const int64_t id = c.integer("cell id");
         c.integer("material id");
         const std::string_view type = c.token("cell type");

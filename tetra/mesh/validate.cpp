@@ -1,10 +1,10 @@
-// Load-time mesh validation (issue 2, tetra/mesh_io.h validateMesh): every problem is either
+// Load-time mesh validation (tetra/mesh/mesh_io.h validateMesh): every problem is either
 // an error or a counted repair, and `strict` turns each repair into an error.
 //
 // Order: sizes → finite coordinates and scalars → index range → duplicate-point merge →
 // zero-volume removal and inversion repair → faces shared by more than two tets.
 //
-// Tolerances (documented in mesh_io.h):
+// Tolerances (documented in tetra/mesh/mesh_io.h):
 //  * duplicates: points closer than mergeTolerance × (bounding-box diagonal) are merged into
 //    the lowest-numbered one (found with a hash grid, O(n)); vertex order is kept, merged
 //    points stay as unused vertices and keep their scalars; the tets are renumbered.

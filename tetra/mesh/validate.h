@@ -1,5 +1,5 @@
-// Pieces of load-time validation (tetra/validate.cpp) exposed for tests and tools; the
-// whole check is tetra::validateMesh in mesh_io.h.
+// Pieces of load-time validation (tetra/mesh/validate.cpp) exposed for tests and tools; the
+// whole check is tetra::validateMesh in tetra/mesh/mesh_io.h.
 #pragma once
 
 #include <cstdint>

@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "tetra/mesh/io_detail.h"
+#include "tetra/mesh/points.h"
 #include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra::detail {
@@ -297,6 +298,19 @@ class VtkReader {
     void values(const DataType& t, size_t n, std::vector<double>& out, std::string_view what,
                 bool checkFinite);
     void indices(const DataType& t, size_t n, std::vector<int64_t>& out, std::string_view what);
+    // The ASCII form of values (T = double) and indices (T = int64_t).
+    template <typename T>
+    void asciiValues(size_t n, std::vector<T>& out, std::string_view what, bool checkFinite);
+    // Header steps: the "# vtk" line, title, ASCII/BINARY and DATASET type.
+    void readHeader();
+    // One keyword of the dataset body.
+    void readKeyword(std::string_view kw);
+    void readDataSection(std::string_view kw);
+    void skipDatasetField();
+    void readDimensions();
+    void readSpacing(std::string_view kw);
+    void readPoints();
+    void readRectilinearAxis(std::string_view kw);
     size_t count(std::string_view what, int64_t max = int64_t{kNoTet});
     void requirePoints(std::string_view kw);
     void readCells();
@@ -305,6 +319,7 @@ class VtkReader {
     void readField(Section s);
     void skipMetadata();
     void addPointField(const std::string& name, size_t ncomp, const std::vector<double>& v);
+    void buildStructured();
     void buildUnstructured();
     std::string name() { return decodeName(c_.token("array name")); }
 
@@ -314,6 +329,9 @@ class VtkReader {
     LoadReport& report_;
     bool binary_ = false;
     std::string dataset_;
+    bool structured_ = false;  // any dataset but UNSTRUCTURED_GRID
+    int64_t datasetLine_ = 0;
+    Section section_ = Section::Geometry;
     TetMesh mesh_;
     bool havePoints_ = false;
     size_t npoints_ = 0;
@@ -353,26 +371,36 @@ size_t VtkReader::count(std::string_view what, int64_t max) {
     return static_cast<size_t>(n);
 }
 
-void VtkReader::values(const DataType& t, size_t n, std::vector<double>& out, std::string_view what,
-                       bool checkFinite) {
-    if (!binary_) {
-        c_.requireRoom(n, 2, "values of " + std::string(what));
-        out.resize(n);
-        for (size_t i = 0; i < n; ++i) {
-            if (!c_.skipSpace())
-                c_.failAt(c_.line(), fmt::format("unexpected end of file: {} of {} values of {} "
-                                                 "were found",
-                                                 i, n, what));
-            const std::string_view tok = c_.token(what);
-            if (!parseReal(tok, out[i]))
-                c_.fail(fmt::format("expected value {} of {} of {} (a number), found {}", i + 1, n,
-                                    what, quote(tok)));
+template <typename T>
+void VtkReader::asciiValues(size_t n, std::vector<T>& out, std::string_view what,
+                            bool checkFinite) {
+    constexpr bool kReal = std::is_same_v<T, double>;
+    c_.requireRoom(n, 2, "values of " + std::string(what));
+    out.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        if (!c_.skipSpace())
+            c_.failAt(c_.line(), fmt::format("unexpected end of file: {} of {} values of {} "
+                                             "were found",
+                                             i, n, what));
+        const std::string_view tok = c_.token(what);
+        bool ok;
+        if constexpr (kReal)
+            ok = parseReal(tok, out[i]);
+        else
+            ok = parseInteger(tok, out[i]);
+        if (!ok)
+            c_.fail(fmt::format("expected value {} of {} of {} ({}), found {}", i + 1, n, what,
+                                kReal ? "a number" : "an integer", quote(tok)));
+        if constexpr (kReal)
             if (checkFinite && !std::isfinite(out[i]))
                 c_.fail(fmt::format("value {} of {} of {} is {}, expected a finite number", i + 1,
                                     n, what, quote(tok)));
-        }
-        return;
     }
+}
+
+void VtkReader::values(const DataType& t, size_t n, std::vector<double>& out, std::string_view what,
+                       bool checkFinite) {
+    if (!binary_) return asciiValues(n, out, what, checkFinite);
     c_.startBinary();
     const size_t start = c_.offset();
     if (t.kind == Kind::Bit) {
@@ -396,21 +424,7 @@ void VtkReader::values(const DataType& t, size_t n, std::vector<double>& out, st
 
 void VtkReader::indices(const DataType& t, size_t n, std::vector<int64_t>& out,
                         std::string_view what) {
-    if (!binary_) {
-        c_.requireRoom(n, 2, "values of " + std::string(what));
-        out.resize(n);
-        for (size_t i = 0; i < n; ++i) {
-            if (!c_.skipSpace())
-                c_.failAt(c_.line(), fmt::format("unexpected end of file: {} of {} values of {} "
-                                                 "were found",
-                                                 i, n, what));
-            const std::string_view tok = c_.token(what);
-            if (!parseInteger(tok, out[i]))
-                c_.fail(fmt::format("expected value {} of {} of {} (an integer), found {}", i + 1,
-                                    n, what, quote(tok)));
-        }
-        return;
-    }
+    if (!binary_) return asciiValues(n, out, what, false);
     if (t.kind == Kind::Bit) c_.fail("bit arrays cannot hold " + std::string(what));
     c_.startBinary();
     const char* p = c_.binary(n * t.size, what);
@@ -427,11 +441,7 @@ void VtkReader::requirePoints(std::string_view kw) {
 }
 
 void VtkReader::addPointField(const std::string& name, size_t ncomp, const std::vector<double>& v) {
-    for (size_t k = 0; k < ncomp; ++k) {
-        std::vector<double> f(npoints_);
-        for (size_t i = 0; i < npoints_; ++i) f[i] = v[i * ncomp + k];
-        mesh_.fields.push_back({ncomp == 1 ? name : fmt::format("{}_{}", name, k), std::move(f)});
-    }
+    appendComponentFields(mesh_, name, ncomp, npoints_, v);
 }
 
 void VtkReader::skipMetadata() {
@@ -569,10 +579,7 @@ void VtkReader::readCells() {
     conn_.reserve(size);
     if (!binary_) {
         for (size_t i = 0; i < n; ++i) {
-            if (!c_.skipSpace())
-                c_.failAt(c_.line(), fmt::format("unexpected end of file: {} of the {} cells "
-                                                 "declared at line {} were found",
-                                                 i, n, cellsLine_));
+            c_.expectItem(i, n, "cells", cellsLine_);
             cellLoc_[i] = c_.line();
             const int64_t np = c_.integer("number of points in the cell");
             if (np < 0 || static_cast<size_t>(np) + 1 > size - conn_.size() - i)
@@ -637,7 +644,7 @@ void VtkReader::buildUnstructured() {
     appendVtkCells(mesh_, types_, offsets_, conn_, npoints_, report_, where);
 }
 
-TetMesh VtkReader::read() {
+void VtkReader::readHeader() {
     const std::string_view head = c_.restOfLine();
     if (head.size() < 14 || !iequals(head.substr(0, 5), "# vtk"))
         c_.failAt(1, fmt::format("not a legacy VTK file: expected '# vtk DataFile Version x.x', "
@@ -654,7 +661,7 @@ TetMesh VtkReader::read() {
         c_.fail("expected DATASET after the file format line");
     dataset_ = std::string(c_.token("dataset type"));
     for (char& ch : dataset_) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    const int64_t datasetLine = c_.tokenLine();
+    datasetLine_ = c_.tokenLine();
     if (dataset_ == "POLYDATA")
         c_.fail(
             "POLYDATA holds surfaces, not volume cells; expected UNSTRUCTURED_GRID, "
@@ -665,151 +672,156 @@ TetMesh VtkReader::read() {
             fmt::format("unknown dataset {}, expected UNSTRUCTURED_GRID, STRUCTURED_POINTS, "
                         "STRUCTURED_GRID or RECTILINEAR_GRID",
                         quote(dataset_)));
-    const bool structured = dataset_ != "UNSTRUCTURED_GRID";
+    structured_ = dataset_ != "UNSTRUCTURED_GRID";
+}
 
-    Section section = Section::Geometry;
-    while (c_.skipSpace()) {
-        const std::string_view kw = c_.token("keyword");
-        if (iequals(kw, "POINT_DATA") || iequals(kw, "CELL_DATA")) {
-            const bool pd = iequals(kw, "POINT_DATA");
-            const int64_t line = c_.tokenLine();
-            const size_t n = count("number of values");
-            if (pd) {
-                requirePoints(kw);
-                if (n != npoints_)
-                    c_.failAt(line, fmt::format("POINT_DATA {}, expected {} (the number of "
-                                                "points)",
-                                                n, npoints_));
-                section = Section::Point;
-            } else {
-                if (structured && haveDims_) ncells_ = dims_.cellCount();
-                if (n != ncells_)
-                    c_.failAt(line, fmt::format("CELL_DATA {}, expected {} (the number of cells)",
-                                                n, ncells_));
-                section = Section::Cell;
-            }
-        } else if (iequals(kw, "METADATA")) {
-            skipMetadata();
-        } else if (section != Section::Geometry ||
-                   (iequals(kw, "FIELD") && section == Section::Geometry)) {
-            if (section == Section::Geometry) {
-                // Dataset-level field data (e.g. TIME): parsed and dropped.
-                c_.token("field name");
-                const size_t narrays = count("number of field arrays", 100000);
-                for (size_t a = 0; a < narrays; ++a) {
-                    const std::string an = name();
-                    if (an == "NULL_ARRAY") continue;
-                    const size_t nc = count("number of components", 1 << 20);
-                    const size_t nt = count("number of tuples");
-                    values(dataType(c_.token("data type")), nc * nt, scratch_, "field data", false);
-                }
-            } else {
-                readAttribute(kw, section);
-            }
-        } else if (iequals(kw, "DIMENSIONS") && structured) {
-            const int64_t line = c_.tokenLine();
-            const size_t ni = count("DIMENSIONS ni"), nj = count("DIMENSIONS nj"),
-                         nk = count("DIMENSIONS nk");
-            if (ni < 2 || nj < 2 || nk < 2)
-                c_.failAt(line, fmt::format("DIMENSIONS {} {} {}: a volume needs at least 2 "
-                                            "points per axis",
-                                            ni, nj, nk));
-            if (ni * nj * nk > size_t{kNoTet})
-                c_.failAt(line, fmt::format("DIMENSIONS {} {} {} exceed the 32-bit index range", ni,
-                                            nj, nk));
-            dims_ = {static_cast<uint32_t>(ni), static_cast<uint32_t>(nj),
-                     static_cast<uint32_t>(nk)};
-            haveDims_ = true;
-            if (dataset_ == "STRUCTURED_POINTS" || dataset_ == "RECTILINEAR_GRID") {
-                havePoints_ = true;
-                npoints_ = dims_.pointCount();
-            }
-        } else if (iequals(kw, "ORIGIN") && dataset_ == "STRUCTURED_POINTS") {
-            origin_ = {c_.finiteReal("ORIGIN x"), c_.finiteReal("ORIGIN y"),
-                       c_.finiteReal("ORIGIN z")};
-        } else if ((iequals(kw, "SPACING") || iequals(kw, "ASPECT_RATIO")) &&
-                   dataset_ == "STRUCTURED_POINTS") {
-            for (int a = 0; a < 3; ++a) {
-                spacing_[a] = c_.finiteReal("spacing");
-                if (spacing_[a] == 0.0)
-                    c_.fail(fmt::format("{} component {} is 0, expected a nonzero spacing", kw, a));
-            }
-        } else if (iequals(kw, "POINTS") && dataset_ != "STRUCTURED_POINTS" &&
-                   dataset_ != "RECTILINEAR_GRID") {
-            const int64_t line = c_.tokenLine();
-            npoints_ = count("number of points");
-            const DataType t = dataType(c_.token("data type"));
-            values(t, 3 * npoints_, scratch_, "point coordinates", true);
-            mesh_.x.resize(npoints_);
-            mesh_.y.resize(npoints_);
-            mesh_.z.resize(npoints_);
-            for (size_t i = 0; i < npoints_; ++i) {
-                mesh_.x[i] = scratch_[3 * i];
-                mesh_.y[i] = scratch_[3 * i + 1];
-                mesh_.z[i] = scratch_[3 * i + 2];
-            }
-            havePoints_ = true;
-            if (haveDims_ && npoints_ != dims_.pointCount())
-                c_.failAt(line,
-                          fmt::format("POINTS {}, expected {} = {} x {} x {} (DIMENSIONS)",
-                                      npoints_, dims_.pointCount(), dims_.ni, dims_.nj, dims_.nk));
-        } else if (dataset_ == "RECTILINEAR_GRID" &&
-                   (iequals(kw, "X_COORDINATES") || iequals(kw, "Y_COORDINATES") ||
-                    iequals(kw, "Z_COORDINATES"))) {
-            const int axis = std::toupper(static_cast<unsigned char>(kw[0])) - 'X';
-            const int64_t line = c_.tokenLine();
-            const size_t n = count("number of coordinates");
-            const uint32_t want = axis == 0 ? dims_.ni : axis == 1 ? dims_.nj : dims_.nk;
-            if (!haveDims_ || n != want)
-                c_.failAt(line, fmt::format("{} {}, expected {} (DIMENSIONS)", kw, n, want));
-            values(dataType(c_.token("data type")), n, rect_[axis], std::string(kw), true);
-            haveRect_[axis] = true;
-        } else if (iequals(kw, "CELLS") && !structured) {
-            readCells();
-        } else if (iequals(kw, "CELL_TYPES") && !structured) {
-            readCellTypes();
-        } else {
-            c_.fail(fmt::format("unexpected keyword {} in a {} dataset", quote(kw), dataset_));
-        }
-    }
-
-    if (structured) {
-        if (!haveDims_) c_.failAt(datasetLine, dataset_ + " without DIMENSIONS");
-        if (dataset_ == "STRUCTURED_GRID" && !havePoints_)
-            c_.failAt(datasetLine, "STRUCTURED_GRID without POINTS");
-        if (dataset_ == "STRUCTURED_POINTS" || dataset_ == "RECTILINEAR_GRID") {
-            if (dataset_ == "RECTILINEAR_GRID")
-                for (int a = 0; a < 3; ++a)
-                    if (!haveRect_[a])
-                        c_.failAt(datasetLine,
-                                  fmt::format("RECTILINEAR_GRID without {}_COORDINATES",
-                                              static_cast<char>('X' + a)));
-            mesh_.x.resize(npoints_);
-            mesh_.y.resize(npoints_);
-            mesh_.z.resize(npoints_);
-            size_t p = 0;
-            for (uint32_t k = 0; k < dims_.nk; ++k)
-                for (uint32_t j = 0; j < dims_.nj; ++j)
-                    for (uint32_t i = 0; i < dims_.ni; ++i, ++p) {
-                        if (dataset_ == "RECTILINEAR_GRID") {
-                            mesh_.x[p] = rect_[0][i];
-                            mesh_.y[p] = rect_[1][j];
-                            mesh_.z[p] = rect_[2][k];
-                        } else {
-                            mesh_.x[p] = origin_.x + spacing_.x * static_cast<double>(i);
-                            mesh_.y[p] = origin_.y + spacing_.y * static_cast<double>(j);
-                            mesh_.z[p] = origin_.z + spacing_.z * static_cast<double>(k);
-                        }
-                    }
-        }
-        if (mesh_.vertexCount() != dims_.pointCount())
-            c_.failAt(datasetLine, fmt::format("{} has {} points, expected {} = {} x {} x {} "
-                                               "(DIMENSIONS)",
-                                               dataset_, mesh_.vertexCount(), dims_.pointCount(),
-                                               dims_.ni, dims_.nj, dims_.nk));
-        appendStructuredTets(mesh_, dims_, opt_.split);
+// POINT_DATA n / CELL_DATA n: the attributes that follow belong to points / cells.
+void VtkReader::readDataSection(std::string_view kw) {
+    const bool pd = iequals(kw, "POINT_DATA");
+    const int64_t line = c_.tokenLine();
+    const size_t n = count("number of values");
+    if (pd) {
+        requirePoints(kw);
+        if (n != npoints_)
+            c_.failAt(line, fmt::format("POINT_DATA {}, expected {} (the number of "
+                                        "points)",
+                                        n, npoints_));
+        section_ = Section::Point;
     } else {
-        if (!havePoints_) c_.failAt(datasetLine, "UNSTRUCTURED_GRID without POINTS");
+        if (structured_ && haveDims_) ncells_ = dims_.cellCount();
+        if (n != ncells_)
+            c_.failAt(line,
+                      fmt::format("CELL_DATA {}, expected {} (the number of cells)", n, ncells_));
+        section_ = Section::Cell;
+    }
+}
+
+// Dataset-level field data (e.g. TIME): parsed and dropped.
+void VtkReader::skipDatasetField() {
+    c_.token("field name");
+    const size_t narrays = count("number of field arrays", 100000);
+    for (size_t a = 0; a < narrays; ++a) {
+        const std::string an = name();
+        if (an == "NULL_ARRAY") continue;
+        const size_t nc = count("number of components", 1 << 20);
+        const size_t nt = count("number of tuples");
+        values(dataType(c_.token("data type")), nc * nt, scratch_, "field data", false);
+    }
+}
+
+void VtkReader::readDimensions() {
+    const int64_t line = c_.tokenLine();
+    const size_t ni = count("DIMENSIONS ni"), nj = count("DIMENSIONS nj"),
+                 nk = count("DIMENSIONS nk");
+    if (ni < 2 || nj < 2 || nk < 2)
+        c_.failAt(line, fmt::format("DIMENSIONS {} {} {}: a volume needs at least 2 "
+                                    "points per axis",
+                                    ni, nj, nk));
+    if (ni * nj * nk > size_t{kNoTet})
+        c_.failAt(line,
+                  fmt::format("DIMENSIONS {} {} {} exceed the 32-bit index range", ni, nj, nk));
+    dims_ = {static_cast<uint32_t>(ni), static_cast<uint32_t>(nj), static_cast<uint32_t>(nk)};
+    haveDims_ = true;
+    if (dataset_ == "STRUCTURED_POINTS" || dataset_ == "RECTILINEAR_GRID") {
+        havePoints_ = true;
+        npoints_ = dims_.pointCount();
+    }
+}
+
+void VtkReader::readSpacing(std::string_view kw) {
+    for (int a = 0; a < 3; ++a) {
+        spacing_[a] = c_.finiteReal("spacing");
+        if (spacing_[a] == 0.0)
+            c_.fail(fmt::format("{} component {} is 0, expected a nonzero spacing", kw, a));
+    }
+}
+
+void VtkReader::readPoints() {
+    const int64_t line = c_.tokenLine();
+    npoints_ = count("number of points");
+    const DataType t = dataType(c_.token("data type"));
+    values(t, 3 * npoints_, scratch_, "point coordinates", true);
+    setPointsXyz(mesh_, scratch_);
+    havePoints_ = true;
+    if (haveDims_ && npoints_ != dims_.pointCount())
+        c_.failAt(line, fmt::format("POINTS {}, expected {} = {} x {} x {} (DIMENSIONS)", npoints_,
+                                    dims_.pointCount(), dims_.ni, dims_.nj, dims_.nk));
+}
+
+// X_COORDINATES / Y_COORDINATES / Z_COORDINATES of a RECTILINEAR_GRID.
+void VtkReader::readRectilinearAxis(std::string_view kw) {
+    const int axis = std::toupper(static_cast<unsigned char>(kw[0])) - 'X';
+    const int64_t line = c_.tokenLine();
+    const size_t n = count("number of coordinates");
+    const uint32_t want = axis == 0 ? dims_.ni : axis == 1 ? dims_.nj : dims_.nk;
+    if (!haveDims_ || n != want)
+        c_.failAt(line, fmt::format("{} {}, expected {} (DIMENSIONS)", kw, n, want));
+    values(dataType(c_.token("data type")), n, rect_[axis], std::string(kw), true);
+    haveRect_[axis] = true;
+}
+
+void VtkReader::readKeyword(std::string_view kw) {
+    if (iequals(kw, "POINT_DATA") || iequals(kw, "CELL_DATA")) {
+        readDataSection(kw);
+    } else if (iequals(kw, "METADATA")) {
+        skipMetadata();
+    } else if (section_ != Section::Geometry) {
+        readAttribute(kw, section_);
+    } else if (iequals(kw, "FIELD")) {
+        skipDatasetField();
+    } else if (iequals(kw, "DIMENSIONS") && structured_) {
+        readDimensions();
+    } else if (iequals(kw, "ORIGIN") && dataset_ == "STRUCTURED_POINTS") {
+        origin_ = {c_.finiteReal("ORIGIN x"), c_.finiteReal("ORIGIN y"), c_.finiteReal("ORIGIN z")};
+    } else if ((iequals(kw, "SPACING") || iequals(kw, "ASPECT_RATIO")) &&
+               dataset_ == "STRUCTURED_POINTS") {
+        readSpacing(kw);
+    } else if (iequals(kw, "POINTS") && dataset_ != "STRUCTURED_POINTS" &&
+               dataset_ != "RECTILINEAR_GRID") {
+        readPoints();
+    } else if (dataset_ == "RECTILINEAR_GRID" &&
+               (iequals(kw, "X_COORDINATES") || iequals(kw, "Y_COORDINATES") ||
+                iequals(kw, "Z_COORDINATES"))) {
+        readRectilinearAxis(kw);
+    } else if (iequals(kw, "CELLS") && !structured_) {
+        readCells();
+    } else if (iequals(kw, "CELL_TYPES") && !structured_) {
+        readCellTypes();
+    } else {
+        c_.fail(fmt::format("unexpected keyword {} in a {} dataset", quote(kw), dataset_));
+    }
+}
+
+void VtkReader::buildStructured() {
+    if (!haveDims_) c_.failAt(datasetLine_, dataset_ + " without DIMENSIONS");
+    if (dataset_ == "STRUCTURED_GRID" && !havePoints_)
+        c_.failAt(datasetLine_, "STRUCTURED_GRID without POINTS");
+    if (dataset_ == "RECTILINEAR_GRID") {
+        for (int a = 0; a < 3; ++a)
+            if (!haveRect_[a])
+                c_.failAt(datasetLine_, fmt::format("RECTILINEAR_GRID without {}_COORDINATES",
+                                                    static_cast<char>('X' + a)));
+        setRectilinearPoints(mesh_, rect_[0], rect_[1], rect_[2]);
+    } else if (dataset_ == "STRUCTURED_POINTS") {
+        setRectilinearPoints(mesh_, uniformAxis(origin_.x, spacing_.x, dims_.ni),
+                             uniformAxis(origin_.y, spacing_.y, dims_.nj),
+                             uniformAxis(origin_.z, spacing_.z, dims_.nk));
+    }
+    if (mesh_.vertexCount() != dims_.pointCount())
+        c_.failAt(datasetLine_, fmt::format("{} has {} points, expected {} = {} x {} x {} "
+                                            "(DIMENSIONS)",
+                                            dataset_, mesh_.vertexCount(), dims_.pointCount(),
+                                            dims_.ni, dims_.nj, dims_.nk));
+    appendStructuredTets(mesh_, dims_, opt_.split);
+}
+
+TetMesh VtkReader::read() {
+    readHeader();
+    while (c_.skipSpace()) readKeyword(c_.token("keyword"));
+    if (structured_) {
+        buildStructured();
+    } else {
+        if (!havePoints_) c_.failAt(datasetLine_, "UNSTRUCTURED_GRID without POINTS");
         buildUnstructured();
     }
     if (firstScalars_ >= 0) mesh_.activeField = firstScalars_;
@@ -821,10 +833,7 @@ TetMesh VtkReader::read() {
 
 TetMesh readVtkLegacy(const std::filesystem::path& file, const LoadOptions& opt,
                       LoadReport& report) {
-    if (opt.split != 5 && opt.split != 6)
-        throw InputError(
-            FileLoc(file.string()),
-            fmt::format("split must be 5 or 6 tets per hexahedron, got {}", opt.split));
+    checkSplit(opt.split, file.string());
     const std::string text = readFileBytes(file);
     VtkReader r(text, file, opt, report);
     return r.read();

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "tetra/mesh/io_detail.h"
+#include "tetra/mesh/points.h"
 
 namespace tetrast::tetra::detail {
 
@@ -181,254 +182,303 @@ bool base64Decode(std::string_view in, std::string& out) {
     return true;
 }
 
-}  // namespace
+// The byte payload of one binary or appended DataArray: `have` bytes at `data`.
+struct RawArray {
+    const char* data = nullptr;
+    size_t have = 0;
+};
 
-TetMesh readVtu(const std::filesystem::path& file, const LoadOptions&, LoadReport& report) {
-    const std::string text = readFileBytes(file);
-    const std::string name = file.string();
-    // Appended raw bytes may contain anything, so the XML scan stops where they begin.
-    const size_t appendedTag = text.find("<AppendedData");
-    const std::string_view xml = std::string_view(text).substr(
-        0, appendedTag == std::string::npos ? text.size() : appendedTag);
-    size_t appendedBase = std::string::npos;
-    if (appendedTag != std::string::npos) {
-        Scanner a(text, name);
-        a.advance(appendedTag);
-        Tag t;
-        a.next(t);
-        const auto enc = t.attr("encoding").value_or("raw");
-        if (enc != "raw")
-            TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU appended data with encoding '{}' (use raw)",
-                                            name, t.line, enc));
-        const size_t us = text.find('_', t.end);
-        if (us == std::string::npos)
-            a.fail("<AppendedData> without the '_' that starts the raw bytes");
-        appendedBase = us + 1;
-    }
+// One .vtu read: the XML scan (which stops where <AppendedData> begins, as the raw bytes
+// after it may contain anything), the arrays gathered from the tags, and the assembly of
+// the mesh from them.
+class VtuReader {
+  public:
+    VtuReader(std::string text, std::string name)
+        : text_(std::move(text)),
+          name_(std::move(name)),
+          appendedTag_(text_.find("<AppendedData")),
+          xml_(std::string_view(text_).substr(
+              0, appendedTag_ == std::string::npos ? text_.size() : appendedTag_)),
+          sc_(xml_, name_) {}
 
-    Scanner sc(xml, name);
-    Tag t;
-    bool big = false, header64 = false, sawFile = false, sawPiece = false;
-    size_t npoints = 0, ncells = 0;
-    std::string section;  // enclosing PointData / CellData / Points / Cells
-    TetMesh mesh;
-    std::vector<double> points;
-    std::vector<int64_t> conn, offsetsRaw, types;
-    bool havePoints = false, haveConn = false, haveOffsets = false, haveTypes = false;
-    std::string bytes;
+    TetMesh read(LoadReport& report);
 
-    auto number = [&](const Tag& tag, const char* key) -> size_t {
-        const auto v = tag.attr(key);
-        int64_t n;
-        if (!v || !parseInteger(*v, n) || n < 0)
-            sc.fail(fmt::format("<{}> needs {}=\"N\" (a count), found {}", tag.name, key,
-                                v ? quote(*v) : "none"));
-        return static_cast<size_t>(n);
-    };
+  private:
+    static constexpr size_t kAnyCount = SIZE_MAX;
 
+    void findAppendedData();
+    size_t number(const Tag& tag, const char* key);
     // Reads the DataArray whose opening tag is `tag` into doubles: `count` values, or all it
     // holds with kAnyCount.
-    constexpr size_t kAnyCount = SIZE_MAX;
-    auto readArray = [&](const Tag& tag, size_t count, std::vector<double>& out) {
-        const auto typeName = tag.attr("type");
-        const ArrayType* at = nullptr;
-        for (const auto& k : kArrayTypes)
-            if (typeName && *typeName == k.name) at = &k;
-        if (!at)
-            sc.fail(fmt::format("DataArray type {}, expected Int8..UInt64, Float32 or Float64",
-                                typeName ? quote(*typeName) : "missing"));
-        const std::string format = tag.attr("format").value_or("ascii");
-        const std::string what = "DataArray " + tag.attr("Name").value_or("(unnamed)");
-        if (format == "ascii") {
-            const size_t close = xml.find("</DataArray>", tag.end);
-            if (close == std::string_view::npos) sc.fail("DataArray without </DataArray>");
-            TextCursor c(xml.substr(0, close), name);
-            c.seek(tag.end, tag.line);
-            if (count == kAnyCount) {
-                count = 0;
-                TextCursor probe = c;
-                while (probe.skipSpace()) {
-                    probe.token("value");
-                    ++count;
-                }
-            }
-            c.requireRoom(count, 2, "values of " + what);
-            out.resize(count);
-            for (size_t i = 0; i < count; ++i) {
-                if (!c.skipSpace())
-                    c.failAt(c.line(),
-                             fmt::format("{} ends after {} of {} values", what, i, count));
-                const std::string_view tok = c.token("value");
-                if (!parseReal(tok, out[i]))
-                    c.fail(fmt::format("expected value {} of {} of {} (a number), found {}", i + 1,
-                                       count, what, quote(tok)));
-                if (!std::isfinite(out[i]))
-                    c.fail(fmt::format("value {} of {} of {} is {}, expected a finite number",
-                                       i + 1, count, what, quote(tok)));
-            }
-            if (c.skipSpace())
-                c.fail(fmt::format("{} has more than the {} values expected", what, count));
-            return;
+    void readArray(const Tag& tag, size_t count, std::vector<double>& out);
+    void readAsciiArray(const Tag& tag, size_t count, std::vector<double>& out,
+                        const std::string& what);
+    RawArray base64Array(const Tag& tag, const std::string& what);
+    RawArray appendedArray(const Tag& tag, const std::string& what);
+    void onVtkFile(const Tag& t);
+    void onPiece(const Tag& t);
+    void onDataArray(const Tag& t);
+    std::vector<size_t> cellOffsets() const;
+
+    const std::string text_;
+    const std::string name_;
+    const size_t appendedTag_;
+    const std::string_view xml_;
+    Scanner sc_;
+    size_t appendedBase_ = std::string::npos;  // first raw byte of <AppendedData>
+    bool big_ = false, header64_ = false, sawFile_ = false, sawPiece_ = false;
+    size_t npoints_ = 0, ncells_ = 0;
+    std::string section_;  // enclosing PointData / CellData / Points / Cells
+    TetMesh mesh_;
+    std::vector<double> points_;
+    std::vector<int64_t> conn_, offsetsRaw_, types_;
+    bool havePoints_ = false, haveConn_ = false, haveOffsets_ = false, haveTypes_ = false;
+    std::string bytes_;        // decoded base64 of the current array
+    std::vector<double> tmp_;  // values of the current array
+};
+
+void VtuReader::findAppendedData() {
+    if (appendedTag_ == std::string::npos) return;
+    Scanner a(text_, name_);
+    a.advance(appendedTag_);
+    Tag t;
+    a.next(t);
+    const auto enc = t.attr("encoding").value_or("raw");
+    if (enc != "raw")
+        TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU appended data with encoding '{}' (use raw)",
+                                        name_, t.line, enc));
+    const size_t us = text_.find('_', t.end);
+    if (us == std::string::npos) a.fail("<AppendedData> without the '_' that starts the raw bytes");
+    appendedBase_ = us + 1;
+}
+
+size_t VtuReader::number(const Tag& tag, const char* key) {
+    const auto v = tag.attr(key);
+    int64_t n;
+    if (!v || !parseInteger(*v, n) || n < 0)
+        sc_.fail(fmt::format("<{}> needs {}=\"N\" (a count), found {}", tag.name, key,
+                             v ? quote(*v) : "none"));
+    return static_cast<size_t>(n);
+}
+
+void VtuReader::readAsciiArray(const Tag& tag, size_t count, std::vector<double>& out,
+                               const std::string& what) {
+    const size_t close = xml_.find("</DataArray>", tag.end);
+    if (close == std::string_view::npos) sc_.fail("DataArray without </DataArray>");
+    TextCursor c(xml_.substr(0, close), name_);
+    c.seek(tag.end, tag.line);
+    if (count == kAnyCount) {
+        count = 0;
+        TextCursor probe = c;
+        while (probe.skipSpace()) {
+            probe.token("value");
+            ++count;
         }
-        const char* data = nullptr;
-        size_t have = 0, at0 = 0;
-        const size_t hs = header64 ? 8 : 4;
-        if (format == "binary") {
-            const size_t close = xml.find("</DataArray>", tag.end);
-            if (close == std::string_view::npos) sc.fail("DataArray without </DataArray>");
-            if (!base64Decode(xml.substr(tag.end, close - tag.end), bytes))
-                sc.fail(what + ": invalid base64 data");
-            if (bytes.size() < hs) sc.fail(what + ": base64 data shorter than its header");
-            have = header64 ? static_cast<size_t>(load<uint64_t>(bytes.data(), big))
-                            : load<uint32_t>(bytes.data(), big);
-            if (have > bytes.size() - hs)
-                sc.fail(fmt::format("{}: header says {} bytes, base64 holds {}", what, have,
-                                    bytes.size() - hs));
-            data = bytes.data() + hs;
-        } else if (format == "appended") {
-            if (appendedBase == std::string::npos)
-                sc.fail(what + " is appended, but the file has no <AppendedData>");
-            const size_t off = number(tag, "offset");
-            at0 = appendedBase + off;
-            if (at0 + hs > text.size())
-                throw InputError(FileLoc::elem(name, "offset", static_cast<int64_t>(at0)),
-                                 fmt::format("{}: appended offset {} is past the end of the file "
-                                             "({} bytes)",
-                                             what, off, text.size()));
-            have = header64 ? static_cast<size_t>(load<uint64_t>(text.data() + at0, big))
-                            : load<uint32_t>(text.data() + at0, big);
-            data = text.data() + at0 + hs;
-            if (have > text.size() - at0 - hs)
-                throw InputError(FileLoc::elem(name, "offset", static_cast<int64_t>(at0 + hs)),
-                                 fmt::format("expected {} bytes of {} at offset {}, file has {}",
-                                             have, what, at0 + hs, text.size()));
-        } else {
-            sc.fail(fmt::format("DataArray format {}, expected ascii, binary or appended",
-                                quote(format)));
-        }
-        if (count == kAnyCount) {
-            if (have % at->size)
-                sc.fail(fmt::format("{} holds {} bytes, not a whole number of {} values", what,
-                                    have, at->name));
-            count = have / at->size;
-        }
-        if (have != count * at->size)
-            sc.fail(fmt::format("{} holds {} bytes, expected {} ({} values of {})", what, have,
-                                count * at->size, count, at->name));
-        out.resize(count);
-        for (size_t i = 0; i < count; ++i) {
-            out[i] = decodeValue(data + i * at->size, *at, big);
-            if (!std::isfinite(out[i]))
-                sc.fail(fmt::format("value {} of {} of {} is {}, expected a finite number", i + 1,
-                                    count, what, out[i]));
-        }
-    };
+    }
+    c.requireRoom(count, 2, "values of " + what);
+    out.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+        if (!c.skipSpace())
+            c.failAt(c.line(), fmt::format("{} ends after {} of {} values", what, i, count));
+        const std::string_view tok = c.token("value");
+        if (!parseReal(tok, out[i]))
+            c.fail(fmt::format("expected value {} of {} of {} (a number), found {}", i + 1, count,
+                               what, quote(tok)));
+        if (!std::isfinite(out[i]))
+            c.fail(fmt::format("value {} of {} of {} is {}, expected a finite number", i + 1, count,
+                               what, quote(tok)));
+    }
+    if (c.skipSpace()) c.fail(fmt::format("{} has more than the {} values expected", what, count));
+}
+
+RawArray VtuReader::base64Array(const Tag& tag, const std::string& what) {
+    const size_t hs = header64_ ? 8 : 4;
+    const size_t close = xml_.find("</DataArray>", tag.end);
+    if (close == std::string_view::npos) sc_.fail("DataArray without </DataArray>");
+    if (!base64Decode(xml_.substr(tag.end, close - tag.end), bytes_))
+        sc_.fail(what + ": invalid base64 data");
+    if (bytes_.size() < hs) sc_.fail(what + ": base64 data shorter than its header");
+    const size_t have = header64_ ? static_cast<size_t>(load<uint64_t>(bytes_.data(), big_))
+                                  : load<uint32_t>(bytes_.data(), big_);
+    if (have > bytes_.size() - hs)
+        sc_.fail(fmt::format("{}: header says {} bytes, base64 holds {}", what, have,
+                             bytes_.size() - hs));
+    return {bytes_.data() + hs, have};
+}
+
+RawArray VtuReader::appendedArray(const Tag& tag, const std::string& what) {
+    const size_t hs = header64_ ? 8 : 4;
+    if (appendedBase_ == std::string::npos)
+        sc_.fail(what + " is appended, but the file has no <AppendedData>");
+    const size_t off = number(tag, "offset");
+    const size_t at0 = appendedBase_ + off;
+    if (at0 + hs > text_.size())
+        throw InputError(FileLoc::elem(name_, "offset", static_cast<int64_t>(at0)),
+                         fmt::format("{}: appended offset {} is past the end of the file "
+                                     "({} bytes)",
+                                     what, off, text_.size()));
+    const size_t have = header64_ ? static_cast<size_t>(load<uint64_t>(text_.data() + at0, big_))
+                                  : load<uint32_t>(text_.data() + at0, big_);
+    if (have > text_.size() - at0 - hs)
+        throw InputError(FileLoc::elem(name_, "offset", static_cast<int64_t>(at0 + hs)),
+                         fmt::format("expected {} bytes of {} at offset {}, file has {}", have,
+                                     what, at0 + hs, text_.size()));
+    return {text_.data() + at0 + hs, have};
+}
+
+void VtuReader::readArray(const Tag& tag, size_t count, std::vector<double>& out) {
+    const auto typeName = tag.attr("type");
+    const ArrayType* at = nullptr;
+    for (const auto& k : kArrayTypes)
+        if (typeName && *typeName == k.name) at = &k;
+    if (!at)
+        sc_.fail(fmt::format("DataArray type {}, expected Int8..UInt64, Float32 or Float64",
+                             typeName ? quote(*typeName) : "missing"));
+    const std::string format = tag.attr("format").value_or("ascii");
+    const std::string what = "DataArray " + tag.attr("Name").value_or("(unnamed)");
+    if (format == "ascii") return readAsciiArray(tag, count, out, what);
+    RawArray raw;
+    if (format == "binary")
+        raw = base64Array(tag, what);
+    else if (format == "appended")
+        raw = appendedArray(tag, what);
+    else
+        sc_.fail(
+            fmt::format("DataArray format {}, expected ascii, binary or appended", quote(format)));
+    if (count == kAnyCount) {
+        if (raw.have % at->size)
+            sc_.fail(fmt::format("{} holds {} bytes, not a whole number of {} values", what,
+                                 raw.have, at->name));
+        count = raw.have / at->size;
+    }
+    if (raw.have != count * at->size)
+        sc_.fail(fmt::format("{} holds {} bytes, expected {} ({} values of {})", what, raw.have,
+                             count * at->size, count, at->name));
+    out.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+        out[i] = decodeValue(raw.data + i * at->size, *at, big_);
+        if (!std::isfinite(out[i]))
+            sc_.fail(fmt::format("value {} of {} of {} is {}, expected a finite number", i + 1,
+                                 count, what, out[i]));
+    }
+}
+
+void VtuReader::onVtkFile(const Tag& t) {
+    sawFile_ = true;
+    const auto type = t.attr("type").value_or("");
+    if (type != "UnstructuredGrid")
+        TETRAST_UNSUPPORTED(
+            fmt::format("{}:{}: VTK XML type '{}' (only UnstructuredGrid "
+                        ".vtu files are read)",
+                        name_, t.line, type));
+    if (t.attr("compressor"))
+        TETRAST_UNSUPPORTED(fmt::format("{}:{}: compressed VTU ({}); save uncompressed", name_,
+                                        t.line, *t.attr("compressor")));
+    big_ = t.attr("byte_order").value_or("LittleEndian") == "BigEndian";
+    header64_ = t.attr("header_type").value_or("UInt32") == "UInt64";
+}
+
+void VtuReader::onPiece(const Tag& t) {
+    if (sawPiece_)
+        TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU files with several pieces", name_, t.line));
+    sawPiece_ = true;
+    npoints_ = number(t, "NumberOfPoints");
+    ncells_ = number(t, "NumberOfCells");
+    if (npoints_ > size_t{kNoTet})
+        sc_.fail(fmt::format("NumberOfPoints {} exceeds the 32-bit index range", npoints_));
+}
+
+void VtuReader::onDataArray(const Tag& t) {
     auto toInts = [](const std::vector<double>& v, std::vector<int64_t>& out) {
         out.resize(v.size());
         for (size_t i = 0; i < v.size(); ++i) out[i] = static_cast<int64_t>(v[i]);
     };
+    if (!sawPiece_) sc_.fail("DataArray outside a <Piece>");
+    const std::string an = t.attr("Name").value_or("");
+    size_t ncomp = 1;
+    if (t.attr("NumberOfComponents")) ncomp = number(t, "NumberOfComponents");
+    if (section_ == "Points") {
+        if (ncomp != 3)
+            sc_.fail(fmt::format("Points DataArray with {} components, expected 3", ncomp));
+        readArray(t, 3 * npoints_, points_);
+        havePoints_ = true;
+    } else if (section_ == "Cells") {
+        if (an == "connectivity") {
+            readArray(t, kAnyCount, tmp_);  // its length follows from the offsets
+            toInts(tmp_, conn_);
+            haveConn_ = true;
+        } else if (an == "offsets") {
+            readArray(t, ncells_, tmp_);
+            toInts(tmp_, offsetsRaw_);
+            haveOffsets_ = true;
+        } else if (an == "types") {
+            readArray(t, ncells_, tmp_);
+            toInts(tmp_, types_);
+            haveTypes_ = true;
+        } else if (an == "faces" || an == "faceoffsets") {
+            TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU polyhedron cells", name_, t.line));
+        }
+    } else if (section_ == "PointData") {
+        readArray(t, ncomp * npoints_, tmp_);
+        appendComponentFields(mesh_, an.empty() ? "scalars" : an, ncomp, npoints_, tmp_);
+    }
+    // CellData and FieldData arrays are skipped.
+}
 
-    std::vector<double> tmp;
-    while (sc.next(t)) {
-        if (t.closing) {
-            if (t.name == section) section.clear();
-            continue;
-        }
-        if (t.name == "VTKFile") {
-            sawFile = true;
-            const auto type = t.attr("type").value_or("");
-            if (type != "UnstructuredGrid")
-                TETRAST_UNSUPPORTED(
-                    fmt::format("{}:{}: VTK XML type '{}' (only UnstructuredGrid "
-                                ".vtu files are read)",
-                                name, t.line, type));
-            if (t.attr("compressor"))
-                TETRAST_UNSUPPORTED(fmt::format("{}:{}: compressed VTU ({}); save uncompressed",
-                                                name, t.line, *t.attr("compressor")));
-            big = t.attr("byte_order").value_or("LittleEndian") == "BigEndian";
-            header64 = t.attr("header_type").value_or("UInt32") == "UInt64";
-        } else if (t.name == "Piece") {
-            if (sawPiece)
-                TETRAST_UNSUPPORTED(
-                    fmt::format("{}:{}: VTU files with several pieces", name, t.line));
-            sawPiece = true;
-            npoints = number(t, "NumberOfPoints");
-            ncells = number(t, "NumberOfCells");
-            if (npoints > size_t{kNoTet})
-                sc.fail(fmt::format("NumberOfPoints {} exceeds the 32-bit index range", npoints));
-        } else if (t.name == "PointData" || t.name == "CellData" || t.name == "Points" ||
-                   t.name == "Cells") {
-            if (!t.selfClosing) section = t.name;
-        } else if (t.name == "DataArray") {
-            if (!sawPiece) sc.fail("DataArray outside a <Piece>");
-            const std::string an = t.attr("Name").value_or("");
-            size_t ncomp = 1;
-            if (t.attr("NumberOfComponents")) ncomp = number(t, "NumberOfComponents");
-            if (section == "Points") {
-                if (ncomp != 3)
-                    sc.fail(fmt::format("Points DataArray with {} components, expected 3", ncomp));
-                readArray(t, 3 * npoints, points);
-                havePoints = true;
-            } else if (section == "Cells") {
-                if (an == "connectivity") {
-                    readArray(t, kAnyCount, tmp);  // its length follows from the offsets
-                    toInts(tmp, conn);
-                    haveConn = true;
-                } else if (an == "offsets") {
-                    readArray(t, ncells, tmp);
-                    toInts(tmp, offsetsRaw);
-                    haveOffsets = true;
-                } else if (an == "types") {
-                    readArray(t, ncells, tmp);
-                    toInts(tmp, types);
-                    haveTypes = true;
-                } else if (an == "faces" || an == "faceoffsets") {
-                    TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU polyhedron cells", name, t.line));
-                }
-            } else if (section == "PointData") {
-                readArray(t, ncomp * npoints, tmp);
-                const std::string base = an.empty() ? "scalars" : an;
-                for (size_t k = 0; k < ncomp; ++k) {
-                    std::vector<double> f(npoints);
-                    for (size_t i = 0; i < npoints; ++i) f[i] = tmp[i * ncomp + k];
-                    mesh.fields.push_back(
-                        {ncomp == 1 ? base : fmt::format("{}_{}", base, k), std::move(f)});
-                }
-            }
-            // CellData and FieldData arrays are skipped.
-        }
-    }
-    if (!sawFile) throw InputError(FileLoc::at(name, 1), "not a VTK XML file (no <VTKFile>)");
-    if (!sawPiece) throw InputError(FileLoc(name), "no <Piece> in the UnstructuredGrid");
-    if (!havePoints) throw InputError(FileLoc(name), "no <Points> DataArray");
-    if (!haveConn || !haveOffsets || !haveTypes)
-        throw InputError(FileLoc(name), "<Cells> needs connectivity, offsets and types arrays");
-    mesh.x.resize(npoints);
-    mesh.y.resize(npoints);
-    mesh.z.resize(npoints);
-    for (size_t i = 0; i < npoints; ++i) {
-        mesh.x[i] = points[3 * i];
-        mesh.y[i] = points[3 * i + 1];
-        mesh.z[i] = points[3 * i + 2];
-    }
-    std::vector<size_t> offsets(ncells + 1, 0);
-    for (size_t i = 0; i < ncells; ++i) {
-        const int64_t e = offsetsRaw[i];
-        if (e < static_cast<int64_t>(offsets[i]) || static_cast<size_t>(e) > conn.size())
-            throw InputError(FileLoc::elem(name, "cell", static_cast<int64_t>(i)),
+// The cell offsets with a leading 0, checked to rise within the connectivity.
+std::vector<size_t> VtuReader::cellOffsets() const {
+    std::vector<size_t> offsets(ncells_ + 1, 0);
+    for (size_t i = 0; i < ncells_; ++i) {
+        const int64_t e = offsetsRaw_[i];
+        if (e < static_cast<int64_t>(offsets[i]) || static_cast<size_t>(e) > conn_.size())
+            throw InputError(FileLoc::elem(name_, "cell", static_cast<int64_t>(i)),
                              fmt::format("offset {} is not in order within 0..{} (the "
                                          "connectivity length)",
-                                         e, conn.size()));
+                                         e, conn_.size()));
         offsets[i + 1] = static_cast<size_t>(e);
     }
-    if (offsets.back() != conn.size())
-        throw InputError(FileLoc(name), fmt::format("the last offset {} does not match the {} "
-                                                    "connectivity values",
-                                                    offsets.back(), conn.size()));
-    appendVtkCells(mesh, types, offsets, conn, npoints, report,
-                   [&](size_t i) { return FileLoc::elem(name, "cell", static_cast<int64_t>(i)); });
-    report.tetsRead = mesh.tetCount();
-    return mesh;
+    if (offsets.back() != conn_.size())
+        throw InputError(FileLoc(name_), fmt::format("the last offset {} does not match the {} "
+                                                     "connectivity values",
+                                                     offsets.back(), conn_.size()));
+    return offsets;
+}
+
+TetMesh VtuReader::read(LoadReport& report) {
+    findAppendedData();
+    Tag t;
+    while (sc_.next(t)) {
+        if (t.closing) {
+            if (t.name == section_) section_.clear();
+        } else if (t.name == "VTKFile") {
+            onVtkFile(t);
+        } else if (t.name == "Piece") {
+            onPiece(t);
+        } else if (t.name == "PointData" || t.name == "CellData" || t.name == "Points" ||
+                   t.name == "Cells") {
+            if (!t.selfClosing) section_ = t.name;
+        } else if (t.name == "DataArray") {
+            onDataArray(t);
+        }
+    }
+    if (!sawFile_) throw InputError(FileLoc::at(name_, 1), "not a VTK XML file (no <VTKFile>)");
+    if (!sawPiece_) throw InputError(FileLoc(name_), "no <Piece> in the UnstructuredGrid");
+    if (!havePoints_) throw InputError(FileLoc(name_), "no <Points> DataArray");
+    if (!haveConn_ || !haveOffsets_ || !haveTypes_)
+        throw InputError(FileLoc(name_), "<Cells> needs connectivity, offsets and types arrays");
+    setPointsXyz(mesh_, points_);
+    const std::vector<size_t> offsets = cellOffsets();
+    appendVtkCells(mesh_, types_, offsets, conn_, npoints_, report,
+                   [&](size_t i) { return FileLoc::elem(name_, "cell", static_cast<int64_t>(i)); });
+    report.tetsRead = mesh_.tetCount();
+    return std::move(mesh_);
+}
+
+}  // namespace
+
+TetMesh readVtu(const std::filesystem::path& file, const LoadOptions&, LoadReport& report) {
+    VtuReader r(readFileBytes(file), file.string());
+    return r.read(report);
 }
 
 }  // namespace tetrast::tetra::detail
