@@ -94,6 +94,11 @@ class TextCursor {
     [[noreturn]] void failOffset(size_t offset, const std::string& msg) const;
 
   private:
+    // Skips blanks and comments, across line breaks with kCrossLines, else only on this line;
+    // true if a token follows.
+    template <bool kCrossLines>
+    bool skipBlanks();
+
     std::string_view s_;
     std::string file_;
     char comment_;

@@ -108,10 +108,12 @@ bool parseInteger(std::string_view tok, int64_t& out) {
     return ec == std::errc() && p == e;
 }
 
-bool TextCursor::skipSpace() {
+template <bool kCrossLines>
+bool TextCursor::skipBlanks() {
     while (pos_ < s_.size()) {
         const char c = s_[pos_];
         if (c == '\n') {
+            if (!kCrossLines) return false;
             ++line_;
             ++pos_;
         } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
@@ -125,21 +127,9 @@ bool TextCursor::skipSpace() {
     return false;
 }
 
-bool TextCursor::lineHasMore() {
-    while (pos_ < s_.size()) {
-        const char c = s_[pos_];
-        if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
-            ++pos_;
-        } else if (c == '\n') {
-            return false;
-        } else if (comment_ && c == comment_) {
-            while (pos_ < s_.size() && s_[pos_] != '\n') ++pos_;
-        } else {
-            return true;
-        }
-    }
-    return false;
-}
+bool TextCursor::skipSpace() { return skipBlanks<true>(); }
+
+bool TextCursor::lineHasMore() { return skipBlanks<false>(); }
 
 void TextCursor::skipLine() {
     while (pos_ < s_.size() && s_[pos_] != '\n') ++pos_;

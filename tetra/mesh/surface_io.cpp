@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra {
 
@@ -38,28 +39,14 @@ std::string lower(std::string s) {
     return s;
 }
 
-// Whitespace-separated tokens with line numbers; `comment` starts a comment to line end.
+// Whitespace-separated tokens with line numbers (detail::TextCursor), with the number
+// parsing and messages of the surface formats: no NaN or Inf, no '+' on integers.
 class Tokens {
   public:
-    Tokens(std::string_view s, std::string file, char comment)
-        : s_(s), file_(std::move(file)), comment_(comment) {}
+    Tokens(std::string_view s, std::string file, char comment) : c_(s, std::move(file), comment) {}
 
-    bool more() {
-        skip();
-        return i_ < s_.size();
-    }
-    std::string_view next(std::string_view what) {
-        skip();
-        if (i_ >= s_.size())
-            throw InputError(FileLoc::at(file_, line_),
-                             fmt::format("unexpected end of file, expected {}", what));
-        const size_t b = i_;
-        while (i_ < s_.size() && !std::isspace(static_cast<unsigned char>(s_[i_])) &&
-               s_[i_] != comment_)
-            ++i_;
-        tokLine_ = line_;
-        return s_.substr(b, i_ - b);
-    }
+    bool more() { return c_.skipSpace(); }
+    std::string_view next(std::string_view what) { return c_.token(what); }
     double real(std::string_view what) {
         const std::string_view t = next(what);
         double v = 0.0;
@@ -82,37 +69,13 @@ class Tokens {
             fail(fmt::format("expected {} (an integer), got '{}'", what, t));
         return v;
     }
-    void skipRestOfLine() {
-        while (i_ < s_.size() && s_[i_] != '\n') ++i_;
-    }
-    [[noreturn]] void fail(const std::string& msg) const {
-        throw InputError(FileLoc::at(file_, tokLine_), msg);
-    }
-    int64_t tokenLine() const { return tokLine_; }
-    size_t offset() const { return i_; }
-    int64_t line() const { return line_; }
+    void skipRestOfLine() { c_.skipLine(); }
+    [[noreturn]] void fail(const std::string& msg) const { c_.fail(msg); }
+    int64_t tokenLine() const { return c_.tokenLine(); }
+    int64_t line() const { return c_.line(); }
 
   private:
-    void skip() {
-        while (i_ < s_.size()) {
-            const char c = s_[i_];
-            if (c == '\n') {
-                ++line_;
-                ++i_;
-            } else if (std::isspace(static_cast<unsigned char>(c))) {
-                ++i_;
-            } else if (comment_ && c == comment_) {
-                skipRestOfLine();
-            } else {
-                break;
-            }
-        }
-    }
-    std::string_view s_;
-    std::string file_;
-    char comment_;
-    size_t i_ = 0;
-    int64_t line_ = 1, tokLine_ = 1;
+    detail::TextCursor c_;
 };
 
 uint32_t checkIndex(Tokens& t, int64_t v, size_t n, const char* what) {
