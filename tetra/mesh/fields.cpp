@@ -1,4 +1,5 @@
-#include "tetra/fields.h"
+// The analytic scalar fields of tetra/mesh/fields.h, evaluated in binary64.
+#include "tetra/mesh/fields.h"
 
 #include <cmath>
 #include <glm/geometric.hpp>

@@ -1,4 +1,6 @@
-#include "tetra/structured.h"
+// Structured grids split into tetrahedra (tetra/mesh/structured.h): the 5- and 6-tet
+// hexahedron splits, their application to a whole grid, and regular grids.
+#include "tetra/mesh/structured.h"
 
 #include <utility>
 
