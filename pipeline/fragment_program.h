@@ -169,7 +169,7 @@ class FpEnvironment {
     std::vector<VpVec4> env_;
 };
 
-struct FpCompiledProgram;  // fragment_program.cpp: the program decoded for the fast routine
+struct FpCompiledProgram;  // fragment_program/internal.h: the program decoded for the fast routine
 
 // Everything one fragment-program draw binds: parameters resolved and rounded into the
 // register format.  Construction resolves state.* bindings from `matrices` and
