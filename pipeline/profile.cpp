@@ -172,14 +172,8 @@ const Choices<raster::FixRound> kFixRound = {{"half_up", raster::FixRound::Neare
                                              {"floor", raster::FixRound::Floor},
                                              {"toward_zero", raster::FixRound::TowardZero}};
 
-std::vector<Knob> buildKnobs() {
-    using raster::BlendArith8;
-    using raster::ColorFormat;
-    using raster::DepthFormat;
-    using raster::FillRule;
-    using raster::FloatBlend;
-    using raster::SignedDecode;
-    std::vector<Knob> k;
+// vp.*: the vertex-program ALU.
+void addVertexProgramKnobs(std::vector<Knob>& k) {
     k.push_back(enumKnob<VpArith>("vp.nv_arith", "NV_vertex_program ALU arithmetic", kVpArith,
                                   [](Profile& p) -> VpArith& { return p.vp.nvArith; }));
     k.push_back(enumKnob<VpArith>("vp.arb_arith", "ARB_vertex_program ALU arithmetic", kVpArith,
@@ -191,6 +185,10 @@ std::vector<Knob> buildKnobs() {
         "vp.explog", "EXP.z/LOG.z/LIT power: accurate or perturbed to the 2^-11 bound",
         {{"accurate", VpExpLog::Accurate}, {"spec_worst", VpExpLog::SpecWorst}},
         [](Profile& p) -> VpExpLog& { return p.vp.explog; }));
+}
+
+// fp.*: the fragment-program registers and resource limits.
+void addFragmentProgramKnobs(std::vector<Knob>& k) {
     k.push_back(boolKnob("fp.available",
                          "ARB_fragment_program exposed (algorithms that need it refuse to run "
                          "without it; the stage itself runs on any profile)",
@@ -224,6 +222,11 @@ std::vector<Knob> buildKnobs() {
         k.push_back(intKnob(l.name, l.help, l.lo, l.hi,
                             [field](Profile& p) -> int& { return p.fp.limits.*field; }));
     }
+}
+
+// ff.*, raster.*: transform, rasterisation and interpolation.
+void addRasterKnobs(std::vector<Knob>& k) {
+    using raster::FillRule;
     k.push_back(enumKnob<Precision>(
         "ff.transform", "fixed-function MVP transform arithmetic (round to nearest)", kPrecision,
         [](Profile& p) -> Precision& { return p.ff.transform; }));
@@ -244,6 +247,11 @@ std::vector<Knob> buildKnobs() {
     k.push_back(intKnob(
         "raster.color_bits", "COL0/COL1 quantised to k/(2^m-1) after interpolation (0 = off)", 0,
         16, [](Profile& p) -> int& { return p.raster.colorBits; }, {}, " (0 = off)"));
+}
+
+// tex.*: texel decode, filtering and upload.
+void addTextureKnobs(std::vector<Knob>& k) {
+    using raster::SignedDecode;
     k.push_back(intKnob(
         "tex.weight_bits", "fraction bits of filter weights (0 = exact)", 0, 16,
         [](Profile& p) -> int& { return p.tex.weightBits; }, {"filter.weight_bits"},
@@ -263,6 +271,14 @@ std::vector<Knob> buildKnobs() {
     k.push_back(enumKnob<raster::FixRound>(
         "tex.upload_round", "rounding of float texels to fixed-point codes at upload", kFixRound,
         [](Profile& p) -> raster::FixRound& { return p.tex.uploadRound; }));
+}
+
+// color.*, blend.*, fb.*: colour conversion, blending and the framebuffer formats.
+void addOutputKnobs(std::vector<Knob>& k) {
+    using raster::BlendArith8;
+    using raster::ColorFormat;
+    using raster::DepthFormat;
+    using raster::FloatBlend;
     k.push_back(enumKnob<raster::FixRound>(
         "color.tie", "float colour -> fixed point rounding (final colour, alpha ref, blend)",
         kFixRound, [](Profile& p) -> raster::FixRound& { return p.color.tie; }));
@@ -284,6 +300,10 @@ std::vector<Knob> buildKnobs() {
         "fb.depth", "depth buffer format",
         {{"fixed24", DepthFormat::Fixed24}, {"float64", DepthFormat::Float64}},
         [](Profile& p) -> DepthFormat& { return p.fb.depth; }));
+}
+
+// ts.*: NV_texture_shader.
+void addTextureShaderKnobs(std::vector<Knob>& k) {
     k.push_back(intKnob("ts.stages", "texture shader stages (texture units running a shader op)", 1,
                         8, [](Profile& p) -> int& { return p.ts.stages; }));
     k.push_back(intKnob(
@@ -298,6 +318,10 @@ std::vector<Knob> buildKnobs() {
         "RGB of an ALPHA texel in the TEXTUREi register: one (Table 3.E) or zero (combiners)",
         {{"one", TsAlphaRgb::One}, {"zero", TsAlphaRgb::Zero}},
         [](Profile& p) -> TsAlphaRgb& { return p.ts.alphaRgb; }));
+}
+
+// combiner.*: NV_register_combiners.
+void addCombinerKnobs(std::vector<Knob>& k) {
     k.push_back(intKnob("combiner.stages",
                         "MAX_GENERAL_COMBINERS: general combiner stages available (spec: >= 2)", 2,
                         8, [](Profile& p) -> int& { return p.combiner.stages; }));
@@ -317,6 +341,18 @@ std::vector<Knob> buildKnobs() {
                                     "combiner arithmetic: fixed point grid or binary64 (float)",
                                     {{"fixed", CombArith::Fixed}, {"float", CombArith::Float}},
                                     [](Profile& p) -> CombArith& { return p.combiner.arith; }));
+}
+
+// Every knob, in the order `knobHelp` lists them.
+std::vector<Knob> buildKnobs() {
+    std::vector<Knob> k;
+    addVertexProgramKnobs(k);
+    addFragmentProgramKnobs(k);
+    addRasterKnobs(k);
+    addTextureKnobs(k);
+    addOutputKnobs(k);
+    addTextureShaderKnobs(k);
+    addCombinerKnobs(k);
     return k;
 }
 

@@ -727,6 +727,175 @@ bool componentwise(VpOpcode op) {
     }
 }
 
+// The component-wise opcodes, for the components of `live` only.
+template <class T, class A>
+void componentwiseOp(VpOpcode op, uint8_t live, T s[3][4][kLanes], T res[4][kLanes], int n) {
+    for (int c = 0; c < 4; ++c) {
+        if (((live >> c) & 1) == 0) continue;
+        switch (op) {
+            case VpOpcode::MOV:
+            case VpOpcode::SWZ:
+                std::memcpy(res[c], s[0][c], sizeof(T) * size_t(n));
+                break;
+            case VpOpcode::ABS:
+                for (int l = 0; l < n; ++l) res[c][l] = clearSign(A::in(s[0][c][l]));
+                break;
+            case VpOpcode::ADD:
+                for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], s[1][c][l]);
+                break;
+            case VpOpcode::SUB:
+                for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], -s[1][c][l]);
+                break;
+            case VpOpcode::MUL:
+                for (int l = 0; l < n; ++l) res[c][l] = A::mul(s[0][c][l], s[1][c][l]);
+                break;
+            case VpOpcode::MAD:
+                for (int l = 0; l < n; ++l)
+                    res[c][l] = A::add(A::mul(s[0][c][l], s[1][c][l]), s[2][c][l]);
+                break;
+            case VpOpcode::MIN:
+                for (int l = 0; l < n; ++l) res[c][l] = A::minOp(s[0][c][l], s[1][c][l]);
+                break;
+            case VpOpcode::MAX:
+                for (int l = 0; l < n; ++l) res[c][l] = A::maxOp(s[0][c][l], s[1][c][l]);
+                break;
+            case VpOpcode::SLT:
+                for (int l = 0; l < n; ++l) res[c][l] = A::lt(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
+                break;
+            case VpOpcode::SGE:
+                for (int l = 0; l < n; ++l) res[c][l] = A::ge(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
+                break;
+            case VpOpcode::FLR:
+                for (int l = 0; l < n; ++l) res[c][l] = A::floorOp(s[0][c][l]);
+                break;
+            case VpOpcode::FRC:
+                for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], -A::floorOp(s[0][c][l]));
+                break;
+            default:
+                break;
+        }
+    }
+}
+
+// res[c][l] = f(l) for every component c: a scalar result replicated.
+template <class T, class F>
+inline void replicate(T res[4][kLanes], int n, F f) {
+    for (int l = 0; l < n; ++l) res[0][l] = res[1][l] = res[2][l] = res[3][l] = f(l);
+}
+
+// The opcodes with one scalar result replicated into all four components: the dot products
+// and the scalar functions of source component x (POW: of a.x and b.x).
+template <class T, class A>
+void scalarOp(VpOpcode op, T s[3][4][kLanes], T res[4][kLanes], const RunKnobs& k, int n) {
+    switch (op) {
+        case VpOpcode::DP3:
+        case VpOpcode::DP4:
+        case VpOpcode::DPH:
+            replicate(res, n, [&](int l) {
+                T acc = A::mul(s[0][0][l], s[1][0][l]);
+                acc = A::add(acc, A::mul(s[0][1][l], s[1][1][l]));
+                acc = A::add(acc, A::mul(s[0][2][l], s[1][2][l]));
+                if (op == VpOpcode::DP4) acc = A::add(acc, A::mul(s[0][3][l], s[1][3][l]));
+                if (op == VpOpcode::DPH) acc = A::add(acc, s[1][3][l]);
+                return acc;
+            });
+            break;
+        case VpOpcode::RCP:
+            replicate(res, n, [&](int l) { return A::rcp(s[0][0][l], k); });
+            break;
+        case VpOpcode::RCC:
+            replicate(res, n, [&](int l) { return A::rcc(s[0][0][l], k); });
+            break;
+        case VpOpcode::RSQ:
+            replicate(res, n, [&](int l) { return A::rsq(s[0][0][l], k); });
+            break;
+        case VpOpcode::EX2:
+            replicate(res, n, [&](int l) { return A::ex2(s[0][0][l]); });
+            break;
+        case VpOpcode::LG2:
+            replicate(res, n, [&](int l) { return A::lg2(s[0][0][l]); });
+            break;
+        case VpOpcode::POW:
+            replicate(res, n, [&](int l) { return A::powOp(s[0][0][l], s[1][0][l]); });
+            break;
+        default:
+            break;
+    }
+}
+
+// The opcodes whose result components differ per component: DST, EXP, LOG, LIT, XPD (w
+// not computed).
+template <class T, class A>
+void vectorOp(VpOpcode op, T s[3][4][kLanes], T res[4][kLanes], const RunKnobs& k, int n) {
+    switch (op) {
+        case VpOpcode::DST:
+            for (int l = 0; l < n; ++l) {
+                res[0][l] = T(1);
+                res[1][l] = A::mul(s[0][1][l], s[1][1][l]);
+                res[2][l] = s[0][2][l];
+                res[3][l] = s[1][3][l];
+            }
+            break;
+        case VpOpcode::EXP:
+        case VpOpcode::LOG:
+            for (int l = 0; l < n; ++l) {
+                T v[4];
+                if (op == VpOpcode::EXP) {
+                    A::expOp(s[0][0][l], v, k);
+                } else {
+                    A::logOp(s[0][0][l], v, k);
+                }
+                for (int c = 0; c < 4; ++c) res[c][l] = v[c];
+            }
+            break;
+        case VpOpcode::LIT:
+            for (int l = 0; l < n; ++l) {
+                const T in4[4] = {s[0][0][l], s[0][1][l], s[0][2][l], s[0][3][l]};
+                T v[4];
+                A::litOp(in4, v, k);
+                for (int c = 0; c < 4; ++c) res[c][l] = v[c];
+            }
+            break;
+        case VpOpcode::XPD:
+            for (int l = 0; l < n; ++l) {
+                auto a = [&](int c) { return s[0][c][l]; };
+                auto b = [&](int c) { return s[1][c][l]; };
+                res[0][l] = A::add(A::mul(a(1), b(2)), -A::mul(a(2), b(1)));
+                res[1][l] = A::add(A::mul(a(2), b(0)), -A::mul(a(0), b(2)));
+                res[2][l] = A::add(A::mul(a(0), b(1)), -A::mul(a(1), b(0)));
+            }
+            break;
+        default:
+            break;
+    }
+}
+
+// The components of `mask` of res into the destination: a temporary or an output over the
+// lanes, or (VSP1.0) the parameter c[] from lane 0.
+template <class T>
+void store(const VpDst& d, uint8_t mask, T res[4][kLanes], const Prepared<T>& p, Regs<T>& r,
+           int n) {
+    T(*dst)[kLanes] = nullptr;
+    switch (d.file) {
+        case VpFile::Temp:
+            dst = r.temp[d.index];
+            break;
+        case VpFile::Output:
+            dst = r.out[d.index];
+            break;
+        case VpFile::Param: {  // VSP1.0 writes c[]: handled by the state-program runner
+            T(&pv)[kVpParams][4] = const_cast<Prepared<T>&>(p).params;
+            for (int c = 0; c < 4; ++c)
+                if ((mask >> c) & 1) pv[d.index][c] = res[c][0];
+            return;
+        }
+        default:
+            TETRAST_UNREACHABLE();
+    }
+    for (int c = 0; c < 4; ++c)
+        if ((mask >> c) & 1) std::memcpy(dst[c], res[c], sizeof(T) * size_t(n));
+}
+
 template <class T, class A>
 void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKnobs& k, Regs<T>& r,
              int n) {
@@ -740,169 +909,44 @@ void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKn
         switch (ins.op) {
             case VpOpcode::MOV:
             case VpOpcode::SWZ:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1) std::memcpy(res[c], s[0][c], sizeof(T) * size_t(n));
-                break;
             case VpOpcode::ABS:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = clearSign(A::in(s[0][c][l]));
-                break;
             case VpOpcode::ADD:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], s[1][c][l]);
-                break;
             case VpOpcode::SUB:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], -s[1][c][l]);
-                break;
             case VpOpcode::MUL:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = A::mul(s[0][c][l], s[1][c][l]);
-                break;
             case VpOpcode::MAD:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l)
-                            res[c][l] = A::add(A::mul(s[0][c][l], s[1][c][l]), s[2][c][l]);
+            case VpOpcode::MIN:
+            case VpOpcode::MAX:
+            case VpOpcode::SLT:
+            case VpOpcode::SGE:
+            case VpOpcode::FLR:
+            case VpOpcode::FRC:
+                componentwiseOp<T, A>(ins.op, live, s, res, n);
                 break;
             case VpOpcode::DP3:
             case VpOpcode::DP4:
             case VpOpcode::DPH:
-                for (int l = 0; l < n; ++l) {
-                    T acc = A::mul(s[0][0][l], s[1][0][l]);
-                    acc = A::add(acc, A::mul(s[0][1][l], s[1][1][l]));
-                    acc = A::add(acc, A::mul(s[0][2][l], s[1][2][l]));
-                    if (ins.op == VpOpcode::DP4) acc = A::add(acc, A::mul(s[0][3][l], s[1][3][l]));
-                    if (ins.op == VpOpcode::DPH) acc = A::add(acc, s[1][3][l]);
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] = acc;
-                }
+            case VpOpcode::RCP:
+            case VpOpcode::RCC:
+            case VpOpcode::RSQ:
+            case VpOpcode::EX2:
+            case VpOpcode::LG2:
+            case VpOpcode::POW:
+                scalarOp<T, A>(ins.op, s, res, k, n);
                 break;
             case VpOpcode::DST:
-                for (int l = 0; l < n; ++l) {
-                    res[0][l] = T(1);
-                    res[1][l] = A::mul(s[0][1][l], s[1][1][l]);
-                    res[2][l] = s[0][2][l];
-                    res[3][l] = s[1][3][l];
-                }
-                break;
-            case VpOpcode::MIN:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = A::minOp(s[0][c][l], s[1][c][l]);
-                break;
-            case VpOpcode::MAX:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = A::maxOp(s[0][c][l], s[1][c][l]);
-                break;
-            case VpOpcode::SLT:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l)
-                            res[c][l] = A::lt(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
-                break;
-            case VpOpcode::SGE:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l)
-                            res[c][l] = A::ge(s[0][c][l], s[1][c][l]) ? T(1) : T(0);
-                break;
-            case VpOpcode::RCP:
-                for (int l = 0; l < n; ++l)
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] = A::rcp(s[0][0][l], k);
-                break;
-            case VpOpcode::RCC:
-                for (int l = 0; l < n; ++l)
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] = A::rcc(s[0][0][l], k);
-                break;
-            case VpOpcode::RSQ:
-                for (int l = 0; l < n; ++l)
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] = A::rsq(s[0][0][l], k);
-                break;
-            case VpOpcode::EX2:
-                for (int l = 0; l < n; ++l)
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] = A::ex2(s[0][0][l]);
-                break;
-            case VpOpcode::LG2:
-                for (int l = 0; l < n; ++l)
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] = A::lg2(s[0][0][l]);
-                break;
-            case VpOpcode::POW:
-                for (int l = 0; l < n; ++l)
-                    res[0][l] = res[1][l] = res[2][l] = res[3][l] =
-                        A::powOp(s[0][0][l], s[1][0][l]);
-                break;
             case VpOpcode::EXP:
             case VpOpcode::LOG:
-                for (int l = 0; l < n; ++l) {
-                    T v[4];
-                    if (ins.op == VpOpcode::EXP) {
-                        A::expOp(s[0][0][l], v, k);
-                    } else {
-                        A::logOp(s[0][0][l], v, k);
-                    }
-                    for (int c = 0; c < 4; ++c) res[c][l] = v[c];
-                }
-                break;
             case VpOpcode::LIT:
-                for (int l = 0; l < n; ++l) {
-                    const T in4[4] = {s[0][0][l], s[0][1][l], s[0][2][l], s[0][3][l]};
-                    T v[4];
-                    A::litOp(in4, v, k);
-                    for (int c = 0; c < 4; ++c) res[c][l] = v[c];
-                }
-                break;
-            case VpOpcode::FLR:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l) res[c][l] = A::floorOp(s[0][c][l]);
-                break;
-            case VpOpcode::FRC:
-                for (int c = 0; c < 4; ++c)
-                    if ((live >> c) & 1)
-                        for (int l = 0; l < n; ++l)
-                            res[c][l] = A::add(s[0][c][l], -A::floorOp(s[0][c][l]));
-                break;
             case VpOpcode::XPD:
-                for (int l = 0; l < n; ++l) {
-                    auto a = [&](int c) { return s[0][c][l]; };
-                    auto b = [&](int c) { return s[1][c][l]; };
-                    res[0][l] = A::add(A::mul(a(1), b(2)), -A::mul(a(2), b(1)));
-                    res[1][l] = A::add(A::mul(a(2), b(0)), -A::mul(a(0), b(2)));
-                    res[2][l] = A::add(A::mul(a(0), b(1)), -A::mul(a(1), b(0)));
-                }
-                mask &= 0x7;  // XPD's w is undefined: we leave the destination's w unchanged
+                vectorOp<T, A>(ins.op, s, res, k, n);
+                // XPD's w is undefined: we leave the destination's w unchanged
+                if (ins.op == VpOpcode::XPD) mask &= 0x7;
                 break;
             case VpOpcode::ARL:
                 for (int l = 0; l < n; ++l) r.a0[l] = A::arl(s[0][0][l]);
                 continue;
         }
-        T(*dst)[kLanes] = nullptr;
-        switch (ins.dst.file) {
-            case VpFile::Temp:
-                dst = r.temp[ins.dst.index];
-                break;
-            case VpFile::Output:
-                dst = r.out[ins.dst.index];
-                break;
-            case VpFile::Param:  // VSP1.0 writes c[]: handled by the state-program runner
-                dst = r.out[0];
-                break;
-            default:
-                TETRAST_UNREACHABLE();
-        }
-        if (ins.dst.file == VpFile::Param) {
-            T(&pv)[kVpParams][4] = const_cast<Prepared<T>&>(p).params;
-            for (int c = 0; c < 4; ++c)
-                if ((mask >> c) & 1) pv[ins.dst.index][c] = res[c][0];
-            continue;
-        }
-        for (int c = 0; c < 4; ++c)
-            if ((mask >> c) & 1) std::memcpy(dst[c], res[c], sizeof(T) * size_t(n));
+        store(ins.dst, mask, res, p, r, n);
     }
 }
 
