@@ -4,7 +4,7 @@
 // for the nv3x/nv40 numerics; digest docs/pipeline-semantics.md §3.2–3.3, §5.
 //
 // The program reuses the vertex stage's operand model (VpSrc/VpDst/VpParamBinding of
-// vertex_program.h, parsed by the shared ARB grammar of arb_program_parser.h).
+// vertex_program.h, parsed by the shared ARB grammar of front/arb_program_parser.h).
 //
 // Arithmetic (knobs.h FragmentKnobs; fp.arith, or fp.fastest for programs with
 // OPTION ARB_precision_hint_fastest):
@@ -131,7 +131,7 @@ struct DecodedFragmentProgram {
 
 // Assembles `!!ARBfp1.0` source.  Throws ProgramError (line, column, token) for every
 // load-time rule, with `limits` as the implementation's MAX_PROGRAM_* values, and
-// UnsupportedError for CUBE targets.  Defined in fp_assembler.cpp.
+// UnsupportedError for CUBE targets.  Defined in front/fp_assembler.cpp.
 DecodedFragmentProgram assembleFragmentProgram(std::string_view source,
                                                const std::string& fileName = "<program>",
                                                const FpLimits& limits = {});

@@ -58,8 +58,8 @@
 #include <optional>
 #include <string_view>
 
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/profile.h"
-#include "pipeline/program_lexer.h"
 #include "pipeline/stages.h"
 #include "raster/texture.h"
 

@@ -169,8 +169,8 @@ struct DecodedVertexProgram {
 };
 
 // Assembles NV (!!VP1.0, !!VP1.1, !!VSP1.0) or ARB (!!ARBvp1.0) source; the header picks the
-// language.  Throws ProgramError (program_lexer.h) with line, column and the offending token
-// for every load-time rule.  Defined in vp_assembler.cpp.
+// language.  Throws ProgramError (front/program_lexer.h) with line, column and the offending
+// token for every load-time rule.  Defined in front/vp_assembler.cpp.
 DecodedVertexProgram assembleVertexProgram(std::string_view source,
                                            const std::string& fileName = "<program>");
 

@@ -1,5 +1,5 @@
 // Shared ARB program grammar (see arb_program_parser.h).
-#include "pipeline/arb_program_parser.h"
+#include "pipeline/front/arb_program_parser.h"
 
 #include <fmt/format.h>
 

@@ -6,7 +6,7 @@
 // §2.14.3 (relatively addressed arrays contiguous, every other binding shared by equal state
 // or equal value).  vp_assembler.cpp and fp_assembler.cpp derive their assemblers from it and
 // add the attribute/result bindings, options and instruction set of their language.
-// Internal to pipeline/: include only from an assembler.
+// Internal to pipeline/front/: include only from an assembler.
 #pragma once
 
 #include <array>
@@ -18,7 +18,7 @@
 #include <string_view>
 #include <vector>
 
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/vertex_program.h"
 
 namespace tetrast::pipeline::arb {

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/arb_program_parser.h"
 #include "pipeline/fragment_program.h"
+#include "pipeline/front/arb_program_parser.h"
 
 namespace tetrast::pipeline {
 namespace {

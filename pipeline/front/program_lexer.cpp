@@ -1,5 +1,5 @@
 // Tokenizer for the GPU program assemblers (see program_lexer.h).
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 
 #include <fmt/format.h>
 

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "pipeline/combiners.h"
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 
 namespace tetrast::pipeline {
 namespace {

@@ -7,7 +7,7 @@
 #include <charconv>
 #include <string>
 
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/texture_shader.h"
 
 namespace tetrast::pipeline {

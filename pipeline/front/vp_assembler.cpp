@@ -8,8 +8,8 @@
 #include <initializer_list>
 #include <optional>
 
-#include "pipeline/arb_program_parser.h"
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/arb_program_parser.h"
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/vertex_program.h"
 
 namespace tetrast::pipeline {

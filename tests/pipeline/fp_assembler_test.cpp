@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "pipeline/fragment_program.h"
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 
 namespace tetrast::pipeline {
 namespace {

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/combiners.h"
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 
 namespace tetrast::pipeline {
 namespace {

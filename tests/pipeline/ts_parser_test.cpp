@@ -2,7 +2,7 @@
 // setup as text, and load errors located by line, column and token.
 #include <gtest/gtest.h>
 
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/texture_shader.h"
 
 namespace tetrast::pipeline {

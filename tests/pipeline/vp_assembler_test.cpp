@@ -7,7 +7,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/vertex_program.h"
 
 namespace tetrast::pipeline {
