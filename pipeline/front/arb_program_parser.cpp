@@ -89,6 +89,14 @@ void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba) {
 Parser::Parser(std::string_view src, const std::string& file, size_t start, Dialect dialect)
     : lex_(src, file, start), dialect_(dialect) {}
 
+Token Parser::statements() {
+    return readStatements(
+        lex_, "OPTION must come before every other statement", [this] { option(); },
+        [this](const Token& first) {
+            if (!declaration()) instruction(first);
+        });
+}
+
 bool Parser::declaration() {
     const Token& t = lex_.peek();
     if (t.is("ATTRIB")) {

@@ -74,10 +74,17 @@ class Parser {
     };
 
     // Language hooks. attribBinding runs after the attribute keyword (vertex / fragment) was
-    // consumed and returns the attribute index; outputBinding after `result`.
+    // consumed and returns the attribute index; outputBinding after `result`.  option parses
+    // an OPTION statement (the next token is OPTION); instruction a statement that is not a
+    // declaration (first: its first token, not yet consumed).
     virtual int attribBinding(const Token& keyword) = 0;
     virtual int outputBinding() = 0;
+    virtual void option() = 0;
+    virtual void instruction(const Token& first) = 0;
 
+    // The program's statements up to END (readStatements): OPTIONs first, then declarations
+    // and instructions.  Returns the END token.
+    Token statements();
     // If the next token starts a declaration, parses it and returns true.
     bool declaration();
     Token newName();

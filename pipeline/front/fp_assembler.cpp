@@ -88,25 +88,7 @@ class FpAssembler final : public arb::Parser {
         : Parser(src, file, start, dialect(limits)), limits_(limits) {}
 
     DecodedFragmentProgram run() {
-        bool statements = false;
-        Token endTok;
-        for (;;) {
-            const Token& t = lex_.peek();
-            if (t.kind == TokenKind::EndOfInput) lex_.fail(t, "missing END");
-            if (t.is("END")) {
-                endTok = lex_.next();
-                break;
-            }
-            if (t.is("OPTION")) {
-                if (statements) lex_.fail(t, "OPTION must come before every other statement");
-                option();
-                continue;
-            }
-            statements = true;
-            if (declaration()) continue;
-            instruction();
-        }
-        if (lex_.peek().kind != TokenKind::EndOfInput) lex_.fail(lex_.peek(), "text after END");
+        const Token endTok = statements();
         prog_.tempsUsed = tempCount();
         if (prog_.fog != FpFog::None) appendFog();
         prog_.params = allocateParameters(
@@ -129,7 +111,7 @@ class FpAssembler final : public arb::Parser {
         return d;
     }
 
-    void option() {
+    void option() override {
         lex_.next();
         const Token name = lex_.expectIdentifier("option name");
         const std::string_view n = name.text;
@@ -236,7 +218,8 @@ class FpAssembler final : public arb::Parser {
         bound = static_cast<int8_t>(ins.target);
     }
 
-    void instruction() {
+    void instruction(const Token& first) override {
+        (void)first;
         const Token opTok = lex_.expectIdentifier("an instruction or declaration");
         std::string_view name = opTok.text;
         bool sat = false;

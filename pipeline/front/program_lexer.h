@@ -88,6 +88,33 @@ class ProgramLexer {
 // Text of a token for messages ("end of input" at the end).
 std::string describe(const Token& t);
 
+// The statement loop of the assembly languages (!!ARBvp1.0, !!ARBfp1.0, !!VP1.x, !!VSP1.0):
+// statements up to END, OPTION statements only before every other statement, nothing after
+// END.  option() parses an OPTION statement (the next token is OPTION); statement(first) any
+// other statement (first: a copy of its first token, not yet consumed).  lateOption is the
+// message for an OPTION after another statement.  Returns the END token.
+template <class Option, class Statement>
+Token readStatements(ProgramLexer& lex, const char* lateOption, Option&& option,
+                     Statement&& statement) {
+    bool statements = false;
+    for (;;) {
+        const Token t = lex.peek();
+        if (t.kind == TokenKind::EndOfInput) lex.fail(t, "missing END");
+        if (t.is("END")) {
+            const Token end = lex.next();
+            if (lex.peek().kind != TokenKind::EndOfInput) lex.fail(lex.peek(), "text after END");
+            return end;
+        }
+        if (t.is("OPTION")) {
+            if (statements) lex.fail(t, lateOption);
+            option();
+            continue;
+        }
+        statements = true;
+        statement(t);
+    }
+}
+
 // The nvparse script languages (!!TS1.0, !!RC1.0) also take `// …` and `/* … */` comments:
 // replaces them by spaces, keeping newlines so line and column positions stay valid. Returns
 // the offset of an unterminated `/*`, or npos.

@@ -129,32 +129,16 @@ class NvAssembler {
     }
 
     DecodedVertexProgram run() {
-        const bool v11 = prog_.language == VpLanguage::NV11;
-        while (lex_.peek().is("OPTION")) {
-            const Token opt = lex_.next();
-            if (!v11) lex_.fail(opt, "OPTION is only allowed in !!VP1.1 programs");
-            const Token name = lex_.expectIdentifier("option name");
-            if (name.text != "NV_position_invariant")
-                lex_.fail(name, "unknown option (expected NV_position_invariant)");
-            lex_.expect(';', "';' after the option");
-            prog_.positionInvariant = true;
-        }
-        const int limit =
-            prog_.positionInvariant ? kVpMaxInstructionsPositionInvariant : kVpMaxInstructions;
-        Token endTok;
-        for (;;) {
-            const Token& t = lex_.peek();
-            if (t.kind == TokenKind::EndOfInput) lex_.fail(t, "missing END");
-            if (t.is("END")) {
-                endTok = lex_.next();
-                break;
-            }
-            if (t.is("OPTION")) lex_.fail(t, "OPTION must come before the first instruction");
-            if (static_cast<int>(prog_.code.size()) == limit)
-                lex_.fail(t, fmt::format("more than {} instructions", limit));
-            instruction();
-        }
-        if (lex_.peek().kind != TokenKind::EndOfInput) lex_.fail(lex_.peek(), "text after END");
+        const Token endTok = readStatements(
+            lex_, "OPTION must come before the first instruction", [this] { option(); },
+            [this](const Token& first) {
+                // Options come first, so the limit is known from the first instruction on.
+                const int limit = prog_.positionInvariant ? kVpMaxInstructionsPositionInvariant
+                                                          : kVpMaxInstructions;
+                if (static_cast<int>(prog_.code.size()) == limit)
+                    lex_.fail(first, fmt::format("more than {} instructions", limit));
+                instruction();
+            });
         if (prog_.language != VpLanguage::NVState10 && !prog_.positionInvariant &&
             (prog_.outputsWritten & (1u << kOutHPOS)) == 0)
             lex_.failAtEnd(endTok, "the program never writes o[HPOS]");
@@ -165,6 +149,17 @@ class NvAssembler {
 
   private:
     bool isState() const { return prog_.language == VpLanguage::NVState10; }
+
+    void option() {
+        const Token opt = lex_.next();
+        if (prog_.language != VpLanguage::NV11)
+            lex_.fail(opt, "OPTION is only allowed in !!VP1.1 programs");
+        const Token name = lex_.expectIdentifier("option name");
+        if (name.text != "NV_position_invariant")
+            lex_.fail(name, "unknown option (expected NV_position_invariant)");
+        lex_.expect(';', "';' after the option");
+        prog_.positionInvariant = true;
+    }
 
     void instruction() {
         const Token opTok = lex_.expectIdentifier("an instruction");
@@ -376,27 +371,7 @@ class ArbAssembler final : public arb::Parser {
     }
 
     DecodedVertexProgram run() {
-        bool statements = false;
-        Token endTok;
-        for (;;) {
-            const Token& t = lex_.peek();
-            if (t.kind == TokenKind::EndOfInput) lex_.fail(t, "missing END");
-            if (t.is("END")) {
-                endTok = lex_.next();
-                break;
-            }
-            if (t.is("OPTION")) {
-                if (statements) lex_.fail(t, "OPTION must come before every other statement");
-                option();
-                continue;
-            }
-            statements = true;
-            if (declaration()) continue;
-            if (static_cast<int>(prog_.code.size()) == kVpMaxInstructions)
-                lex_.fail(t, fmt::format("more than {} instructions", kVpMaxInstructions));
-            instruction();
-        }
-        if (lex_.peek().kind != TokenKind::EndOfInput) lex_.fail(lex_.peek(), "text after END");
+        const Token endTok = statements();
         prog_.params = allocateParameters(
             endTok, [this](size_t instr, int src) -> VpSrc& { return prog_.code[instr].src[src]; });
         if (prog_.positionInvariant) prog_.outputsWritten |= 1u << kOutHPOS;
@@ -415,7 +390,7 @@ class ArbAssembler final : public arb::Parser {
         return d;
     }
 
-    void option() {
+    void option() override {
         lex_.next();
         const Token name = lex_.expectIdentifier("option name");
         if (name.text == "ARB_position_invariant") {
@@ -519,7 +494,9 @@ class ArbAssembler final : public arb::Parser {
         return out;
     }
 
-    void instruction() {
+    void instruction(const Token& first) override {
+        if (static_cast<int>(prog_.code.size()) == kVpMaxInstructions)
+            lex_.fail(first, fmt::format("more than {} instructions", kVpMaxInstructions));
         const Token opTok = lex_.expectIdentifier("an instruction or declaration");
         const OpInfo* info = findOp(opTok.text);
         if (info == nullptr || !info->arb) lex_.fail(opTok, "unknown instruction or declaration");

@@ -249,5 +249,19 @@ TEST(FpAssembler, FogOptionAppendsTheBlend) {
     EXPECT_TRUE(p.attribsRead & (1u << 2));
 }
 
+TEST(FpAssembler, StatementLoopOptionsAndEnd) {
+    // OPTION only before every other statement, nothing after END.
+    Failure f = fails("!!ARBfp1.0\nTEMP t;\nOPTION ARB_precision_hint_fastest;\nEND\n");
+    EXPECT_EQ(f.token, "OPTION");
+    EXPECT_EQ(f.line, 3);
+    EXPECT_EQ(f.reason, "OPTION must come before every other statement");
+    f = fails("!!ARBfp1.0\nOPTION ARB_fog_exp;\nMOV result.color, fragment.color;\nEND\nMOV");
+    EXPECT_EQ(f.token, "MOV");
+    EXPECT_EQ(f.line, 5);
+    EXPECT_EQ(f.reason, "text after END");
+    EXPECT_NO_THROW(assembleFragmentProgram(
+        "!!ARBfp1.0\nOPTION ARB_fog_exp;\nOPTION ARB_precision_hint_nicest;\nEND\n"));
+}
+
 }  // namespace
 }  // namespace tetrast::pipeline

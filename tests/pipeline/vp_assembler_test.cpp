@@ -467,5 +467,50 @@ TEST(VpAssemblerNv, DisassemblyRoundTrips) {
               "!!VP1.0\nMOV o[HPOS], -v[0].y;\nEND\n");
 }
 
+TEST(VpAssembler, StatementLoopOptionsEndAndInstructionLimits) {
+    // OPTION only before every other statement (NV: only in !!VP1.1), nothing after END.
+    Failure f = fails("!!VP1.1\nMOV o[HPOS], v[0];\nOPTION NV_position_invariant;\nEND");
+    EXPECT_EQ(f.token, "OPTION");
+    EXPECT_EQ(f.line, 3);
+    EXPECT_EQ(f.reason, "OPTION must come before the first instruction");
+    f = fails("!!VP1.0\nOPTION NV_position_invariant;\nMOV o[COL0], v[0];\nEND");
+    EXPECT_EQ(f.token, "OPTION");
+    EXPECT_EQ(f.reason, "OPTION is only allowed in !!VP1.1 programs");
+    f = fails("!!ARBvp1.0\nTEMP t;\nOPTION ARB_position_invariant;\nEND");
+    EXPECT_EQ(f.token, "OPTION");
+    EXPECT_EQ(f.line, 3);
+    EXPECT_EQ(f.reason, "OPTION must come before every other statement");
+    f = fails("!!ARBvp1.0\nMOV result.position, vertex.position;\nEND\nEND");
+    EXPECT_EQ(f.token, "END");
+    EXPECT_EQ(f.line, 4);
+    EXPECT_EQ(f.reason, "text after END");
+    f = fails("!!VP1.1\nOPTION NV_position_invariant;\nMOV o[COL0], v[0];\nEND\n;");
+    EXPECT_EQ(f.token, ";");
+    EXPECT_EQ(f.reason, "text after END");
+    // One instruction over the limit fails at its first token; declarations do not count.
+    auto repeat = [](const std::string& line, int times) {
+        std::string s;
+        for (int i = 0; i < times; ++i) s += line;
+        return s;
+    };
+    f = fails("!!VP1.0\n" + repeat("MOV o[HPOS], v[0];\n", kVpMaxInstructions) +
+              "MOV R0, v[0];\nEND");
+    EXPECT_EQ(f.token, "MOV");
+    EXPECT_EQ(f.line, kVpMaxInstructions + 2);
+    EXPECT_EQ(f.reason, "more than 128 instructions");
+    f = fails("!!VP1.1\nOPTION NV_position_invariant;\n" +
+              repeat("MOV o[COL0], v[0];\n", kVpMaxInstructionsPositionInvariant) +
+              "MOV R0, v[0];\nEND");
+    EXPECT_EQ(f.token, "MOV");
+    EXPECT_EQ(f.reason, "more than 124 instructions");
+    const std::string arb =
+        "!!ARBvp1.0\n" + repeat("MOV result.position, vertex.position;\n", kVpMaxInstructions);
+    EXPECT_NO_THROW(assembleVertexProgram(arb + "TEMP t;\nEND"));
+    f = fails(arb + "TEMP t;\nMOV t, vertex.position;\nEND");
+    EXPECT_EQ(f.token, "MOV");
+    EXPECT_EQ(f.line, kVpMaxInstructions + 3);
+    EXPECT_EQ(f.reason, "more than 128 instructions");
+}
+
 }  // namespace
 }  // namespace tetrast::pipeline
