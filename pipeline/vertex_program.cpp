@@ -906,45 +906,36 @@ void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKn
         // componentwise ops: only the written components (`live`), every component otherwise
         const uint8_t live = componentwise(ins.op) ? mask : uint8_t(0xF);
         for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], r, p, n, s[i], live);
-        switch (ins.op) {
-            case VpOpcode::MOV:
-            case VpOpcode::SWZ:
-            case VpOpcode::ABS:
-            case VpOpcode::ADD:
-            case VpOpcode::SUB:
-            case VpOpcode::MUL:
-            case VpOpcode::MAD:
-            case VpOpcode::MIN:
-            case VpOpcode::MAX:
-            case VpOpcode::SLT:
-            case VpOpcode::SGE:
-            case VpOpcode::FLR:
-            case VpOpcode::FRC:
-                componentwiseOp<T, A>(ins.op, live, s, res, n);
-                break;
-            case VpOpcode::DP3:
-            case VpOpcode::DP4:
-            case VpOpcode::DPH:
-            case VpOpcode::RCP:
-            case VpOpcode::RCC:
-            case VpOpcode::RSQ:
-            case VpOpcode::EX2:
-            case VpOpcode::LG2:
-            case VpOpcode::POW:
-                scalarOp<T, A>(ins.op, s, res, k, n);
-                break;
-            case VpOpcode::DST:
-            case VpOpcode::EXP:
-            case VpOpcode::LOG:
-            case VpOpcode::LIT:
-            case VpOpcode::XPD:
-                vectorOp<T, A>(ins.op, s, res, k, n);
-                // XPD's w is undefined: we leave the destination's w unchanged
-                if (ins.op == VpOpcode::XPD) mask &= 0x7;
-                break;
-            case VpOpcode::ARL:
-                for (int l = 0; l < n; ++l) r.a0[l] = A::arl(s[0][0][l]);
-                continue;
+        if (componentwise(ins.op)) {
+            componentwiseOp<T, A>(ins.op, live, s, res, n);
+        } else {
+            switch (ins.op) {
+                case VpOpcode::DP3:
+                case VpOpcode::DP4:
+                case VpOpcode::DPH:
+                case VpOpcode::RCP:
+                case VpOpcode::RCC:
+                case VpOpcode::RSQ:
+                case VpOpcode::EX2:
+                case VpOpcode::LG2:
+                case VpOpcode::POW:
+                    scalarOp<T, A>(ins.op, s, res, k, n);
+                    break;
+                case VpOpcode::DST:
+                case VpOpcode::EXP:
+                case VpOpcode::LOG:
+                case VpOpcode::LIT:
+                case VpOpcode::XPD:
+                    vectorOp<T, A>(ins.op, s, res, k, n);
+                    // XPD's w is undefined: we leave the destination's w unchanged
+                    if (ins.op == VpOpcode::XPD) mask &= 0x7;
+                    break;
+                case VpOpcode::ARL:
+                    for (int l = 0; l < n; ++l) r.a0[l] = A::arl(s[0][0][l]);
+                    continue;
+                default:
+                    break;
+            }
         }
         store(ins.dst, mask, res, p, r, n);
     }

@@ -14,41 +14,11 @@ using namespace tetrast::raster;
 namespace {
 
 CShape shapeOf(FpOpcode op) {
-    switch (op) {
-        case FpOpcode::MOV:
-        case FpOpcode::SWZ:
-        case FpOpcode::ABS:
-        case FpOpcode::ADD:
-        case FpOpcode::SUB:
-        case FpOpcode::MUL:
-        case FpOpcode::MAD:
-        case FpOpcode::LRP:
-        case FpOpcode::CMP:
-        case FpOpcode::MIN:
-        case FpOpcode::MAX:
-        case FpOpcode::SLT:
-        case FpOpcode::SGE:
-        case FpOpcode::FLR:
-        case FpOpcode::FRC:
-            return CShape::CompWise;
-        case FpOpcode::RCP:
-        case FpOpcode::RSQ:
-        case FpOpcode::EX2:
-        case FpOpcode::LG2:
-        case FpOpcode::POW:
-        case FpOpcode::SIN:
-        case FpOpcode::COS:
-            return CShape::Scalar;
-        case FpOpcode::DP3:
-        case FpOpcode::DP4:
-        case FpOpcode::DPH:
-            return CShape::Dot;
-        case FpOpcode::TEX:
-        case FpOpcode::TXP:
-            return CShape::Tex;
-        default:
-            return CShape::Step;
-    }
+    if (isComponentWise(op)) return CShape::CompWise;
+    if (isScalarFunction(op)) return CShape::Scalar;
+    if (isDotProduct(op)) return CShape::Dot;
+    if (op == FpOpcode::TEX || op == FpOpcode::TXP) return CShape::Tex;
+    return CShape::Step;
 }
 
 // Source components instruction `ins` of shape `sh` reads from source i when it writes the

@@ -63,6 +63,25 @@ decltype(auto) withArith(FpArith a, F&& f) {
     return f(std::integral_constant<FpArith, FpArith::Binary64>{});
 }
 
+// The opcode families, as the interpreter computes them and the compiler shapes them.
+// Component-wise: result component c from component c of each source.
+constexpr bool isComponentWise(FpOpcode op) {
+    return op == FpOpcode::MOV || op == FpOpcode::SWZ || op == FpOpcode::ABS ||
+           op == FpOpcode::ADD || op == FpOpcode::SUB || op == FpOpcode::MUL ||
+           op == FpOpcode::MAD || op == FpOpcode::LRP || op == FpOpcode::CMP ||
+           op == FpOpcode::MIN || op == FpOpcode::MAX || op == FpOpcode::SLT ||
+           op == FpOpcode::SGE || op == FpOpcode::FLR || op == FpOpcode::FRC;
+}
+// A scalar function of source component x (POW: of a.x and b.x), replicated.
+constexpr bool isScalarFunction(FpOpcode op) {
+    return op == FpOpcode::RCP || op == FpOpcode::RSQ || op == FpOpcode::EX2 ||
+           op == FpOpcode::LG2 || op == FpOpcode::POW || op == FpOpcode::SIN || op == FpOpcode::COS;
+}
+// A dot product (one sum, replicated).
+constexpr bool isDotProduct(FpOpcode op) {
+    return op == FpOpcode::DP3 || op == FpOpcode::DP4 || op == FpOpcode::DPH;
+}
+
 // _SAT: clamp to [0, 1]; NaN → +0 (and −0 → +0).
 inline double saturate(double x) noexcept { return x > 0.0 ? (x < 1.0 ? x : 1.0) : 0.0; }
 

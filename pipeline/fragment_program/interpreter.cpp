@@ -294,58 +294,37 @@ void Interpreter<Real, A>::step(const FpInstruction& ins, double s[3][4][kLanes]
                                 double res[4][kLanes], uint64_t& kill) const {
     for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], s[i]);
     uint8_t mask = ins.dst.mask;
-    switch (ins.op) {
-        case FpOpcode::MOV:
-        case FpOpcode::SWZ:
-        case FpOpcode::ABS:
-        case FpOpcode::ADD:
-        case FpOpcode::SUB:
-        case FpOpcode::MUL:
-        case FpOpcode::MAD:
-        case FpOpcode::LRP:
-        case FpOpcode::CMP:
-        case FpOpcode::MIN:
-        case FpOpcode::MAX:
-        case FpOpcode::SLT:
-        case FpOpcode::SGE:
-        case FpOpcode::FLR:
-        case FpOpcode::FRC:
-            componentWise(ins.op, s, res);
-            break;
-        case FpOpcode::DP3:
-        case FpOpcode::DP4:
-        case FpOpcode::DPH:
-        case FpOpcode::RCP:
-        case FpOpcode::RSQ:
-        case FpOpcode::EX2:
-        case FpOpcode::LG2:
-        case FpOpcode::POW:
-        case FpOpcode::SIN:
-        case FpOpcode::COS:
-            scalarResult(ins.op, s, res);
-            break;
-        case FpOpcode::DST:
-            dst(s, res);
-            break;
-        case FpOpcode::XPD:
-            xpd(s, res);
-            mask &= 0x7;  // w undefined: the destination keeps its w
-            break;
-        case FpOpcode::LIT:
-            lit(s, res);
-            break;
-        case FpOpcode::SCS:
-            scs(s, res);
-            mask &= 0x3;  // z, w undefined: the destination keeps them
-            break;
-        case FpOpcode::TEX:
-        case FpOpcode::TXP:
-        case FpOpcode::TXB:
-            texture(ins, s[0], res);
-            break;
-        case FpOpcode::KIL:
-            kill |= kil(s[0]);
-            return;
+    if (isComponentWise(ins.op)) {
+        componentWise(ins.op, s, res);
+    } else if (isScalarFunction(ins.op) || isDotProduct(ins.op)) {
+        scalarResult(ins.op, s, res);
+    } else {
+        switch (ins.op) {
+            case FpOpcode::DST:
+                dst(s, res);
+                break;
+            case FpOpcode::XPD:
+                xpd(s, res);
+                mask &= 0x7;  // w undefined: the destination keeps its w
+                break;
+            case FpOpcode::LIT:
+                lit(s, res);
+                break;
+            case FpOpcode::SCS:
+                scs(s, res);
+                mask &= 0x3;  // z, w undefined: the destination keeps them
+                break;
+            case FpOpcode::TEX:
+            case FpOpcode::TXP:
+            case FpOpcode::TXB:
+                texture(ins, s[0], res);
+                break;
+            case FpOpcode::KIL:
+                kill |= kil(s[0]);
+                return;
+            default:
+                break;
+        }
     }
     write(ins, mask, res);
 }

@@ -60,11 +60,7 @@ inline void lanesTo32(double* d, int n, F f) {
 
 // The component-wise opcodes with a packed form (all of them).
 template <FpOpcode Op>
-constexpr bool kPackedComp =
-    Op == FpOpcode::MOV || Op == FpOpcode::SWZ || Op == FpOpcode::ABS || Op == FpOpcode::ADD ||
-    Op == FpOpcode::SUB || Op == FpOpcode::MUL || Op == FpOpcode::MAD || Op == FpOpcode::LRP ||
-    Op == FpOpcode::CMP || Op == FpOpcode::MIN || Op == FpOpcode::MAX || Op == FpOpcode::SLT ||
-    Op == FpOpcode::SGE || Op == FpOpcode::FLR || Op == FpOpcode::FRC;
+constexpr bool kPackedComp = isComponentWise(Op);
 
 // compKernel's operation on lanes l, l + 1.  MIN = x > y ? y : x is minpd(y, x) (minpd(a, b)
 // = a < b ? a : b), MAX = x > y ? x : y is maxpd(x, y): the same operand for NaN and ±0.

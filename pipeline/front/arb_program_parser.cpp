@@ -78,6 +78,24 @@ std::optional<uint8_t> parseMask(std::string_view s, bool rgba) {
     return mask;
 }
 
+int sourceCount(Form f) {
+    switch (f) {
+        case Form::Arl:
+        case Form::Vector1:
+        case Form::Scalar1:
+        case Form::Swz:
+        case Form::Tex:
+        case Form::Kil:
+            return 1;
+        case Form::Binary:
+        case Form::BinaryScalar:
+            return 2;
+        case Form::Trinary:
+            return 3;
+    }
+    return 0;
+}
+
 void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba) {
     if (!lex.accept('.')) return;
     const Token m = lex.expectIdentifier("a write mask");

@@ -35,6 +35,14 @@ std::optional<uint8_t> parseMask(std::string_view s, bool rgba = false);
 // value when there is none.
 void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba = false);
 
+// Operand forms of the instructions of the vertex and fragment languages: what follows the
+// opcode (Arl: A0.x / an address register, then a scalar; Vector1: dst, src; Scalar1: dst,
+// scalar src; Binary / BinaryScalar / Trinary: dst and 2, 2 scalar or 3 sources; Swz: dst,
+// src and the four extended-swizzle components; Tex: dst, src, texture[n], target; Kil: src).
+enum class Form : uint8_t { Arl, Vector1, Scalar1, Binary, BinaryScalar, Trinary, Swz, Tex, Kil };
+// The number of source operands of a form.
+int sourceCount(Form f);
+
 // What differs between the two ARB languages at the level of the shared grammar.
 struct Dialect {
     std::string_view attribKeyword;         // "vertex" / "fragment"

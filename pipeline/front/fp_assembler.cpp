@@ -15,7 +15,8 @@
 namespace tetrast::pipeline {
 namespace {
 
-enum class Form : uint8_t { Vector1, Scalar1, Binary, BinaryScalar, Trinary, Swz, Tex, Kil };
+using arb::Form;
+using arb::sourceCount;
 
 struct OpInfo {
     const char* name;
@@ -42,23 +43,6 @@ constexpr OpInfo kOps[] = {
     {"TXB", FpOpcode::TXB, Form::Tex},          {"TXP", FpOpcode::TXP, Form::Tex},
     {"XPD", FpOpcode::XPD, Form::Binary},
 };
-
-int sourceCount(Form f) {
-    switch (f) {
-        case Form::Vector1:
-        case Form::Scalar1:
-        case Form::Swz:
-        case Form::Tex:
-        case Form::Kil:
-            return 1;
-        case Form::Binary:
-        case Form::BinaryScalar:
-            return 2;
-        case Form::Trinary:
-            return 3;
-    }
-    return 0;
-}
 
 // Reserved words: every instruction (also with _SAT), the statement keywords and the
 // binding prefixes (ARB_fragment_program §3.11.2).

@@ -15,7 +15,8 @@
 namespace tetrast::pipeline {
 namespace {
 
-enum class Form : uint8_t { Arl, Vector1, Scalar1, Binary, BinaryScalar, Trinary, Swz };
+using arb::Form;
+using arb::sourceCount;
 
 struct OpInfo {
     const char* name;
@@ -61,22 +62,6 @@ const OpInfo* findOp(std::string_view name) {
     for (const OpInfo& o : kOps)
         if (name == o.name) return &o;
     return nullptr;
-}
-
-int sourceCount(Form f) {
-    switch (f) {
-        case Form::Arl:
-        case Form::Vector1:
-        case Form::Scalar1:
-        case Form::Swz:
-            return 1;
-        case Form::Binary:
-        case Form::BinaryScalar:
-            return 2;
-        case Form::Trinary:
-            return 3;
-    }
-    return 0;
 }
 
 using arb::parseInt;
