@@ -93,7 +93,7 @@ constexpr const char* fpArithName(FpArith a) {
 }
 
 // Resource limits of ARB_fragment_program (MAX_PROGRAM_*_ARB).  Defaults are the spec's
-// minimums (issue 14 of ARB_fragment_program.txt); a profile may raise them.
+// minimums (ARB_fragment_program.txt, Issues section, item 14); a profile may raise them.
 struct FpLimits {
     int instructions = 72;  // fp.max_instructions (ALU + texture)
     int alu = 48;           // fp.max_alu

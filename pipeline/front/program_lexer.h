@@ -1,9 +1,10 @@
 // Tokenizer shared by the GPU program assemblers (NV_vertex_program 1.0/1.1, VSP1.0,
-// ARB_vertex_program, later ARB_fragment_program).  Follows the common lexical rules of those
-// specs: `#` comments to end of line, whitespace = space/tab/CR/LF, identifiers
-// [A-Za-z_$][A-Za-z0-9_$]*, decimal numbers with optional fraction and exponent, and single
-// character punctuation.  Every token carries byte offset, 1-based line and column so load
-// errors can say exactly where and what.
+// ARB_vertex_program, ARB_fragment_program) and the nvparse scripts (!!RC1.0, !!TS1.0).
+// Follows the common lexical rules of those specs: `#` comments to end of line, whitespace =
+// space/tab/CR/LF, identifiers [A-Za-z_$][A-Za-z0-9_$]*, decimal numbers with optional
+// fraction and exponent, and single character punctuation.  Every token carries byte offset,
+// 1-based line and column so load errors can say exactly where and what.  readStatements is
+// the statement loop (OPTIONs, statements, END) the assemblers share.
 #pragma once
 
 #include <cstdint>
