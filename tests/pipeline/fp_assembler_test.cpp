@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 #include "pipeline/fragment_program.h"
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 
 namespace tetrast::pipeline {
 namespace {
@@ -247,6 +247,20 @@ TEST(FpAssembler, FogOptionAppendsTheBlend) {
     EXPECT_EQ(p.code[3].op, FpOpcode::LRP);
     EXPECT_EQ(p.code[3].dst.file, VpFile::Output);
     EXPECT_TRUE(p.attribsRead & (1u << 2));
+}
+
+TEST(FpAssembler, StatementLoopOptionsAndEnd) {
+    // OPTION only before every other statement, nothing after END.
+    Failure f = fails("!!ARBfp1.0\nTEMP t;\nOPTION ARB_precision_hint_fastest;\nEND\n");
+    EXPECT_EQ(f.token, "OPTION");
+    EXPECT_EQ(f.line, 3);
+    EXPECT_EQ(f.reason, "OPTION must come before every other statement");
+    f = fails("!!ARBfp1.0\nOPTION ARB_fog_exp;\nMOV result.color, fragment.color;\nEND\nMOV");
+    EXPECT_EQ(f.token, "MOV");
+    EXPECT_EQ(f.line, 5);
+    EXPECT_EQ(f.reason, "text after END");
+    EXPECT_NO_THROW(assembleFragmentProgram(
+        "!!ARBfp1.0\nOPTION ARB_fog_exp;\nOPTION ARB_precision_hint_nicest;\nEND\n"));
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 // §2.14.3 (relatively addressed arrays contiguous, every other binding shared by equal state
 // or equal value).  vp_assembler.cpp and fp_assembler.cpp derive their assemblers from it and
 // add the attribute/result bindings, options and instruction set of their language.
-// Internal to pipeline/: include only from an assembler.
+// Internal to pipeline/front/: include only from an assembler.
 #pragma once
 
 #include <array>
@@ -18,7 +18,7 @@
 #include <string_view>
 #include <vector>
 
-#include "pipeline/program_lexer.h"
+#include "pipeline/front/program_lexer.h"
 #include "pipeline/vertex_program.h"
 
 namespace tetrast::pipeline::arb {
@@ -34,6 +34,14 @@ std::optional<uint8_t> parseMask(std::string_view s, bool rgba = false);
 // An optional ".mask" after a destination register (NV and ARB syntax); `mask` keeps its
 // value when there is none.
 void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba = false);
+
+// Operand forms of the instructions of the vertex and fragment languages: what follows the
+// opcode (Arl: A0.x / an address register, then a scalar; Vector1: dst, src; Scalar1: dst,
+// scalar src; Binary / BinaryScalar / Trinary: dst and 2, 2 scalar or 3 sources; Swz: dst,
+// src and the four extended-swizzle components; Tex: dst, src, texture[n], target; Kil: src).
+enum class Form : uint8_t { Arl, Vector1, Scalar1, Binary, BinaryScalar, Trinary, Swz, Tex, Kil };
+// The number of source operands of a form.
+int sourceCount(Form f);
 
 // What differs between the two ARB languages at the level of the shared grammar.
 struct Dialect {
@@ -74,10 +82,17 @@ class Parser {
     };
 
     // Language hooks. attribBinding runs after the attribute keyword (vertex / fragment) was
-    // consumed and returns the attribute index; outputBinding after `result`.
+    // consumed and returns the attribute index; outputBinding after `result`.  option parses
+    // an OPTION statement (the next token is OPTION); instruction a statement that is not a
+    // declaration (first: its first token, not yet consumed).
     virtual int attribBinding(const Token& keyword) = 0;
     virtual int outputBinding() = 0;
+    virtual void option() = 0;
+    virtual void instruction(const Token& first) = 0;
 
+    // The program's statements up to END (readStatements): OPTIONs first, then declarations
+    // and instructions.  Returns the END token.
+    Token statements();
     // If the next token starts a declaration, parses it and returns true.
     bool declaration();
     Token newName();

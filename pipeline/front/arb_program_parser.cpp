@@ -1,5 +1,5 @@
 // Shared ARB program grammar (see arb_program_parser.h).
-#include "pipeline/arb_program_parser.h"
+#include "pipeline/front/arb_program_parser.h"
 
 #include <fmt/format.h>
 
@@ -78,6 +78,24 @@ std::optional<uint8_t> parseMask(std::string_view s, bool rgba) {
     return mask;
 }
 
+int sourceCount(Form f) {
+    switch (f) {
+        case Form::Arl:
+        case Form::Vector1:
+        case Form::Scalar1:
+        case Form::Swz:
+        case Form::Tex:
+        case Form::Kil:
+            return 1;
+        case Form::Binary:
+        case Form::BinaryScalar:
+            return 2;
+        case Form::Trinary:
+            return 3;
+    }
+    return 0;
+}
+
 void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba) {
     if (!lex.accept('.')) return;
     const Token m = lex.expectIdentifier("a write mask");
@@ -88,6 +106,14 @@ void parseOptionalWriteMask(ProgramLexer& lex, uint8_t& mask, bool rgba) {
 
 Parser::Parser(std::string_view src, const std::string& file, size_t start, Dialect dialect)
     : lex_(src, file, start), dialect_(dialect) {}
+
+Token Parser::statements() {
+    return readStatements(
+        lex_, "OPTION must come before every other statement", [this] { option(); },
+        [this](const Token& first) {
+            if (!declaration()) instruction(first);
+        });
+}
 
 bool Parser::declaration() {
     const Token& t = lex_.peek();

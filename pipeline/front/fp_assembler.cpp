@@ -9,13 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/arb_program_parser.h"
 #include "pipeline/fragment_program.h"
+#include "pipeline/front/arb_program_parser.h"
 
 namespace tetrast::pipeline {
 namespace {
 
-enum class Form : uint8_t { Vector1, Scalar1, Binary, BinaryScalar, Trinary, Swz, Tex, Kil };
+using arb::Form;
+using arb::sourceCount;
 
 struct OpInfo {
     const char* name;
@@ -42,23 +43,6 @@ constexpr OpInfo kOps[] = {
     {"TXB", FpOpcode::TXB, Form::Tex},          {"TXP", FpOpcode::TXP, Form::Tex},
     {"XPD", FpOpcode::XPD, Form::Binary},
 };
-
-int sourceCount(Form f) {
-    switch (f) {
-        case Form::Vector1:
-        case Form::Scalar1:
-        case Form::Swz:
-        case Form::Tex:
-        case Form::Kil:
-            return 1;
-        case Form::Binary:
-        case Form::BinaryScalar:
-            return 2;
-        case Form::Trinary:
-            return 3;
-    }
-    return 0;
-}
 
 // Reserved words: every instruction (also with _SAT), the statement keywords and the
 // binding prefixes (ARB_fragment_program §3.11.2).
@@ -88,25 +72,7 @@ class FpAssembler final : public arb::Parser {
         : Parser(src, file, start, dialect(limits)), limits_(limits) {}
 
     DecodedFragmentProgram run() {
-        bool statements = false;
-        Token endTok;
-        for (;;) {
-            const Token& t = lex_.peek();
-            if (t.kind == TokenKind::EndOfInput) lex_.fail(t, "missing END");
-            if (t.is("END")) {
-                endTok = lex_.next();
-                break;
-            }
-            if (t.is("OPTION")) {
-                if (statements) lex_.fail(t, "OPTION must come before every other statement");
-                option();
-                continue;
-            }
-            statements = true;
-            if (declaration()) continue;
-            instruction();
-        }
-        if (lex_.peek().kind != TokenKind::EndOfInput) lex_.fail(lex_.peek(), "text after END");
+        const Token endTok = statements();
         prog_.tempsUsed = tempCount();
         if (prog_.fog != FpFog::None) appendFog();
         prog_.params = allocateParameters(
@@ -129,7 +95,7 @@ class FpAssembler final : public arb::Parser {
         return d;
     }
 
-    void option() {
+    void option() override {
         lex_.next();
         const Token name = lex_.expectIdentifier("option name");
         const std::string_view n = name.text;
@@ -236,7 +202,8 @@ class FpAssembler final : public arb::Parser {
         bound = static_cast<int8_t>(ins.target);
     }
 
-    void instruction() {
+    void instruction(const Token& first) override {
+        (void)first;
         const Token opTok = lex_.expectIdentifier("an instruction or declaration");
         std::string_view name = opTok.text;
         bool sat = false;
