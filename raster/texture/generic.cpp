@@ -1,0 +1,206 @@
+// The generic sampling routine, the specification the quad routine and fast paths are
+// tested against (texture.h: sampleGeneric).
+#include "raster/texture.h"
+#include "raster/texture/internal.h"
+
+namespace tetrast::raster {
+
+using namespace texture_detail;
+
+namespace {
+
+// The face of a cube-map direction and its face coordinates (texture.h, sampleGeneric).
+template <typename T>
+int cubeFace(T rx, T ry, T rz, T& s, T& t) noexcept {
+    if (!(rx == rx)) rx = T(0);
+    if (!(ry == ry)) ry = T(0);
+    if (!(rz == rz)) rz = T(0);
+    const T ax = rx < T(0) ? -rx : rx, ay = ry < T(0) ? -ry : ry, az = rz < T(0) ? -rz : rz;
+    int face;
+    T sc, tc, ma;
+    if (ax >= ay && ax >= az) {
+        face = rx < T(0) ? 1 : 0;
+        sc = rx < T(0) ? rz : -rz;
+        tc = -ry;
+        ma = ax;
+    } else if (ay >= az) {
+        face = ry < T(0) ? 3 : 2;
+        sc = rx;
+        tc = ry < T(0) ? -rz : rz;
+        ma = ay;
+    } else {
+        face = rz < T(0) ? 5 : 4;
+        sc = rz < T(0) ? -rx : rx;
+        tc = -ry;
+        ma = az;
+    }
+    // ma = 0 (the zero direction): 0/0 = NaN samples as coordinate 0 (sanitize).
+    s = (sc / ma + T(1)) * T(0.5);
+    t = (tc / ma + T(1)) * T(0.5);
+    return face;
+}
+
+template <typename T>
+std::array<T, 4> sampleImage(const SamplerParams& p, const Texture& tex, T s, T t, T r, bool linear,
+                             int32_t layer) noexcept;
+
+}  // namespace
+
+template <typename T>
+std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, T t, T r,
+                               bool linear) noexcept {
+    if (p.target == TexTarget::CubeMap) {
+        T fs, ft;
+        const int face = cubeFace(s, t, r, fs, ft);
+        return sampleImage(p, tex, fs, ft, T(0), linear, face);
+    }
+    return sampleImage(p, tex, s, t, r, linear, 0);
+}
+
+namespace {
+
+// One image of the texture: `layer` is the z slice of a 2D image (the cube face; 0 else).
+template <typename T>
+std::array<T, 4> sampleImage(const SamplerParams& p, const Texture& tex, T s, T t, T r, bool linear,
+                             int32_t layer) noexcept {
+    const bool rect = p.target == TexTarget::Rectangle;
+    const int dims = p.dims;
+    const T coord[3] = {s, t, r};
+    const bool isFloat = isFloatFormat(p.format);
+    const int nc = componentCount(p.format);
+    std::array<T, 4> comps{T(0), T(0), T(0), T(0)};
+
+    if (!linear) {
+        int32_t idx[3] = {0, 0, layer};
+        for (int a = 0; a < dims; ++a)
+            idx[a] = nearestAxis(coord[a], p.size[static_cast<size_t>(a)],
+                                 p.wrap[static_cast<size_t>(a)], rect);
+        if (isFloat) {
+            T v[4];
+            loadFloats(p, tex, idx[0], idx[1], idx[2], v);
+            for (int c = 0; c < 4; ++c) comps[static_cast<size_t>(c)] = v[c];
+        } else {
+            const ComponentGrid g = componentGrid(p, componentBits(p.format), 0);
+            int32_t codes[4];
+            loadCodes(p, tex, idx[0], idx[1], idx[2], codes);
+            for (int c = 0; c < nc; ++c)
+                comps[static_cast<size_t>(c)] = decodeCode<T>(g.fd[c], codes[c]);
+        }
+        return expandBaseFormat(baseFormat(p.format), p.consumer, comps);
+    }
+
+    LinearAxis<T> ax[3];
+    for (int a = 0; a < 3; ++a) {
+        if (a < dims) {
+            ax[a] = linearAxis(coord[a], p.size[static_cast<size_t>(a)],
+                               p.wrap[static_cast<size_t>(a)], rect, p.weightBits);
+        } else {
+            ax[a] = LinearAxis<T>{0, 0, 0, T(0)};
+        }
+    }
+    const int nx = 2, ny = dims >= 2 ? 2 : 1, nz = dims >= 3 ? 2 : 1;
+    const int b = p.weightBits;
+
+    if (isFloat || b == 0) {
+        // Weighted sum in T, taps in order i fastest, weight (wi·wj)·wk.
+        const ComponentGrid g =
+            isFloat ? ComponentGrid{} : componentGrid(p, componentBits(p.format), p.resultBits);
+        T acc[4] = {T(0), T(0), T(0), T(0)};
+        for (int k = 0; k < nz; ++k) {
+            const T wk = nz == 1 ? T(1) : (k ? ax[2].alpha : T(1) - ax[2].alpha);
+            const int32_t iz = nz == 1 ? layer : (k ? ax[2].i1 : ax[2].i0);
+            for (int j = 0; j < ny; ++j) {
+                const T wj = ny == 1 ? T(1) : (j ? ax[1].alpha : T(1) - ax[1].alpha);
+                const int32_t iy = ny == 1 ? 0 : (j ? ax[1].i1 : ax[1].i0);
+                for (int i = 0; i < nx; ++i) {
+                    const T wi = i ? ax[0].alpha : T(1) - ax[0].alpha;
+                    const int32_t ix = i ? ax[0].i1 : ax[0].i0;
+                    const T w = (wi * wj) * wk;
+                    T v[4];
+                    if (isFloat) {
+                        loadFloats(p, tex, ix, iy, iz, v);
+                    } else {
+                        int32_t codes[4];
+                        loadCodes(p, tex, ix, iy, iz, codes);
+                        for (int c = 0; c < 4; ++c) v[c] = decodeCode<T>(g.fd[c], codes[c]);
+                    }
+                    for (int c = 0; c < nc; ++c) acc[c] = acc[c] + w * v[c];
+                }
+            }
+        }
+        if (!isFloat && p.resultBits > 0) {
+            // Round the filtered value onto the result grid (half up).
+            for (int c = 0; c < nc; ++c) {
+                // code = round((v·C' − B)/A)
+                const FixedDecode& rd = g.rd[c];
+                const double x = (static_cast<double>(acc[c]) * static_cast<double>(rd.C) -
+                                  static_cast<double>(rd.B)) /
+                                 static_cast<double>(rd.A);
+                int64_t code = roundToInt(x, FixRound::NearestHalfUp);
+                code = code < g.lo[c] ? g.lo[c] : (code > g.hi[c] ? g.hi[c] : code);
+                acc[c] = decodeCode<T>(rd, code);
+            }
+        }
+        for (int c = 0; c < nc; ++c) comps[static_cast<size_t>(c)] = acc[c];
+        return expandBaseFormat(baseFormat(p.format), p.consumer, comps);
+    }
+
+    // Fixed-point format, quantised weights: exact integer sum S = Σ w·code, W = 2^(dims·b).
+    const int64_t one = int64_t{1} << b;
+    Int128 S[4] = {0, 0, 0, 0};
+    for (int k = 0; k < nz; ++k) {
+        const int64_t wk = nz == 1 ? 1 : (k ? ax[2].a : one - ax[2].a);
+        const int32_t iz = nz == 1 ? layer : (k ? ax[2].i1 : ax[2].i0);
+        for (int j = 0; j < ny; ++j) {
+            const int64_t wj = ny == 1 ? 1 : (j ? ax[1].a : one - ax[1].a);
+            const int32_t iy = ny == 1 ? 0 : (j ? ax[1].i1 : ax[1].i0);
+            for (int i = 0; i < nx; ++i) {
+                const int64_t wi = i ? ax[0].a : one - ax[0].a;
+                const int32_t ix = i ? ax[0].i1 : ax[0].i0;
+                int32_t codes[4];
+                loadCodes(p, tex, ix, iy, iz, codes);
+                const int64_t w = wi * wj * wk;
+                for (int c = 0; c < nc; ++c) S[c] += static_cast<Int128>(w) * codes[c];
+            }
+        }
+    }
+    const int bits = componentBits(p.format);
+    const ComponentGrid g = componentGrid(p, bits, p.resultBits);
+    const Int128 W = static_cast<Int128>(1) << (dims * b);
+    if (p.resultBits == 0) {
+        for (int c = 0; c < nc; ++c) {
+            const FixedDecode& fd = g.fd[c];
+            const auto num = static_cast<double>(fd.A * S[c] + fd.B * W);
+            const auto den = static_cast<double>(fd.C * W);
+            comps[static_cast<size_t>(c)] = static_cast<T>(num / den);
+        }
+    } else {
+        for (int c = 0; c < nc; ++c) {
+            const FixedDecode &fd = g.fd[c], &rd = g.rd[c];
+            const int64_t lo = g.lo[c], hi = g.hi[c];
+            // code' = round((C'(A·S + B·W) − B·C·W) / (A·C·W)), exact. On the format's own
+            // grid (C' = C) this is round(S/W) for every convention (GL: (2S+W−W)/(2W)), a
+            // shift since W = 2^(dims·b).
+            int64_t code;
+            if (p.resultBits == bits) {
+                code = static_cast<int64_t>((S[c] + (W >> 1)) >> (dims * b));  // floor
+            } else {
+                const Int128 num = rd.C * (fd.A * S[c] + fd.B * W) - rd.B * fd.C * W;
+                const Int128 den = rd.A * fd.C * W;
+                code = roundRational(num, den, FixRound::NearestHalfUp);
+            }
+            code = code < lo ? lo : (code > hi ? hi : code);
+            comps[static_cast<size_t>(c)] = decodeCode<T>(rd, code);
+        }
+    }
+    return expandBaseFormat(baseFormat(p.format), p.consumer, comps);
+}
+
+}  // namespace
+
+template std::array<float, 4> sampleGeneric<float>(const SamplerParams&, const Texture&, float,
+                                                   float, float, bool) noexcept;
+template std::array<double, 4> sampleGeneric<double>(const SamplerParams&, const Texture&, double,
+                                                     double, double, bool) noexcept;
+
+}  // namespace tetrast::raster
