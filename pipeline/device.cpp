@@ -1071,7 +1071,7 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
         DrawContext<double> ctx;
         setupCtx(ctx);
         ctx.tex = texD;
-        ctx.tex.generic = !fastPaths_;
+        ctx.tex.setGeneric(!fastPaths_);
         ctx.compactLanes = fastPaths_ && in.fstage->lanesIndependent(ctx.tex);
         const TileFn<double> routine = chosen.f64 ? chosen.f64 : &genericTile<double>;
         if (ctx.compactLanes && routine == &genericTile<double>) lastRoutine_ = "generic:compact";
@@ -1083,7 +1083,7 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
     DrawContext<float> ctx;
     setupCtx(ctx);
     ctx.tex = texF;
-    ctx.tex.generic = !fastPaths_;
+    ctx.tex.setGeneric(!fastPaths_);
     ctx.compactLanes = fastPaths_ && in.fstage->lanesIndependent(ctx.tex);
     const TileFn<float> routine = useFused ? chosen.f32Fused : chosen.f32;
     if (ctx.compactLanes && routine == &genericTile<float>) lastRoutine_ = "generic:compact";

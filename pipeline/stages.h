@@ -126,10 +126,31 @@ class TextureAccess {
         const raster::Texture* texture = nullptr;
         raster::SamplerParams params{};
     };
+    // Read-only outside TextureAccess: set through setGeneric, which keeps the units' sampler
+    // routines consistent with it.
+    class GenericFlag {
+      public:
+        operator bool() const noexcept { return on_; }
+
+      private:
+        friend class TextureAccess;
+        bool on_ = false;
+    };
     std::array<Unit, kMaxTextureUnits> units{};
-    // true: sample lane by lane with raster::sampleGeneric (the specification) instead of
-    // the quad routine and its fast paths — used by the device's generic routine.
-    bool generic = false;
+    // true: the device's generic routine — the units sample through raster::sampleGeneric (the
+    // specification, QuadPath::Specification) instead of the quad routine's fast paths, and a
+    // fragment program runs its generic interpreter.
+    GenericFlag generic;
+    // Sets `generic` and rewrites the quad routine of every unit that has a texture: the
+    // specification, or again the one deriveSampler chose (raster::quadPathFor). Call it
+    // after the units are set.
+    void setGeneric(bool on) noexcept {
+        generic.on_ = on;
+        for (Unit& u : units)
+            if (u.texture)
+                u.params.quadPath =
+                    on ? raster::QuadPath::Specification : raster::quadPathFor(u.params);
+    }
     // Samples unit u; a unit with no texture returns (0, 0, 0, 1) (ARB_fragment_program's
     // incomplete-texture rule).
     void sample(int u, const raster::QuadCoords<Real>& c, raster::QuadColor<Real>& out,
@@ -138,6 +159,7 @@ class TextureAccess {
     }
     // The same, expanding the texel for `consumer` whatever the unit's sampler says (texture
     // shaders read ALPHA as (1,1,1,A) and HILO as (hi,lo,0,0), NV_texture_shader Table 3.E).
+    // The copy keeps the unit's quad routine: the consumer does not enter its choice.
     void sample(int u, const raster::QuadCoords<Real>& c, raster::QuadColor<Real>& out,
                 uint32_t mask, raster::TexConsumer consumer) const noexcept {
         const Unit& unit = units[static_cast<size_t>(u)];
@@ -151,23 +173,12 @@ class TextureAccess {
     }
 
   private:
-    void sampleUnit(const Unit& unit, const raster::QuadCoords<Real>& c,
-                    raster::QuadColor<Real>& out, uint32_t mask) const noexcept {
+    static void sampleUnit(const Unit& unit, const raster::QuadCoords<Real>& c,
+                           raster::QuadColor<Real>& out, uint32_t mask) noexcept {
         if (!unit.texture) {
             for (int k = 0; k < 4; ++k) {
                 out.r[k] = out.g[k] = out.b[k] = Real(0);
                 out.a[k] = Real(1);
-            }
-            return;
-        }
-        if (generic && unit.params.minLinear == unit.params.magLinear) {
-            for (int k = 0; k < 4; ++k) {
-                const auto v = raster::sampleGeneric<Real>(
-                    unit.params, *unit.texture, c.s[k], c.t[k], c.r[k], unit.params.magLinear != 0);
-                out.r[k] = v[0];
-                out.g[k] = v[1];
-                out.b[k] = v[2];
-                out.a[k] = v[3];
             }
             return;
         }

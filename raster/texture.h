@@ -157,6 +157,24 @@ struct SamplerState {
     float lodBias = 0.f;  // only 0 is supported (no mipmaps)
 };
 
+// The routine sampleQuad samples a quad of a sampler with, chosen once by deriveSampler from
+// the sampler parameters (quadPathFor) so that the quad routine is one switch. Every path gives
+// the bits of the specification (sampleGeneric); the fast ones form them with fewer operations.
+enum class QuadPath : uint8_t {
+    // Lane by lane through sampleGeneric, the filter chosen per quad when min ≠ mag: cube maps,
+    // NEAREST, float formats, knobs outside the fast paths' range, and the device's generic
+    // routine. 0, so that a value-initialised SamplerParams samples through it.
+    Specification,
+    Rgba8Trilinear,  // LINEAR (min = mag): sampleTrilinearRgba8 (binary64: as LinearFixed)
+    Hilo16Edge,      // LINEAR (min = mag): sampleTrilinearHilo16 (binary64: as LinearFixed)
+    LinearFixed,     // LINEAR (min = mag): the fixed-point sum in int64 (same integers)
+    // min ≠ mag: the quad's ρ² picks the filter (quadRho2); a LINEAR quad takes the HILO16
+    // routine (binary64: the fixed-point one) or the fixed-point one, a NEAREST quad the
+    // specification.
+    SwitchHilo16Edge,
+    SwitchLinearFixed,
+};
+
 // Validated, derived sampling parameters (plain data, memcmp-comparable; the device keys on
 // it). Construct only through deriveSampler().
 struct SamplerParams {
@@ -169,6 +187,10 @@ struct SamplerParams {
     uint8_t weightBits;    // 0 = exact
     uint8_t resultBits;    // for this format (0 = none / float format)
     uint8_t signedDecode;  // SignedDecode
+    // quadPathFor(*this), or QuadPath::Specification to sample through the specification
+    // (the device's generic routine). The consumer does not enter the choice: a copy with
+    // another consumer keeps a valid path.
+    QuadPath quadPath;
     std::array<WrapMode, 3> wrap;
     float magMinSwitch;  // c of §5.2 (0 here; 0.5 only with mipmap min filters)
     std::array<int32_t, 3> size;
@@ -188,6 +210,11 @@ float magMinSwitch(TexFilter minFilter, TexFilter magFilter) noexcept;
 SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
                             const TextureKnobs& knobs,
                             TexConsumer consumer = TexConsumer::Combiner);
+
+// The fastest quad routine that gives the specification's bits for p (p.quadPath ignored):
+// depends on the target, format, filters, weight and result bits, wraps and width only.
+QuadPath quadPathFor(const SamplerParams& p) noexcept;
+const char* toString(QuadPath q);
 
 // A 2×2 quad of coordinates / colours in SoA. Lane order: 0 = (x, y), 1 = (x+1, y),
 // 2 = (x, y+1), 3 = (x+1, y+1) in window coordinates.
@@ -210,9 +237,9 @@ void projectCoords(const T s[4], const T t[4], const T r[4], const T q[4],
 // pixels — but their outputs are unspecified). Unnormalised coordinates for RECTANGLE.
 // Mag/min choice is per quad from the quad's coordinate differences (ρ² ≤ 2^(2c) →
 // magnification); with equal min and mag filters no derivative is formed.
-// T = float (gf3/nv3x/nv40) or double (exact). LINEAR on fixed-point formats with 1..8
-// weight bits and a result on the format's own grid takes internal fast paths (RGBA8 SWAR,
-// others int64), all bit-identical to sampleGeneric.
+// T = float (gf3/nv3x/nv40) or double (exact). The routine is p.quadPath: LINEAR on
+// fixed-point formats with 1..8 weight bits and a result on the format's own grid takes fast
+// paths (RGBA8 SWAR/SSE2, HILO16 SSE2/AVX2, others int64), all bit-identical to sampleGeneric.
 template <typename T>
 void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                 QuadColor<T>& out, uint32_t mask = 0xF) noexcept;
@@ -234,24 +261,28 @@ template <typename T>
 std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, T t, T r,
                                bool linear) noexcept;
 
-// Fast path used by sampleQuad when it applies: RGBA8 1D/2D/3D (not RECTANGLE), LINEAR
-// (min = mag), weightBits 1..8, resultBits 8, any consumer, any wrap (CLAMP_TO_EDGE on every
-// axis is the quickest). Exposed for tests (bit-identical to sampleGeneric) and benchmarks.
+// The routine of QuadPath::Rgba8Trilinear, which deriveSampler chooses when it applies: RGBA8
+// 1D/2D/3D (not RECTANGLE), LINEAR (min = mag), weightBits 1..8, resultBits 8, any consumer,
+// any wrap (CLAMP_TO_EDGE on every axis is the quickest). Exposed for tests (bit-identical to
+// sampleGeneric) and benchmarks.
 bool trilinearRgba8FastPathApplies(const SamplerParams& p) noexcept;
 void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
                           const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;
 // The same filter returning the RGBA8 result codes of each lane packed as
 // r | g << 8 | b << 16 | a << 24 (sampleTrilinearRgba8 decodes them as k/255). Only lanes in
 // `mask` are computed; the others are 0. CLAMP_TO_EDGE on every axis with width ≥ 2 takes an
-// SSE2 routine (same integers; see texture.cpp). Fused device routines use the codes directly.
+// SSE2 routine (same integers; see raster/texture/rgba8_trilinear.cpp). Fused device routines
+// use the codes directly.
 void sampleTrilinearRgba8Codes(const SamplerParams& p, const Texture& tex,
                                const QuadCoords<float>& coords, uint32_t out[4],
                                uint32_t mask = 0xF) noexcept;
 
-// Fast path used by sampleQuad when it applies: HILO16 or SIGNED_HILO16 1D/2D/3D (not
-// RECTANGLE), LINEAR (min = mag), weightBits 1..8, resultBits 16, any consumer, CLAMP_TO_EDGE
-// on every axis, width ≥ 2. SSE2 PMADDWD on the 16-bit codes (exact integer sums; see
-// hilo16Sse in texture.cpp), bit-identical to sampleGeneric. Exposed for tests and benchmarks.
+// The routine of QuadPath::Hilo16Edge (and of a LINEAR quad under SwitchHilo16Edge), which
+// deriveSampler chooses when it applies: HILO16 or SIGNED_HILO16 1D/2D/3D (not RECTANGLE),
+// weightBits 1..8, resultBits 16, any consumer, CLAMP_TO_EDGE on every axis, width ≥ 2;
+// trilinearHilo16FastPathApplies also asks for LINEAR min and mag. SSE2 PMADDWD on the 16-bit
+// codes (exact integer sums; see hilo16Sse in raster/texture/hilo16.cpp), bit-identical to
+// sampleGeneric. Exposed for tests and benchmarks.
 bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept;
 void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
                            const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;
@@ -267,9 +298,10 @@ void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
                                QuadColor<float>& out1) noexcept;
 
 // The HILO16 fast path (sampleTrilinearHilo16 / sampleTrilinearHilo16Pair, and sampleQuad
-// through it) has a baseline routine (SSE2; the generic code without SSE2) and, on x86 CPUs
-// with AVX2 (detected once at start-up), an AVX2 routine forming the same integers; both are
-// bit-identical to sampleGeneric. setHilo16SimdLevel lets tests and benchmarks run each:
+// through it) has a baseline routine (SSE2; the int64 fixed-point routine without SSE2) and,
+// on x86 CPUs with AVX2, an AVX2 routine forming the same integers; both are bit-identical to
+// sampleGeneric. The CPU is asked once, thread-safely, on the first use of the routine or of
+// hilo16SimdLevel / setHilo16SimdLevel. setHilo16SimdLevel lets tests and benchmarks run each:
 // false (level unchanged) when the CPU or the build lacks it. Process-wide; set it before
 // sampling starts, not while another thread samples.
 enum class HiloSimd : uint8_t { Baseline, Avx2 };

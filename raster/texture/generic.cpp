@@ -198,6 +198,33 @@ std::array<T, 4> sampleImage(const SamplerParams& p, const Texture& tex, T s, T 
 
 }  // namespace
 
+}  // namespace tetrast::raster
+
+namespace tetrast::raster::texture_detail {
+
+template <typename T>
+void sampleLanesGeneric(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
+                        QuadColor<T>& out, bool linear) noexcept {
+    for (int l = 0; l < 4; ++l) {
+        const auto v = sampleGeneric<T>(p, tex, coords.s[l], coords.t[l], coords.r[l], linear);
+        out.r[l] = v[0];
+        out.g[l] = v[1];
+        out.b[l] = v[2];
+        out.a[l] = v[3];
+    }
+}
+
+template void sampleLanesGeneric<float>(const SamplerParams&, const Texture&,
+                                        const QuadCoords<float>&, QuadColor<float>&,
+                                        bool) noexcept;
+template void sampleLanesGeneric<double>(const SamplerParams&, const Texture&,
+                                         const QuadCoords<double>&, QuadColor<double>&,
+                                         bool) noexcept;
+
+}  // namespace tetrast::raster::texture_detail
+
+namespace tetrast::raster {
+
 template std::array<float, 4> sampleGeneric<float>(const SamplerParams&, const Texture&, float,
                                                    float, float, bool) noexcept;
 template std::array<double, 4> sampleGeneric<double>(const SamplerParams&, const Texture&, double,

@@ -283,19 +283,38 @@ __attribute__((target("avx2"))) void hilo16Avx2(const SamplerParams* const p[],
     hiloFinish<NT>(p, lane, out);
 }
 
-// Called from a static initialiser (gHiloSimd), possibly before libgcc's own CPU-model
-// constructor: __builtin_cpu_init first, as GCC documents for that case. libgcc reports
-// AVX2 only when the OS saves the YMM state (XGETBV).
+// Whether the CPU runs AVX2, asked once on first use (a function-local static: thread-safe).
+// __builtin_cpu_init first, as GCC documents for a use that may come before libgcc's own
+// CPU-model constructor (from another static initialiser). libgcc reports AVX2 only when the
+// OS saves the YMM state (XGETBV).
 bool cpuHasAvx2() noexcept {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2");
+    static const bool has = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") != 0;
+    }();
+    return has;
 }
-#endif
 
-// The routine in use (hilo16SimdLevel): AVX2 where the CPU has it, else SSE2.
-#if TETRAST_HILO_AVX2
-std::atomic<uint8_t> gHiloSimd{
-    static_cast<uint8_t>(cpuHasAvx2() ? HiloSimd::Avx2 : HiloSimd::Baseline)};
+// The routine in use (hilo16SimdLevel). kHiloUndetected until the first use, which stores the
+// detected level (AVX2 where the CPU has it, else SSE2) unless setHilo16SimdLevel stored one
+// first; constant-initialised, so no code runs at start-up.
+constexpr uint8_t kHiloUndetected = 0xFF;
+constinit std::atomic<uint8_t> gHiloSimd{kHiloUndetected};
+
+[[gnu::noinline]] uint8_t detectHiloSimd() noexcept {
+    const auto detected =
+        static_cast<uint8_t>(cpuHasAvx2() ? HiloSimd::Avx2 : HiloSimd::Baseline);
+    uint8_t expected = kHiloUndetected;
+    // A level stored by a concurrent setHilo16SimdLevel wins (expected then holds it).
+    return gHiloSimd.compare_exchange_strong(expected, detected, std::memory_order_relaxed)
+               ? detected
+               : expected;
+}
+
+inline HiloSimd hiloSimdInUse() noexcept {
+    const uint8_t v = gHiloSimd.load(std::memory_order_relaxed);
+    return static_cast<HiloSimd>(v != kHiloUndetected ? v : detectHiloSimd());
+}
 #endif
 
 template <size_t NT>
@@ -303,7 +322,7 @@ inline void hilo16Dispatch(const SamplerParams* const p[], const Texture* const 
                            const QuadCoords<float>& coords,
                            QuadColor<float>* const out[]) noexcept {
 #if TETRAST_HILO_AVX2
-    if (gHiloSimd.load(std::memory_order_relaxed) == static_cast<uint8_t>(HiloSimd::Avx2)) {
+    if (hiloSimdInUse() == HiloSimd::Avx2) {
         hilo16Avx2<NT>(p, tex, coords, out);
         return;
     }
@@ -322,7 +341,7 @@ void sampleTrilinearHilo16(const SamplerParams& p, const Texture& tex,
     QuadColor<float>* const os[1] = {&out};
     hilo16Dispatch<1>(ps, ts, coords, os);
 #else
-    sampleLinearFixedFast<float>(p, tex, coords, out);  // the int64 routine of the format
+    sampleLinearFixedQuad<float>(p, tex, coords, out);  // the int64 routine of the format
 #endif
 }
 
@@ -352,7 +371,7 @@ void sampleTrilinearHilo16Pair(const SamplerParams& p0, const Texture& tex0,
 
 HiloSimd hilo16SimdLevel() noexcept {
 #if TETRAST_HILO_AVX2
-    return static_cast<HiloSimd>(gHiloSimd.load(std::memory_order_relaxed));
+    return hiloSimdInUse();
 #else
     return HiloSimd::Baseline;
 #endif

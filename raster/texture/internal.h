@@ -254,13 +254,22 @@ inline ComponentGrid componentGrid(const SamplerParams& p, int bits, int resultB
     return g;
 }
 
-// LINEAR on a fixed-point format with 1..8 weight bits and a result on its own grid, in int64
-// (linear_fixed.cpp); false (nothing written) when the sampler does not qualify.
+// The specification for a quad: the 4 lanes through sampleGeneric with one filter
+// (generic.cpp, next to sampleGeneric so that the lane loop calls it directly).
 template <typename T>
-bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
+void sampleLanesGeneric(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
+                        QuadColor<T>& out, bool linear) noexcept;
+
+// LINEAR on a fixed-point format with 1..8 weight bits and a result on its own grid, in int64
+// (linear_fixed.cpp): the routine of QuadPath::LinearFixed when linearFixedApplies(p).
+template <typename T>
+void sampleLinearFixedQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                            QuadColor<T>& out) noexcept;
 
-// The HILO16 CLAMP_TO_EDGE routine applies to a LINEAR quad of this sampler (sampler.cpp).
+// State tests of the fast paths (sampler.cpp; quadPathFor combines them):
+// the int64 fixed-point routine applies to a LINEAR quad of this sampler;
+bool linearFixedApplies(const SamplerParams& p) noexcept;
+// the HILO16 CLAMP_TO_EDGE routine applies to a LINEAR quad of this sampler.
 bool hilo16EdgeApplies(const SamplerParams& p) noexcept;
 
 }  // namespace tetrast::raster::texture_detail

@@ -1,5 +1,5 @@
 // The fixed-point LINEAR fast path: the generic routine's exact integer sum in int64 with the
-// texel layout known at compile time (texture_detail::sampleLinearFixedFast).
+// texel layout known at compile time (texture_detail::sampleLinearFixedQuad).
 #include <cstring>
 #include <type_traits>
 
@@ -82,49 +82,38 @@ void sampleLinearFixed(const SamplerParams& p, const Texture& tex, const QuadCoo
 }  // namespace
 
 template <typename T>
-bool sampleLinearFixedFast(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
+void sampleLinearFixedQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                            QuadColor<T>& out) noexcept {
-    if (isFloatFormat(p.format) || p.weightBits < 1 || p.weightBits > 8 ||
-        p.resultBits != componentBits(p.format))
-        return false;
     switch (p.format) {
         case TexFormat::RGBA8:
-            sampleLinearFixed<uint8_t, 4>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<uint8_t, 4>(p, tex, coords, out);
         case TexFormat::LA8:
-            sampleLinearFixed<uint8_t, 2>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<uint8_t, 2>(p, tex, coords, out);
         case TexFormat::L8:
         case TexFormat::A8:
         case TexFormat::I8:
-            sampleLinearFixed<uint8_t, 1>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<uint8_t, 1>(p, tex, coords, out);
         case TexFormat::SIGNED_RGBA8:
-            sampleLinearFixed<int8_t, 4>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<int8_t, 4>(p, tex, coords, out);
         case TexFormat::DSDT8:
-            sampleLinearFixed<int8_t, 2>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<int8_t, 2>(p, tex, coords, out);
         case TexFormat::DSDT8_MAG8:
-            sampleLinearFixed<uint8_t, 3, 0b0011u>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<uint8_t, 3, 0b0011u>(p, tex, coords, out);
         case TexFormat::DSDT8_MAG8_INTENSITY8:
-            sampleLinearFixed<uint8_t, 4, 0b0011u>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<uint8_t, 4, 0b0011u>(p, tex, coords, out);
         case TexFormat::HILO16:
-            sampleLinearFixed<uint16_t, 2>(p, tex, coords, out);
-            return true;
+            return sampleLinearFixed<uint16_t, 2>(p, tex, coords, out);
         case TexFormat::SIGNED_HILO16:
-            sampleLinearFixed<int16_t, 2>(p, tex, coords, out);
-            return true;
-        default:
-            return false;
+            return sampleLinearFixed<int16_t, 2>(p, tex, coords, out);
+        case TexFormat::RGBA16F:  // float formats: never LinearFixed (linearFixedApplies)
+        case TexFormat::RGBA32F:
+            return sampleLanesGeneric(p, tex, coords, out, true);
     }
 }
 
-template bool sampleLinearFixedFast<float>(const SamplerParams&, const Texture&,
+template void sampleLinearFixedQuad<float>(const SamplerParams&, const Texture&,
                                            const QuadCoords<float>&, QuadColor<float>&) noexcept;
-template bool sampleLinearFixedFast<double>(const SamplerParams&, const Texture&,
+template void sampleLinearFixedQuad<double>(const SamplerParams&, const Texture&,
                                             const QuadCoords<double>&, QuadColor<double>&) noexcept;
 
 }  // namespace tetrast::raster::texture_detail

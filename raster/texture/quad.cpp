@@ -33,45 +33,46 @@ double quadRho2(const SamplerParams& p, const QuadCoords<T>& coords) noexcept {
     return rx > ry ? rx : ry;
 }
 
+namespace {
+
+// The filter of a quad: the one filter when min = mag; else magnification (ρ² ≤ (2^c)², a NaN
+// ρ² magnifies) takes the mag filter and minification the min filter.
+template <typename T>
+bool quadLinear(const SamplerParams& p, const QuadCoords<T>& coords) noexcept {
+    if (p.minLinear == p.magLinear) return p.minLinear != 0;
+    const double rho2 = quadRho2(p, coords);
+    const double limit = p.magMinSwitch == 0.f ? 1.0 : 2.0;  // (2^c)²
+    const bool magnify = !(rho2 > limit);
+    return magnify ? p.magLinear != 0 : p.minLinear != 0;
+}
+
+}  // namespace
+
 template <typename T>
 void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>& coords,
                 QuadColor<T>& out, uint32_t mask) noexcept {
     (void)mask;  // helper lanes are sampled too (their coordinates are valid)
-    bool linear = p.minLinear != 0;
-    if (p.target == TexTarget::CubeMap) {  // a face per lane; min = mag (deriveSampler)
-        for (int l = 0; l < 4; ++l) {
-            const auto v = sampleGeneric<T>(p, tex, coords.s[l], coords.t[l], coords.r[l], linear);
-            out.r[l] = v[0];
-            out.g[l] = v[1];
-            out.b[l] = v[2];
-            out.a[l] = v[3];
-        }
-        return;
+    constexpr bool f32 = std::is_same_v<T, float>;
+    switch (p.quadPath) {
+        case QuadPath::Specification:
+            return sampleLanesGeneric(p, tex, coords, out, quadLinear(p, coords));
+        case QuadPath::Rgba8Trilinear:
+            if constexpr (f32) return sampleTrilinearRgba8(p, tex, coords, out);
+            break;  // binary64: the state qualifies for the fixed-point routine too
+        case QuadPath::Hilo16Edge:
+            if constexpr (f32) return sampleTrilinearHilo16(p, tex, coords, out);
+            break;
+        case QuadPath::LinearFixed:
+            break;
+        case QuadPath::SwitchHilo16Edge:
+            if (!quadLinear(p, coords)) return sampleLanesGeneric(p, tex, coords, out, false);
+            if constexpr (f32) return sampleTrilinearHilo16(p, tex, coords, out);
+            break;
+        case QuadPath::SwitchLinearFixed:
+            if (!quadLinear(p, coords)) return sampleLanesGeneric(p, tex, coords, out, false);
+            break;
     }
-    if (p.minLinear != p.magLinear) {
-        const double rho2 = quadRho2(p, coords);
-        const double limit = p.magMinSwitch == 0.f ? 1.0 : 2.0;  // (2^c)²
-        const bool magnify = !(rho2 > limit);                    // NaN → magnify
-        linear = magnify ? p.magLinear != 0 : p.minLinear != 0;
-    }
-    if constexpr (std::is_same_v<T, float>) {
-        if (linear && trilinearRgba8FastPathApplies(p)) {
-            sampleTrilinearRgba8(p, tex, coords, out);
-            return;
-        }
-        if (linear && hilo16EdgeApplies(p)) {
-            sampleTrilinearHilo16(p, tex, coords, out);
-            return;
-        }
-    }
-    if (linear && sampleLinearFixedFast(p, tex, coords, out)) return;
-    for (int l = 0; l < 4; ++l) {
-        const auto v = sampleGeneric<T>(p, tex, coords.s[l], coords.t[l], coords.r[l], linear);
-        out.r[l] = v[0];
-        out.g[l] = v[1];
-        out.b[l] = v[2];
-        out.a[l] = v[3];
-    }
+    sampleLinearFixedQuad(p, tex, coords, out);
 }
 
 template void projectCoords<float>(const float[4], const float[4], const float[4], const float[4],

@@ -16,13 +16,15 @@ using namespace texture_detail;
 
 namespace {
 
+// k/255 in binary32 for every 8-bit code (computed by the compiler, correctly rounded as the
+// division at run time).
 struct Unorm8Table {
     float v[256];
-    Unorm8Table() {
+    constexpr Unorm8Table() : v{} {
         for (int k = 0; k < 256; ++k) v[k] = static_cast<float>(k) / 255.f;
     }
 };
-const Unorm8Table kUnorm8;
+constexpr Unorm8Table kUnorm8;
 
 // SWAR: R and B (G and A) of an RGBA8 texel in the two 32-bit halves of a uint64. Every
 // intermediate Σ w·c ≤ 255·2^24 < 2^32, so the halves never carry into each other.

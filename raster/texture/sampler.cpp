@@ -130,6 +130,7 @@ SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
                 static_cast<int32_t>(encodeUnorm(static_cast<double>(v), bits, knobs.uploadRound));
         }
     }
+    p.quadPath = quadPathFor(p);
     return p;
 }
 
@@ -145,11 +146,46 @@ bool trilinearHilo16FastPathApplies(const SamplerParams& p) noexcept {
     return p.minLinear && p.magLinear && texture_detail::hilo16EdgeApplies(p);
 }
 
+QuadPath quadPathFor(const SamplerParams& p) noexcept {
+    // A cube map samples a face per lane (min = mag, deriveSampler); NEAREST has no fast path.
+    if (p.target == TexTarget::CubeMap || (!p.minLinear && !p.magLinear))
+        return QuadPath::Specification;
+    const bool perQuad = p.minLinear != p.magLinear;
+    if (!perQuad && trilinearRgba8FastPathApplies(p)) return QuadPath::Rgba8Trilinear;
+    if (texture_detail::hilo16EdgeApplies(p))
+        return perQuad ? QuadPath::SwitchHilo16Edge : QuadPath::Hilo16Edge;
+    if (texture_detail::linearFixedApplies(p))
+        return perQuad ? QuadPath::SwitchLinearFixed : QuadPath::LinearFixed;
+    return QuadPath::Specification;
+}
+
+const char* toString(QuadPath q) {
+    switch (q) {
+        case QuadPath::Specification:
+            return "specification";
+        case QuadPath::Rgba8Trilinear:
+            return "rgba8-trilinear";
+        case QuadPath::Hilo16Edge:
+            return "hilo16-edge";
+        case QuadPath::LinearFixed:
+            return "linear-fixed";
+        case QuadPath::SwitchHilo16Edge:
+            return "switch:hilo16-edge";
+        case QuadPath::SwitchLinearFixed:
+            return "switch:linear-fixed";
+    }
+    return "?";
+}
+
 }  // namespace tetrast::raster
 
 namespace tetrast::raster::texture_detail {
 
-// The SSE2 HILO16 path of sampleQuad (LINEAR chosen for the quad): see hilo16Sse.
+bool linearFixedApplies(const SamplerParams& p) noexcept {
+    return !isFloatFormat(p.format) && p.weightBits >= 1 && p.weightBits <= 8 &&
+           p.resultBits == componentBits(p.format);
+}
+
 bool hilo16EdgeApplies(const SamplerParams& p) noexcept {
     return p.target != TexTarget::Rectangle && p.target != TexTarget::CubeMap &&
            (p.format == TexFormat::HILO16 || p.format == TexFormat::SIGNED_HILO16) &&

@@ -180,10 +180,10 @@ void compareOnRandomInputs(const FragmentProgramStage& stage, const TextureAcces
         }
         std::vector<FragmentResult<Real>> a(nq), b(nq);
         TextureAccess<Real> tex = texIn;
-        tex.generic = true;
+        tex.setGeneric(true);
         stage.run(std::span<const FragmentQuad<Real>>(quads), tex,
                   std::span<FragmentResult<Real>>(a));
-        tex.generic = false;
+        tex.setGeneric(false);
         stage.run(std::span<const FragmentQuad<Real>>(quads), tex,
                   std::span<FragmentResult<Real>>(b));
         for (size_t q = 0; q < nq; ++q) {
@@ -436,7 +436,7 @@ TEST(FragmentProgramCompiled, UnwrittenColourComponentsAreZeroZeroZeroOne) {
     std::vector<FragmentResult<float>> res(kQuadBatch);
     for (bool generic : {false, true}) {
         TextureAccess<float> tex;
-        tex.generic = generic;
+        tex.setGeneric(generic);
         full.run(std::span<const FragmentQuad<float>>(quads), tex,
                  std::span<FragmentResult<float>>(res));
         ASSERT_EQ(res[3].color.b[2], 7.0f);
@@ -488,7 +488,7 @@ TEST(FragmentProgramCompiled, AttributeBitPatternsLoadAsTheFormatRoundsThem) {
             }
             for (bool generic : {false, true}) {
                 TextureAccess<float> tex;
-                tex.generic = generic;
+                tex.setGeneric(generic);
                 std::vector<FragmentResult<float>> res(nq);
                 stage.run(std::span<const FragmentQuad<float>>(quads), tex,
                           std::span<FragmentResult<float>>(res));

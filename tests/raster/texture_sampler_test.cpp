@@ -1,4 +1,4 @@
-// The SIMD fixed-format LINEAR samplers of raster/texture.cpp against the generic routine
+// The SIMD fixed-format LINEAR samplers of raster/texture/ against the generic routine
 // (sampleGeneric, Int128 sums) bit for bit — random and adversarial coordinates (texel
 // centres, half-way points, weight-rounding ties and their neighbours, ±0, out of range, huge,
 // NaN, ±inf, denormals), non-power-of-two and 1-texel axes, weightBits 1..8, every consumer
