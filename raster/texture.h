@@ -263,8 +263,8 @@ std::array<T, 4> sampleGeneric(const SamplerParams& p, const Texture& tex, T s, 
 
 // The routine of QuadPath::Rgba8Trilinear, which deriveSampler chooses when it applies: RGBA8
 // 1D/2D/3D (not RECTANGLE), LINEAR (min = mag), weightBits 1..8, resultBits 8, any consumer,
-// any wrap (CLAMP_TO_EDGE on every axis is the quickest). Exposed for tests (bit-identical to
-// sampleGeneric) and benchmarks.
+// any wrap (CLAMP_TO_EDGE on every axis with width ≥ 2 takes the SSE2 routine). Exposed for
+// tests (bit-identical to sampleGeneric) and benchmarks.
 bool trilinearRgba8FastPathApplies(const SamplerParams& p) noexcept;
 void sampleTrilinearRgba8(const SamplerParams& p, const Texture& tex,
                           const QuadCoords<float>& coords, QuadColor<float>& out) noexcept;

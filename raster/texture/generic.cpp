@@ -255,8 +255,7 @@ void sampleLanesGeneric(const SamplerParams& p, const Texture& tex, const QuadCo
 }
 
 template void sampleLanesGeneric<float>(const SamplerParams&, const Texture&,
-                                        const QuadCoords<float>&, QuadColor<float>&,
-                                        bool) noexcept;
+                                        const QuadCoords<float>&, QuadColor<float>&, bool) noexcept;
 template void sampleLanesGeneric<double>(const SamplerParams&, const Texture&,
                                          const QuadCoords<double>&, QuadColor<double>&,
                                          bool) noexcept;

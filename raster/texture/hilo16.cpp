@@ -24,7 +24,6 @@ using namespace texture_detail;
 #if defined(__SSE2__)
 namespace {
 
-
 // HILO16 / SIGNED_HILO16 (two 16-bit components, 4 bytes a texel), CLAMP_TO_EDGE, width ≥ 2:
 // the exact sum S = Σ wx·wy·wz·c of sampleLinearFixed, formed on the 16-bit codes with
 // PMADDWD, for one or two tables at the same coordinates (same size and weight bits: the
@@ -302,8 +301,7 @@ constexpr uint8_t kHiloUndetected = 0xFF;
 constinit std::atomic<uint8_t> gHiloSimd{kHiloUndetected};
 
 [[gnu::noinline]] uint8_t detectHiloSimd() noexcept {
-    const auto detected =
-        static_cast<uint8_t>(cpuHasAvx2() ? HiloSimd::Avx2 : HiloSimd::Baseline);
+    const auto detected = static_cast<uint8_t>(cpuHasAvx2() ? HiloSimd::Avx2 : HiloSimd::Baseline);
     uint8_t expected = kHiloUndetected;
     // A level stored by a concurrent setHilo16SimdLevel wins (expected then holds it).
     return gHiloSimd.compare_exchange_strong(expected, detected, std::memory_order_relaxed)

@@ -23,10 +23,8 @@ bool isMipmapFilter(TexFilter f) { return f != TexFilter::Nearest && f != TexFil
 
 int formatCodeBits(TexFormat f) { return componentBits(f); }
 
-}  // namespace
-
-SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
-                            const TextureKnobs& knobs, TexConsumer consumer) {
+// The state and knobs deriveSampler accepts (texture.h); UnsupportedError or InputError otherwise.
+void validateSampler(const Texture& tex, const SamplerState& state, const TextureKnobs& knobs) {
     if (tex.texelCount() == 0 || tex.raw().empty())
         TETRAST_UNSUPPORTED("sampling an empty (never created) texture");
     if (isMipmapFilter(state.minFilter))
@@ -62,35 +60,12 @@ SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
     if (knobs.resultBits16 < 0 || knobs.resultBits16 > 24)
         throw InputError(
             fmt::format("tex.result_bits16 = {}: expected 0 (none) .. 24", knobs.resultBits16));
+}
 
-    SamplerParams p;
-    std::memset(&p, 0, sizeof p);  // padding too: memcmp-comparable
-    p.target = tex.target();
-    p.format = tex.format();
-    p.consumer = consumer;
-    p.dims = static_cast<uint8_t>(tex.target() == TexTarget::Tex1D   ? 1
-                                  : tex.target() == TexTarget::Tex3D ? 3
-                                                                     : 2);
-    p.minLinear = state.minFilter == TexFilter::Linear;
-    p.magLinear = state.magFilter == TexFilter::Linear;
-    p.weightBits = static_cast<uint8_t>(knobs.weightBits);
-    p.resultBits = static_cast<uint8_t>(isFloatFormat(tex.format())         ? 0
-                                        : componentBits(tex.format()) == 16 ? knobs.resultBits16
-                                                                            : knobs.resultBits8);
-    p.signedDecode = static_cast<uint8_t>(knobs.signedDecode);
-    p.magMinSwitch =
-        p.minLinear == p.magLinear ? 0.f : magMinSwitch(state.minFilter, state.magFilter);
-    for (size_t a = 0; a < 3; ++a) {
-        p.size[a] = tex.size(static_cast<int>(a));
-        p.wrap[a] = a < p.dims ? state.wrap[a] : WrapMode::ClampToEdge;
-        if (tex.target() == TexTarget::Rectangle && a < 2 &&
-            (p.wrap[a] == WrapMode::Repeat || p.wrap[a] == WrapMode::MirroredRepeat))
-            TETRAST_UNSUPPORTED(
-                fmt::format("wrap {} on a RECTANGLE texture (NV_texture_rectangle "
-                            "allows CLAMP, CLAMP_TO_EDGE, CLAMP_TO_BORDER)",
-                            toString(p.wrap[a])));
-    }
-    // Border colour in stored component order, converted like an uploaded texel.
+// The border colour in stored component order, converted like an uploaded texel: codes of the
+// format (fixed-point formats) or floats (float formats).
+void convertBorder(const Texture& tex, const SamplerState& state, const TextureKnobs& knobs,
+                   SamplerParams& p) {
     const auto& bc = state.borderColor;
     std::array<float, 4> comp{};
     switch (baseFormat(tex.format())) {
@@ -130,6 +105,41 @@ SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
                 static_cast<int32_t>(encodeUnorm(static_cast<double>(v), bits, knobs.uploadRound));
         }
     }
+}
+
+}  // namespace
+
+SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
+                            const TextureKnobs& knobs, TexConsumer consumer) {
+    validateSampler(tex, state, knobs);
+    SamplerParams p;
+    std::memset(&p, 0, sizeof p);  // padding too: memcmp-comparable
+    p.target = tex.target();
+    p.format = tex.format();
+    p.consumer = consumer;
+    p.dims = static_cast<uint8_t>(tex.target() == TexTarget::Tex1D   ? 1
+                                  : tex.target() == TexTarget::Tex3D ? 3
+                                                                     : 2);
+    p.minLinear = state.minFilter == TexFilter::Linear;
+    p.magLinear = state.magFilter == TexFilter::Linear;
+    p.weightBits = static_cast<uint8_t>(knobs.weightBits);
+    p.resultBits = static_cast<uint8_t>(isFloatFormat(tex.format())         ? 0
+                                        : componentBits(tex.format()) == 16 ? knobs.resultBits16
+                                                                            : knobs.resultBits8);
+    p.signedDecode = static_cast<uint8_t>(knobs.signedDecode);
+    p.magMinSwitch =
+        p.minLinear == p.magLinear ? 0.f : magMinSwitch(state.minFilter, state.magFilter);
+    for (size_t a = 0; a < 3; ++a) {
+        p.size[a] = tex.size(static_cast<int>(a));
+        p.wrap[a] = a < p.dims ? state.wrap[a] : WrapMode::ClampToEdge;
+        if (tex.target() == TexTarget::Rectangle && a < 2 &&
+            (p.wrap[a] == WrapMode::Repeat || p.wrap[a] == WrapMode::MirroredRepeat))
+            TETRAST_UNSUPPORTED(
+                fmt::format("wrap {} on a RECTANGLE texture (NV_texture_rectangle "
+                            "allows CLAMP, CLAMP_TO_EDGE, CLAMP_TO_BORDER)",
+                            toString(p.wrap[a])));
+    }
+    convertBorder(tex, state, knobs, p);
     p.quadPath = quadPathFor(p);
     return p;
 }

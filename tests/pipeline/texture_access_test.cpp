@@ -72,7 +72,8 @@ void checkSetGeneric() {
         makeTexture(raster::TexTarget::Tex3D, raster::TexFormat::RGBA8, 5, 4, 3);
     const raster::Texture hilo =
         makeTexture(raster::TexTarget::Tex2D, raster::TexFormat::HILO16, 6, 3, 1);
-    const raster::Texture la = makeTexture(raster::TexTarget::Tex2D, raster::TexFormat::LA8, 4, 4, 1);
+    const raster::Texture la =
+        makeTexture(raster::TexTarget::Tex2D, raster::TexFormat::LA8, 4, 4, 1);
     TextureAccess<Real> tex;
     const raster::Texture* textures[kMaxTextureUnits] = {};
     auto bind = [&](int u, const raster::Texture& t, raster::SamplerState s) {

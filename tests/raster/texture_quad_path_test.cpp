@@ -20,11 +20,19 @@ namespace {
 
 constexpr uint64_t kSeed = 0x9a7d;
 
-constexpr TexFormat kFormats[] = {
-    TexFormat::RGBA8,   TexFormat::LA8,          TexFormat::L8,           TexFormat::A8,
-    TexFormat::I8,      TexFormat::HILO16,       TexFormat::SIGNED_HILO16, TexFormat::SIGNED_RGBA8,
-    TexFormat::RGBA16F, TexFormat::RGBA32F,      TexFormat::DSDT8,        TexFormat::DSDT8_MAG8,
-    TexFormat::DSDT8_MAG8_INTENSITY8};
+constexpr TexFormat kFormats[] = {TexFormat::RGBA8,
+                                  TexFormat::LA8,
+                                  TexFormat::L8,
+                                  TexFormat::A8,
+                                  TexFormat::I8,
+                                  TexFormat::HILO16,
+                                  TexFormat::SIGNED_HILO16,
+                                  TexFormat::SIGNED_RGBA8,
+                                  TexFormat::RGBA16F,
+                                  TexFormat::RGBA32F,
+                                  TexFormat::DSDT8,
+                                  TexFormat::DSDT8_MAG8,
+                                  TexFormat::DSDT8_MAG8_INTENSITY8};
 constexpr TexTarget kTargets[] = {TexTarget::Tex1D, TexTarget::Tex2D, TexTarget::Tex3D,
                                   TexTarget::Rectangle, TexTarget::CubeMap};
 constexpr WrapMode kWraps[] = {WrapMode::Repeat, WrapMode::Clamp, WrapMode::ClampToEdge,
@@ -100,9 +108,8 @@ Case randomCase(std::mt19937_64& rng) {
     }
     for (float& b : c.state.borderColor) b = value(rng);
     c.consumer = pick(rng, kConsumers);
-    c.what = std::string(toString(format)) + " target " +
-             std::to_string(static_cast<int>(target)) + " " + std::to_string(w) + "x" +
-             std::to_string(h) + "x" + std::to_string(d) + " min " +
+    c.what = std::string(toString(format)) + " target " + std::to_string(static_cast<int>(target)) +
+             " " + std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(d) + " min " +
              toString(c.state.minFilter) + " mag " + toString(c.state.magFilter) + " wraps " +
              toString(c.state.wrap[0]) + "/" + toString(c.state.wrap[1]) + "/" +
              toString(c.state.wrap[2]) + " weight bits " + std::to_string(c.knobs.weightBits) +
@@ -133,9 +140,9 @@ TEST(TextureQuadPath, DerivedPathIsThePredicatesChoice) {
         seen.insert(p.quadPath);
     }
     // The generator reaches every path (a choice that is never made is never checked).
-    for (QuadPath q : {QuadPath::Specification, QuadPath::Rgba8Trilinear, QuadPath::Hilo16Edge,
-                       QuadPath::LinearFixed, QuadPath::SwitchHilo16Edge,
-                       QuadPath::SwitchLinearFixed})
+    for (QuadPath q :
+         {QuadPath::Specification, QuadPath::Rgba8Trilinear, QuadPath::Hilo16Edge,
+          QuadPath::LinearFixed, QuadPath::SwitchHilo16Edge, QuadPath::SwitchLinearFixed})
         EXPECT_TRUE(seen.count(q)) << toString(q) << " never derived";
 }
 
