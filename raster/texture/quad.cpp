@@ -72,6 +72,8 @@ void sampleQuad(const SamplerParams& p, const Texture& tex, const QuadCoords<T>&
             if (!quadLinear(p, coords)) return sampleLanesGeneric(p, tex, coords, out, false);
             break;
     }
+    // LinearFixed, a LINEAR quad of SwitchLinearFixed, and the binary64 form of the RGBA8 and
+    // HILO16 paths.
     sampleLinearFixedQuad(p, tex, coords, out);
 }
 
