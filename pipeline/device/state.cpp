@@ -297,7 +297,7 @@ void Device::deriveFragment(const std::array<TexEnvUnit, kMaxTextureUnits>& ffUn
         DrawContext<double>& ctx = d.ctxD;
         setUpContext(ctx, fb_, d, ops);
         ctx.tex = texD;
-        ctx.tex.generic = !fastPaths_;
+        ctx.tex.setGeneric(!fastPaths_);
         ctx.compactLanes = fastPaths_ && d.in.fstage->lanesIndependent(ctx.tex);
         d.routineD = chosen.f64 ? chosen.f64 : generic.f64;
         if (ctx.compactLanes && d.routineD == generic.f64) d.routineName = "generic:compact";
@@ -308,7 +308,7 @@ void Device::deriveFragment(const std::array<TexEnvUnit, kMaxTextureUnits>& ffUn
     DrawContext<float>& ctx = d.ctxF;
     setUpContext(ctx, fb_, d, ops);
     ctx.tex = texF;
-    ctx.tex.generic = !fastPaths_;
+    ctx.tex.setGeneric(!fastPaths_);
     ctx.compactLanes = fastPaths_ && d.in.fstage->lanesIndependent(ctx.tex);
     d.routineF = useFused ? chosen.f32Fused : chosen.f32;
     if (ctx.compactLanes && d.routineF == generic.f32) d.routineName = "generic:compact";
