@@ -27,41 +27,53 @@ namespace {
 
 constexpr uint32_t kNone = ~0u;
 
-// Signed-distance range of a polygon to a plane, with the snap tolerance.
-void sides(const Poly& p, const Plane& pl, double eps, bool& above, bool& below) {
-    above = below = false;
-    for (const glm::dvec3& v : p) {
-        const double d = pl.dist(v);
-        above |= d > eps;
-        below |= d < -eps;
-    }
-}
-
-bool lexLess(const glm::dvec3& a, const glm::dvec3& b) {
-    return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
-}
-
-}  // namespace
-
-ExteriorResult cutExterior(std::vector<Atom>& atoms, std::vector<TetContact>& tetContacts,
-                           std::vector<AtomContact>& atomContacts, std::vector<Cut>& cuts,
-                           const std::vector<BoundaryTri>& tris, const ExteriorParams& params,
-                           SplitMix& rng) {
-    const double eps = params.eps, areaEps = params.areaEps;
-    std::vector<std::vector<uint32_t>> atomTc(atoms.size()), atomAc(atoms.size());
-    for (uint32_t i = 0; i < tetContacts.size(); ++i) atomTc[tetContacts[i].atom].push_back(i);
-    for (uint32_t i = 0; i < atomContacts.size(); ++i) {
-        atomAc[atomContacts[i].neg].push_back(i);
-        atomAc[atomContacts[i].pos].push_back(i);
-    }
-
+// The state of one exterior-only cutting: the atoms and contact lists being cut, the
+// per-atom contact indices, the work list of sub-volumes and the finished ones.
+struct ExteriorCutter {
+    std::vector<Atom>& atoms;
+    std::vector<TetContact>& tetContacts;
+    std::vector<AtomContact>& atomContacts;
+    std::vector<Cut>& cuts;
+    const std::vector<BoundaryTri>& tris;
+    const ExteriorParams& params;
+    SplitMix& rng;
     ExteriorResult res;
-    std::vector<std::vector<uint32_t>> work;
-    std::vector<uint32_t> stamp(atoms.size(), kNone);  // set membership for the BFS
+    std::vector<std::vector<uint32_t>> atomTc, atomAc;  // per atom: its contacts
+    std::vector<std::vector<uint32_t>> work;            // sub-volumes still to examine
+    std::vector<std::vector<uint32_t>> finals;          // convex, connected sub-volumes
+    std::vector<uint32_t> stamp;                        // set membership for the BFS
     uint32_t stampId = 0;
-    // Splits `set` into connected components (atom–atom contacts of positive area) and
-    // pushes them; returns their number.
-    auto separate = [&](std::vector<uint32_t>& set) {
+    std::vector<uint32_t> triStamp;
+    uint32_t triStampId = 0;
+    std::vector<uint32_t> subTris, pool, cand, posSet, negSet;
+    std::vector<glm::dvec3> verts;
+    Poly pa, pb;
+
+    ExteriorCutter(std::vector<Atom>& atoms_, std::vector<TetContact>& tetContacts_,
+                   std::vector<AtomContact>& atomContacts_, std::vector<Cut>& cuts_,
+                   const std::vector<BoundaryTri>& tris_, const ExteriorParams& params_,
+                   SplitMix& rng_)
+        : atoms(atoms_),
+          tetContacts(tetContacts_),
+          atomContacts(atomContacts_),
+          cuts(cuts_),
+          tris(tris_),
+          params(params_),
+          rng(rng_),
+          atomTc(atoms_.size()),
+          atomAc(atoms_.size()),
+          stamp(atoms_.size(), kNone),
+          triStamp(tris_.size(), kNone) {
+        for (uint32_t i = 0; i < tetContacts.size(); ++i) atomTc[tetContacts[i].atom].push_back(i);
+        for (uint32_t i = 0; i < atomContacts.size(); ++i) {
+            atomAc[atomContacts[i].neg].push_back(i);
+            atomAc[atomContacts[i].pos].push_back(i);
+        }
+    }
+
+    // Splits `set` into connected components (atom–atom contacts of positive area), pushes
+    // them onto the work list and counts the free separations.
+    void separate(const std::vector<uint32_t>& set) {
         const uint32_t in = stampId++, done = stampId++;
         stamp.resize(atoms.size(), kNone);
         for (uint32_t a : set) stamp[a] = in;
@@ -83,24 +95,12 @@ ExteriorResult cutExterior(std::vector<Atom>& atoms, std::vector<TetContact>& te
             work.push_back(std::move(comp));
             ++parts;
         }
-        return parts;
-    };
-    {
-        std::vector<uint32_t> all(atoms.size());
-        std::iota(all.begin(), all.end(), 0u);
-        const size_t parts = separate(all);
         res.separations += parts > 0 ? parts - 1 : 0;
     }
 
-    std::vector<uint32_t> triStamp(tris.size(), kNone);
-    uint32_t triStampId = 0;
-    std::vector<uint32_t> subTris, pool, cand, posSet, negSet;
-    std::vector<glm::dvec3> verts;
-    std::vector<std::vector<uint32_t>> finals;
-    Poly pa, pb;
-    while (!work.empty()) {
-        std::vector<uint32_t> S = std::move(work.back());
-        work.pop_back();
+    // The cut candidates of S into `pool`: the boundary triangles S touches whose plane does
+    // not support S (a vertex of S behind it), in index order.
+    void candidatePool(const std::vector<uint32_t>& S) {
         // Vertices of S (deduplicated: neighbouring atoms share most of them).
         verts.clear();
         for (uint32_t a : S)
@@ -108,7 +108,6 @@ ExteriorResult cutExterior(std::vector<Atom>& atoms, std::vector<TetContact>& te
                 verts.insert(verts.end(), f.v.begin(), f.v.end());
         std::sort(verts.begin(), verts.end(), lexLess);
         verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-        // Boundary triangles S touches, and those whose plane does not support S.
         const uint32_t ts = triStampId++;
         subTris.clear();
         for (uint32_t a : S)
@@ -123,143 +122,168 @@ ExteriorResult cutExterior(std::vector<Atom>& atoms, std::vector<TetContact>& te
         for (uint32_t t : subTris) {
             const Plane& pl = tris[t].plane;
             for (const glm::dvec3& v : verts)
-                if (pl.dist(v) < -eps) {
+                if (pl.dist(v) < -params.eps) {
                     pool.push_back(t);
                     break;
                 }
         }
+    }
+
+    // §6.2: of the random candidates (those at a concavity when there are any), the plane
+    // straddling the fewest boundary triangles of S.
+    uint32_t chooseCut(const std::vector<uint32_t>& S) {
+        cand.clear();
+        if (params.concavityCuts)
+            for (uint32_t t : pool)
+                if (tris[t].concavity) cand.push_back(t);
+        if (cand.empty()) cand = pool;
+        uint32_t best = cand[0];
+        size_t bestScore = SIZE_MAX;
+        for (int k = 0; k < params.candidates; ++k) {
+            const uint32_t pick = cand[static_cast<size_t>(rng.next() % cand.size())];
+            const Plane& pl = tris[pick].plane;
+            const uint32_t st = triStampId++;
+            size_t score = 0;
+            for (uint32_t a : S) {
+                for (uint32_t ci : atomTc[a]) {
+                    const TetContact& c = tetContacts[ci];
+                    if (c.poly.empty() || triStamp[c.tri] == st) continue;
+                    bool above, below;
+                    sides(c.poly, pl, params.eps, above, below);
+                    if (above && below) {
+                        triStamp[c.tri] = st;
+                        ++score;
+                    }
+                }
+                if (score >= bestScore) break;
+            }
+            if (score < bestScore) {
+                bestScore = score;
+                best = pick;
+            }
+        }
+        return best;
+    }
+
+    // Tet contacts of atom a after its negative half became atom q: each goes to its side,
+    // or is split in two.
+    void splitTetContacts(uint32_t a, uint32_t q, const Plane& P) {
+        std::vector<uint32_t> list = std::move(atomTc[a]);
+        atomTc[a].clear();
+        for (uint32_t ci : list) {
+            if (tetContacts[ci].poly.empty()) continue;
+            bool ab, be;
+            sides(tetContacts[ci].poly, P, params.eps, ab, be);
+            if (!be) {
+                atomTc[a].push_back(ci);
+            } else if (!ab) {
+                tetContacts[ci].atom = q;
+                atomTc[q].push_back(ci);
+            } else {
+                splitPoly(tetContacts[ci].poly, P, params.eps, pa, pb, nullptr);
+                const uint32_t tri = tetContacts[ci].tri;
+                tetContacts[ci].poly = polyArea(pa) > params.areaEps ? pa : Poly{};
+                if (!tetContacts[ci].poly.empty()) atomTc[a].push_back(ci);
+                if (polyArea(pb) > params.areaEps) {
+                    atomTc[q].push_back(static_cast<uint32_t>(tetContacts.size()));
+                    tetContacts.push_back({q, tri, pb});
+                }
+            }
+        }
+    }
+
+    // Atom contacts of a likewise; the partner keeps its end.
+    void splitAtomContacts(uint32_t a, uint32_t q, const Plane& P) {
+        std::vector<uint32_t> list = std::move(atomAc[a]);
+        atomAc[a].clear();
+        for (uint32_t ci : list) {
+            AtomContact& c = atomContacts[ci];
+            if (c.poly.empty()) continue;
+            bool ab, be;
+            sides(c.poly, P, params.eps, ab, be);
+            if (!be) {
+                atomAc[a].push_back(ci);
+            } else if (!ab) {
+                (c.neg == a ? c.neg : c.pos) = q;
+                atomAc[q].push_back(ci);
+            } else {
+                splitPoly(c.poly, P, params.eps, pa, pb, nullptr);
+                AtomContact neg = c;
+                (neg.neg == a ? neg.neg : neg.pos) = q;
+                neg.poly = pb;
+                const uint32_t other = c.neg == a ? c.pos : c.neg;
+                c.poly = polyArea(pa) > params.areaEps ? pa : Poly{};
+                if (!c.poly.empty()) atomAc[a].push_back(ci);
+                if (polyArea(pb) > params.areaEps) {
+                    const uint32_t ni = static_cast<uint32_t>(atomContacts.size());
+                    atomAc[q].push_back(ni);
+                    atomAc[other].push_back(ni);
+                    atomContacts.push_back(std::move(neg));
+                }
+            }
+        }
+    }
+
+    // Cuts atom a of S by P (cut cutId): a keeps the positive half, a new atom the negative
+    // one, and the atom's contacts follow; an atom on one side (or with a sliver within the
+    // snap distance on the other) stays whole. Files the result under posSet / negSet.
+    void cutAtom(uint32_t a, const Plane& P, int32_t cutId) {
+        bool above = false, below = false;
+        for (const RegionFace& f : atoms[a].faces) {
+            bool ab, be;
+            sides(f.v, P, params.eps, ab, be);
+            above |= ab;
+            below |= be;
+        }
+        if (!below || !above) {
+            (below ? negSet : posSet).push_back(a);
+            return;
+        }
+        std::vector<RegionFace> pf, nf;
+        splitConvex(atoms[a].faces, P, cutId, params.eps, params.areaEps, pf, nf);
+        if (nf.size() < 4 || pf.size() < 4) {
+            // A sliver on one side only (within the snap distance): keep it whole.
+            (nf.size() < 4 ? posSet : negSet).push_back(a);
+            return;
+        }
+        const uint32_t q = static_cast<uint32_t>(atoms.size());
+        Poly cap;
+        for (const RegionFace& f : pf)
+            if (f.plane == cutId) cap = f.v;
+        atoms[a].faces = std::move(pf);
+        atoms.push_back({std::move(nf)});
+        atomTc.emplace_back();
+        atomAc.emplace_back();
+        splitTetContacts(a, q, P);
+        splitAtomContacts(a, q, P);
+        // The two halves touch across the cap (q on the negative side).
+        if (polyArea(cap) > params.areaEps) {
+            const uint32_t ni = static_cast<uint32_t>(atomContacts.size());
+            atomContacts.push_back({q, a, cutId, std::move(cap)});
+            atomAc[a].push_back(ni);
+            atomAc[q].push_back(ni);
+        }
+        posSet.push_back(a);
+        negSet.push_back(q);
+    }
+
+    // Cuts S until the pool is empty (S is convex: finished) or a cut makes progress (its
+    // two sides are separated into components and queued).
+    void cutSubVolume(std::vector<uint32_t> S) {
+        candidatePool(S);
         for (;;) {
             if (pool.empty()) {
                 finals.push_back(std::move(S));
-                break;
+                return;
             }
-            cand.clear();
-            if (params.concavityCuts)
-                for (uint32_t t : pool)
-                    if (tris[t].concavity) cand.push_back(t);
-            if (cand.empty()) cand = pool;
-            // §6.2: of the random candidates, the plane straddling the fewest triangles of S.
-            uint32_t best = cand[0];
-            size_t bestScore = SIZE_MAX;
-            for (int k = 0; k < params.candidates; ++k) {
-                const uint32_t pick = cand[static_cast<size_t>(rng.next() % cand.size())];
-                const Plane& pl = tris[pick].plane;
-                const uint32_t st = triStampId++;
-                size_t score = 0;
-                for (uint32_t a : S) {
-                    for (uint32_t ci : atomTc[a]) {
-                        const TetContact& c = tetContacts[ci];
-                        if (c.poly.empty() || triStamp[c.tri] == st) continue;
-                        bool above, below;
-                        sides(c.poly, pl, eps, above, below);
-                        if (above && below) {
-                            triStamp[c.tri] = st;
-                            ++score;
-                        }
-                    }
-                    if (score >= bestScore) break;
-                }
-                if (score < bestScore) {
-                    bestScore = score;
-                    best = pick;
-                }
-            }
+            const uint32_t best = chooseCut(S);
             const Plane P = tris[best].plane;
             const int32_t cutId = static_cast<int32_t>(cuts.size());
             cuts.push_back({P, {}});
             ++res.cuts;
-
             posSet.clear();
             negSet.clear();
-            for (uint32_t a : S) {
-                bool above = false, below = false;
-                for (const RegionFace& f : atoms[a].faces) {
-                    bool ab, be;
-                    sides(f.v, P, eps, ab, be);
-                    above |= ab;
-                    below |= be;
-                }
-                if (!below || !above) {
-                    (below ? negSet : posSet).push_back(a);
-                    continue;
-                }
-                std::vector<RegionFace> pf, nf;
-                splitConvex(atoms[a].faces, P, cutId, eps, areaEps, pf, nf);
-                if (nf.size() < 4 || pf.size() < 4) {
-                    // A sliver on one side only (within the snap distance): keep it whole.
-                    (nf.size() < 4 ? posSet : negSet).push_back(a);
-                    continue;
-                }
-                const uint32_t q = static_cast<uint32_t>(atoms.size());
-                Poly cap;
-                for (const RegionFace& f : pf)
-                    if (f.plane == cutId) cap = f.v;
-                atoms[a].faces = std::move(pf);
-                atoms.push_back({std::move(nf)});
-                atomTc.emplace_back();
-                atomAc.emplace_back();
-                // Tet contacts of a: each goes to its side, or is split in two.
-                std::vector<uint32_t> list = std::move(atomTc[a]);
-                atomTc[a].clear();
-                for (uint32_t ci : list) {
-                    if (tetContacts[ci].poly.empty()) continue;
-                    bool ab, be;
-                    sides(tetContacts[ci].poly, P, eps, ab, be);
-                    if (!be) {
-                        atomTc[a].push_back(ci);
-                    } else if (!ab) {
-                        tetContacts[ci].atom = q;
-                        atomTc[q].push_back(ci);
-                    } else {
-                        splitPoly(tetContacts[ci].poly, P, eps, pa, pb, nullptr);
-                        const uint32_t tri = tetContacts[ci].tri;
-                        tetContacts[ci].poly = polyArea(pa) > areaEps ? pa : Poly{};
-                        if (!tetContacts[ci].poly.empty()) atomTc[a].push_back(ci);
-                        if (polyArea(pb) > areaEps) {
-                            atomTc[q].push_back(static_cast<uint32_t>(tetContacts.size()));
-                            tetContacts.push_back({q, tri, pb});
-                        }
-                    }
-                }
-                // Atom contacts of a likewise; the partner keeps its end.
-                list = std::move(atomAc[a]);
-                atomAc[a].clear();
-                for (uint32_t ci : list) {
-                    AtomContact& c = atomContacts[ci];
-                    if (c.poly.empty()) continue;
-                    bool ab, be;
-                    sides(c.poly, P, eps, ab, be);
-                    if (!be) {
-                        atomAc[a].push_back(ci);
-                    } else if (!ab) {
-                        (c.neg == a ? c.neg : c.pos) = q;
-                        atomAc[q].push_back(ci);
-                    } else {
-                        splitPoly(c.poly, P, eps, pa, pb, nullptr);
-                        AtomContact neg = c;
-                        (neg.neg == a ? neg.neg : neg.pos) = q;
-                        neg.poly = pb;
-                        const uint32_t other = c.neg == a ? c.pos : c.neg;
-                        c.poly = polyArea(pa) > areaEps ? pa : Poly{};
-                        if (!c.poly.empty()) atomAc[a].push_back(ci);
-                        if (polyArea(pb) > areaEps) {
-                            const uint32_t ni = static_cast<uint32_t>(atomContacts.size());
-                            atomAc[q].push_back(ni);
-                            atomAc[other].push_back(ni);
-                            atomContacts.push_back(std::move(neg));
-                        }
-                    }
-                }
-                // The two halves touch across the cap (q on the negative side).
-                if (polyArea(cap) > areaEps) {
-                    const uint32_t ni = static_cast<uint32_t>(atomContacts.size());
-                    atomContacts.push_back({q, a, cutId, std::move(cap)});
-                    atomAc[a].push_back(ni);
-                    atomAc[q].push_back(ni);
-                }
-                posSet.push_back(a);
-                negSet.push_back(q);
-            }
+            for (uint32_t a : S) cutAtom(a, P, cutId);
             if (posSet.empty() || negSet.empty()) {
                 // No progress: what lies behind the plane is only slivers thinner than the
                 // snap distance (S was left unchanged). Try the other candidates.
@@ -269,18 +293,34 @@ ExteriorResult cutExterior(std::vector<Atom>& atoms, std::vector<TetContact>& te
                 pool.erase(std::remove(pool.begin(), pool.end(), best), pool.end());
                 continue;
             }
-            for (std::vector<uint32_t>* side : {&negSet, &posSet}) {
-                const size_t parts = separate(*side);
-                res.separations += parts > 0 ? parts - 1 : 0;
-            }
-            break;
+            for (std::vector<uint32_t>* side : {&negSet, &posSet}) separate(*side);
+            return;
         }
     }
+};
 
+}  // namespace
+
+ExteriorResult cutExterior(std::vector<Atom>& atoms, std::vector<TetContact>& tetContacts,
+                           std::vector<AtomContact>& atomContacts, std::vector<Cut>& cuts,
+                           const std::vector<BoundaryTri>& tris, const ExteriorParams& params,
+                           SplitMix& rng) {
+    ExteriorCutter cutter(atoms, tetContacts, atomContacts, cuts, tris, params, rng);
+    {
+        std::vector<uint32_t> all(atoms.size());
+        std::iota(all.begin(), all.end(), 0u);
+        cutter.separate(all);
+    }
+    while (!cutter.work.empty()) {
+        std::vector<uint32_t> S = std::move(cutter.work.back());
+        cutter.work.pop_back();
+        cutter.cutSubVolume(std::move(S));
+    }
+    ExteriorResult& res = cutter.res;
     res.cellOf.assign(atoms.size(), kNone);
-    for (uint32_t c = 0; c < finals.size(); ++c)
-        for (uint32_t a : finals[c]) res.cellOf[a] = c;
-    res.cells = finals.size();
+    for (uint32_t c = 0; c < cutter.finals.size(); ++c)
+        for (uint32_t a : cutter.finals[c]) res.cellOf[a] = c;
+    res.cells = cutter.finals.size();
     res.atomsAfter = atoms.size();
     return res;
 }

@@ -65,6 +65,21 @@ struct SplitMix {
     }
 };
 
+// Lexicographic order of points (x, then y, then z).
+inline bool lexLess(const glm::dvec3& a, const glm::dvec3& b) {
+    return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
+}
+
+// Whether a polygon has a vertex more than eps above / below the plane.
+inline void sides(const Poly& p, const Plane& pl, double eps, bool& above, bool& below) {
+    above = below = false;
+    for (const glm::dvec3& v : p) {
+        const double d = pl.dist(v);
+        above |= d > eps;
+        below |= d < -eps;
+    }
+}
+
 inline double polyArea(const Poly& p) {
     if (p.size() < 3) return 0.0;
     glm::dvec3 a(0.0);
