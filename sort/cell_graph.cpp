@@ -160,6 +160,234 @@ void kahnOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera& c
     tarjanOrder(g, sign, camera, {}, s, out, cycles);
 }
 
+namespace {
+
+// The "behind" relation per CSR slot (1 when the cell across the face is drawn before the
+// slot's cell), computed per cell in parallel (each cell writes only its own slots), so the
+// serial traversals read one byte and one neighbour per slot.
+void markBehind(const CellGraph& g, std::span<const int8_t> sign, std::vector<uint8_t>& out) {
+    const uint32_t* fa = g.faceA.data();
+    const uint32_t* fb = g.faceB.data();
+    const uint32_t* start = g.cellFaceStart.data();
+    const uint32_t* faces = g.cellFaces.data();
+    out.resize(g.cellFaces.size());
+    uint8_t* behind = out.data();
+    parallelFor(g.cellCount, 1 << 14, [&](size_t b, size_t e) {
+        for (size_t c = b; c < e; ++c)
+            for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
+                const uint32_t f = faces[k];
+                const int8_t sg = sign[f];
+                behind[k] = static_cast<uint8_t>((sg > 0 && fb[f] == c) || (sg < 0 && fa[f] == c));
+            }
+    });
+}
+
+// What the depth-first traversals read per cell: its CSR slots, and per slot the neighbour
+// and the "behind" byte.
+struct SlotView {
+    const uint32_t* start;
+    const uint32_t* nbr;
+    const uint8_t* behind;
+};
+
+// One frame's traversal: inputs, scratch, output and the cell states (0 unvisited, 1 on the
+// SCC stack / call path, 2 emitted, 3 in the component being broken).
+struct Traversal {
+    const CellGraph& g;
+    std::span<const int8_t> sign;
+    const Camera& camera;
+    TraversalScratch& s;
+    std::vector<uint32_t>& out;
+    CycleCount& cycles;
+    SlotView v;
+    uint8_t* state;
+    uint32_t counter = 0;  // Tarjan's visit index
+};
+
+// Fall-back for a strongly connected component (the top `size` cells of the SCC stack from
+// `first`): Kahn's algorithm inside it, taking the farthest ready cell first (max-heap on
+// the centroid key, ties by lower index); when every remaining cell still waits for a
+// predecessor, the farthest remaining cell is forced out, which breaks the cycle edges into
+// it. Only cycle edges are violated.
+void breakComponent(Traversal& w, size_t first, size_t size) {
+    const CellGraph& g = w.g;
+    TraversalScratch& s = w.s;
+    uint8_t* state = w.state;
+    const uint32_t* fa = g.faceA.data();
+    const uint32_t* fb = g.faceB.data();
+    const uint32_t* start = g.cellFaceStart.data();
+    const uint32_t* faces = g.cellFaces.data();
+    s.comp.assign(s.sccStack.begin() + static_cast<std::ptrdiff_t>(first), s.sccStack.end());
+    for (uint32_t c : s.comp) state[c] = 3;  // in this component, not yet emitted
+    s.cyclic.insert(s.cyclic.end(), s.comp.begin(), s.comp.end());
+    if (std::all_of(s.comp.begin(), s.comp.end(), [&](uint32_t c) { return c < g.tetCount; }))
+        ++w.cycles.tetOnly;
+    using Entry = std::pair<double, uint32_t>;
+    auto later = [](const Entry& a, const Entry& b) {  // heap order: farthest, lower index
+        return a.first < b.first || (a.first == b.first && a.second > b.second);
+    };
+    std::vector<Entry> ready, all;
+    ready.reserve(size);
+    all.reserve(size);
+    for (uint32_t c : s.comp) {
+        uint32_t in = 0;
+        for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
+            const uint32_t f = faces[k];
+            const int8_t sg = w.sign[f];
+            const uint32_t pred = sg > 0 && fb[f] == c   ? fa[f]
+                                  : sg < 0 && fa[f] == c ? fb[f]
+                                                         : kNoTet;
+            if (pred != kNoTet && state[pred] == 3) ++in;
+        }
+        s.indegree[c] = in;
+        const Entry e{depthKey(w.camera, g.centroid[c]), c};
+        all.push_back(e);
+        if (in == 0) ready.push_back(e);
+    }
+    std::make_heap(ready.begin(), ready.end(), later);
+    std::make_heap(all.begin(), all.end(), later);
+    ++w.cycles.components;
+    w.cycles.cells += size;
+    for (size_t emitted = 0; emitted < size; ++emitted) {
+        uint32_t c = kNoTet;
+        while (!ready.empty() && c == kNoTet) {
+            std::pop_heap(ready.begin(), ready.end(), later);
+            if (state[ready.back().second] == 3) c = ready.back().second;
+            ready.pop_back();
+        }
+        if (c == kNoTet) {
+            // Stalled inside the cycle: force out the farthest remaining cell.
+            while (state[all.front().second] != 3) {
+                std::pop_heap(all.begin(), all.end(), later);
+                all.pop_back();
+            }
+            c = all.front().second;
+            ++w.cycles.forced;
+        }
+        state[c] = 2;
+        w.out.push_back(c);
+        if (c < g.tetCount) ++w.cycles.tets;
+        for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
+            const uint32_t f = faces[k];
+            const int8_t sg = w.sign[f];
+            const uint32_t next = sg > 0 && fa[f] == c   ? fb[f]
+                                  : sg < 0 && fb[f] == c ? fa[f]
+                                                         : kNoTet;
+            if (next != kNoTet && state[next] == 3 && --s.indegree[next] == 0) {
+                ready.push_back({depthKey(w.camera, g.centroid[next]), next});
+                std::push_heap(ready.begin(), ready.end(), later);
+            }
+        }
+    }
+}
+
+// Emits the component whose root (low == index) has just finished: a single cell directly,
+// a larger one through breakComponent; pops it off the SCC stack.
+void emitComponent(Traversal& w, uint32_t root) {
+    TraversalScratch& s = w.s;
+    size_t first = s.sccStack.size();
+    do {
+        --first;
+    } while (s.sccStack[first] != root);
+    const size_t size = s.sccStack.size() - first;
+    if (size == 1) {
+        w.state[root] = 2;
+        w.out.push_back(root);
+    } else {
+        breakComponent(w, first, size);
+    }
+    s.sccStack.resize(first);
+}
+
+// Tarjan's algorithm from r (iterative, following "behind" edges: predecessors are the
+// cells drawn before c, i.e. behind it).
+void tarjanFrom(Traversal& w, uint32_t r) {
+    uint8_t* state = w.state;
+    if (state[r] != 0) return;
+    TraversalScratch& s = w.s;
+    const uint32_t* start = w.v.start;
+    const uint32_t* nbr = w.v.nbr;
+    const uint8_t* behind = w.v.behind;
+    auto push = [&](uint32_t v) {
+        s.index[v] = s.low[v] = w.counter++;
+        state[v] = 1;
+        s.sccStack.push_back(v);
+        s.callCell.push_back(v);
+        s.callPos.push_back(start[v]);
+    };
+    push(r);
+    while (!s.callCell.empty()) {
+        const uint32_t c = s.callCell.back();
+        uint32_t pos = s.callPos.back();
+        const uint32_t end = start[c + 1];
+        bool descended = false;
+        while (pos < end) {
+            const uint32_t k = pos++;
+            if (!behind[k]) continue;
+            const uint32_t pred = nbr[k];
+            if (state[pred] == 0) {
+                s.callPos.back() = pos;
+                push(pred);
+                descended = true;
+                break;
+            }
+            if (state[pred] == 1) s.low[c] = std::min(s.low[c], s.index[pred]);
+        }
+        if (descended) continue;
+        s.callCell.pop_back();
+        s.callPos.pop_back();
+        if (s.low[c] == s.index[c]) emitComponent(w, c);
+        if (!s.callCell.empty()) {
+            const uint32_t parent = s.callCell.back();
+            s.low[parent] = std::min(s.low[parent], s.low[c]);
+        }
+    }
+}
+
+// The fast path from r: a plain depth-first post-order. As long as no "behind" edge reaches
+// a cell on the current path, every strongly connected component is a single cell and
+// Tarjan's algorithm would emit exactly this post-order (its SCC stack is then the call path
+// and low == index at every finish). Returns false at the first edge into the path (a
+// cycle), leaving the path on s.callCell.
+bool plainPostOrderFrom(SlotView v, uint8_t* state, TraversalScratch& s,
+                        std::vector<uint32_t>& out, uint32_t r) {
+    if (state[r] != 0) return true;
+    const uint32_t* start = v.start;
+    const uint32_t* nbr = v.nbr;
+    const uint8_t* behind = v.behind;
+    state[r] = 1;
+    s.callCell.push_back(r);
+    s.callPos.push_back(start[r]);
+    while (!s.callCell.empty()) {
+        const uint32_t c = s.callCell.back();
+        uint32_t pos = s.callPos.back();
+        const uint32_t end = start[c + 1];
+        bool descended = false;
+        while (pos < end) {
+            const uint32_t k = pos++;
+            if (!behind[k]) continue;
+            const uint32_t pred = nbr[k];
+            if (state[pred] == 0) {
+                s.callPos.back() = pos;
+                state[pred] = 1;
+                s.callCell.push_back(pred);
+                s.callPos.push_back(start[pred]);
+                descended = true;
+                break;
+            }
+            if (state[pred] == 1) return false;  // an edge into the path: a cycle
+        }
+        if (descended) continue;
+        s.callCell.pop_back();
+        s.callPos.pop_back();
+        state[c] = 2;
+        out.push_back(c);
+    }
+    return true;
+}
+
+}  // namespace
+
 void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera& camera,
                  std::span<const uint32_t> roots, TraversalScratch& s, std::vector<uint32_t>& out,
                  CycleCount& cycles) {
@@ -171,188 +399,17 @@ void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera&
     s.sccStack.clear();
     s.callCell.clear();
     s.callPos.clear();
-    const uint32_t* fa = g.faceA.data();
-    const uint32_t* fb = g.faceB.data();
-    const uint32_t* start = g.cellFaceStart.data();
-    const uint32_t* faces = g.cellFaces.data();
-    const uint32_t* nbr = g.cellNeighbor.data();
-    // The "behind" relation per slot, computed per cell in parallel (each cell writes only
-    // its own slots), so the serial traversal below reads one byte and one neighbour per slot.
-    s.behind.resize(g.cellFaces.size());
-    uint8_t* behind = s.behind.data();
-    parallelFor(n, 1 << 14, [&](size_t b, size_t e) {
-        for (size_t c = b; c < e; ++c)
-            for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
-                const uint32_t f = faces[k];
-                const int8_t sg = sign[f];
-                behind[k] = static_cast<uint8_t>((sg > 0 && fb[f] == c) || (sg < 0 && fa[f] == c));
-            }
-    });
-    uint8_t* state = s.state.data();  // 0 unvisited, 1 on the SCC stack, 2 emitted
-    uint32_t counter = 0;
-    auto push = [&](uint32_t v) {
-        s.index[v] = s.low[v] = counter++;
-        state[v] = 1;
-        s.sccStack.push_back(v);
-        s.callCell.push_back(v);
-        s.callPos.push_back(start[v]);
-    };
-    // Fall-back for a strongly connected component: Kahn's algorithm inside it, taking the
-    // farthest ready cell first (max-heap on the centroid key, ties by lower index); when
-    // every remaining cell still waits for a predecessor, the farthest remaining cell is
-    // forced out, which breaks the cycle edges into it. Only cycle edges are violated.
-    auto breakComponent = [&](size_t first, size_t size) {
-        s.comp.assign(s.sccStack.begin() + static_cast<std::ptrdiff_t>(first), s.sccStack.end());
-        for (uint32_t c : s.comp) state[c] = 3;  // in this component, not yet emitted
-        s.cyclic.insert(s.cyclic.end(), s.comp.begin(), s.comp.end());
-        if (std::all_of(s.comp.begin(), s.comp.end(), [&](uint32_t c) { return c < g.tetCount; }))
-            ++cycles.tetOnly;
-        using Entry = std::pair<double, uint32_t>;
-        auto later = [](const Entry& a, const Entry& b) {  // heap order: farthest, lower index
-            return a.first < b.first || (a.first == b.first && a.second > b.second);
-        };
-        std::vector<Entry> ready, all;
-        ready.reserve(size);
-        all.reserve(size);
-        for (uint32_t c : s.comp) {
-            uint32_t in = 0;
-            for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
-                const uint32_t f = faces[k];
-                const int8_t sg = sign[f];
-                const uint32_t pred = sg > 0 && fb[f] == c   ? fa[f]
-                                      : sg < 0 && fa[f] == c ? fb[f]
-                                                             : kNoTet;
-                if (pred != kNoTet && state[pred] == 3) ++in;
-            }
-            s.indegree[c] = in;
-            const Entry e{depthKey(camera, g.centroid[c]), c};
-            all.push_back(e);
-            if (in == 0) ready.push_back(e);
-        }
-        std::make_heap(ready.begin(), ready.end(), later);
-        std::make_heap(all.begin(), all.end(), later);
-        ++cycles.components;
-        cycles.cells += size;
-        for (size_t emitted = 0; emitted < size; ++emitted) {
-            uint32_t c = kNoTet;
-            while (!ready.empty() && c == kNoTet) {
-                std::pop_heap(ready.begin(), ready.end(), later);
-                if (state[ready.back().second] == 3) c = ready.back().second;
-                ready.pop_back();
-            }
-            if (c == kNoTet) {
-                // Stalled inside the cycle: force out the farthest remaining cell.
-                while (state[all.front().second] != 3) {
-                    std::pop_heap(all.begin(), all.end(), later);
-                    all.pop_back();
-                }
-                c = all.front().second;
-                ++cycles.forced;
-            }
-            state[c] = 2;
-            out.push_back(c);
-            if (c < g.tetCount) ++cycles.tets;
-            for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
-                const uint32_t f = faces[k];
-                const int8_t sg = sign[f];
-                const uint32_t next = sg > 0 && fa[f] == c   ? fb[f]
-                                      : sg < 0 && fb[f] == c ? fa[f]
-                                                             : kNoTet;
-                if (next != kNoTet && state[next] == 3 && --s.indegree[next] == 0) {
-                    ready.push_back({depthKey(camera, g.centroid[next]), next});
-                    std::push_heap(ready.begin(), ready.end(), later);
-                }
-            }
-        }
-    };
-    auto emitComponent = [&](uint32_t root) {
-        size_t first = s.sccStack.size();
-        do {
-            --first;
-        } while (s.sccStack[first] != root);
-        const size_t size = s.sccStack.size() - first;
-        if (size == 1) {
-            state[root] = 2;
-            out.push_back(root);
-        } else {
-            breakComponent(first, size);
-        }
-        s.sccStack.resize(first);
-    };
-    auto run = [&](uint32_t r) {
-        if (state[r] != 0) return;
-        push(r);
-        while (!s.callCell.empty()) {
-            const uint32_t c = s.callCell.back();
-            uint32_t pos = s.callPos.back();
-            const uint32_t end = start[c + 1];
-            bool descended = false;
-            while (pos < end) {
-                const uint32_t k = pos++;
-                // Predecessors: cells drawn before c, i.e. behind it.
-                if (!behind[k]) continue;
-                const uint32_t pred = nbr[k];
-                if (state[pred] == 0) {
-                    s.callPos.back() = pos;
-                    push(pred);
-                    descended = true;
-                    break;
-                }
-                if (state[pred] == 1) s.low[c] = std::min(s.low[c], s.index[pred]);
-            }
-            if (descended) continue;
-            s.callCell.pop_back();
-            s.callPos.pop_back();
-            if (s.low[c] == s.index[c]) emitComponent(c);
-            if (!s.callCell.empty()) {
-                const uint32_t parent = s.callCell.back();
-                s.low[parent] = std::min(s.low[parent], s.low[c]);
-            }
-        }
-    };
-    // Fast path: a plain depth-first post-order. As long as no "behind" edge reaches a cell on
-    // the current path, every strongly connected component is a single cell and Tarjan's
-    // algorithm would emit exactly this post-order (its SCC stack is then the call path and
-    // low == index at every finish); the first edge into the path means a cycle, and the
-    // traversal is undone and redone by Tarjan below. Saves the index / low / SCC-stack
-    // bookkeeping on the (usual) acyclic frames.
+    markBehind(g, sign, s.behind);
+    const SlotView v{g.cellFaceStart.data(), g.cellNeighbor.data(), s.behind.data()};
+    uint8_t* state = s.state.data();
+    // The plain post-order first: it saves the index / low / SCC-stack bookkeeping on the
+    // (usual) acyclic frames. At the first cycle its traversal is undone and redone by
+    // Tarjan's algorithm.
     const size_t outStart = out.size();
-    auto runPlain = [&](uint32_t r) {
-        if (state[r] != 0) return true;
-        state[r] = 1;
-        s.callCell.push_back(r);
-        s.callPos.push_back(start[r]);
-        while (!s.callCell.empty()) {
-            const uint32_t c = s.callCell.back();
-            uint32_t pos = s.callPos.back();
-            const uint32_t end = start[c + 1];
-            bool descended = false;
-            while (pos < end) {
-                const uint32_t k = pos++;
-                if (!behind[k]) continue;
-                const uint32_t pred = nbr[k];
-                if (state[pred] == 0) {
-                    s.callPos.back() = pos;
-                    state[pred] = 1;
-                    s.callCell.push_back(pred);
-                    s.callPos.push_back(start[pred]);
-                    descended = true;
-                    break;
-                }
-                if (state[pred] == 1) return false;  // an edge into the path: a cycle
-            }
-            if (descended) continue;
-            s.callCell.pop_back();
-            s.callPos.pop_back();
-            state[c] = 2;
-            out.push_back(c);
-        }
-        return true;
-    };
     bool acyclic = true;
     for (uint32_t r : roots)
-        if (!(acyclic = runPlain(r))) break;
-    for (uint32_t c = 0; acyclic && c < n; ++c) acyclic = runPlain(c);
+        if (!(acyclic = plainPostOrderFrom(v, state, s, out, r))) break;
+    for (uint32_t c = 0; acyclic && c < n; ++c) acyclic = plainPostOrderFrom(v, state, s, out, c);
     if (acyclic) return;
     // Undo: every cell the fast path touched was unvisited (0) on entry.
     for (size_t i = outStart; i < out.size(); ++i) state[out[i]] = 0;
@@ -361,8 +418,9 @@ void tarjanOrder(const CellGraph& g, std::span<const int8_t> sign, const Camera&
     s.callCell.clear();
     s.callPos.clear();
 
-    for (uint32_t r : roots) run(r);
-    for (uint32_t c = 0; c < n; ++c) run(c);
+    Traversal w{g, sign, camera, s, out, cycles, v, state};
+    for (uint32_t r : roots) tarjanFrom(w, r);
+    for (uint32_t c = 0; c < n; ++c) tarjanFrom(w, c);
 }
 
 }  // namespace tetrast::sort

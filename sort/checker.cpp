@@ -71,16 +71,12 @@ bool clipRay(const glm::dvec3 (&p)[4], const Ray& ray, double minLen, double& t0
     return t1 - t0 > minLen;
 }
 
-}  // namespace
-
-CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<const uint32_t> order,
-                       const CheckOptions& opt) {
-    const auto start = std::chrono::steady_clock::now();
-    const size_t n = mesh.tetCount();
+// pos[t] = draw position of tet t (0 = drawn first = farthest); `order` must be a
+// permutation of [0, n).
+std::vector<int64_t> drawPositions(std::span<const uint32_t> order, size_t n) {
     if (order.size() != n)
         throw InputError(
             fmt::format("sort check: order has {} entries, the mesh has {} tets", order.size(), n));
-    // pos[t] = draw position (0 = drawn first = farthest).
     std::vector<int64_t> pos(n, -1);
     for (size_t i = 0; i < n; ++i) {
         const uint32_t t = order[i];
@@ -92,21 +88,37 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
                              fmt::format("tet {} appears twice (first at entry {})", t, pos[t]));
         pos[t] = static_cast<int64_t>(i);
     }
-    if (!opt.cycleTets.empty() && opt.cycleTets.size() != n)
-        throw InputError(fmt::format("sort check: cycle mask has {} entries, the mesh has {} tets",
-                                     opt.cycleTets.size(), n));
-    const bool mask = !opt.cycleTets.empty();
-    camera.validate("sort check camera");
+    return pos;
+}
 
-    // The sub-grid of pixels whose centre rays are shot.
-    const size_t W = static_cast<size_t>(camera.width), H = static_cast<size_t>(camera.height);
-    const size_t wanted = std::max<size_t>(1, opt.rays);
-    size_t k = static_cast<size_t>(
-        std::floor(std::sqrt(static_cast<double>(W * H) / static_cast<double>(wanted))));
-    k = std::max<size_t>(1, k);
-    const size_t na = std::max<size_t>(1, W / k), nb = std::max<size_t>(1, H / k);
-    auto pixelOf = [&](size_t a, size_t lim) { return std::min(lim - 1, a * k + k / 2); };
+// The sub-grid of pixels whose centre rays are shot: every k-th pixel, na × nb rays.
+struct RayGrid {
+    size_t W, H, k, na, nb;
+    size_t pixelOf(size_t a, size_t lim) const { return std::min(lim - 1, a * k + k / 2); }
+    size_t rays() const { return na * nb; }
+};
 
+RayGrid rayGrid(const Camera& camera, size_t rays) {
+    RayGrid g;
+    g.W = static_cast<size_t>(camera.width);
+    g.H = static_cast<size_t>(camera.height);
+    const size_t wanted = std::max<size_t>(1, rays);
+    g.k = static_cast<size_t>(
+        std::floor(std::sqrt(static_cast<double>(g.W * g.H) / static_cast<double>(wanted))));
+    g.k = std::max<size_t>(1, g.k);
+    g.na = std::max<size_t>(1, g.W / g.k);
+    g.nb = std::max<size_t>(1, g.H / g.k);
+    return g;
+}
+
+// The tets binned to the sampled rays their projected bounding box covers (CSR: the tets of
+// ray i are list[count[i] .. count[i + 1])), and the tets crossing the eye plane
+// (perspective), which every ray tests.
+struct RayBins {
+    std::vector<uint32_t> count, list, everywhere;
+};
+
+RayBins binTets(const TetMesh& mesh, const Camera& camera, const RayGrid& grid, double diag) {
     // Camera basis, as Camera::ray builds it.
     const glm::dvec3 f = camera.viewDir();
     const glm::dvec3 r = glm::normalize(glm::cross(f, camera.up));
@@ -114,14 +126,11 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
     const bool persp = camera.projection == Projection::Perspective;
     const double th = std::tan(glm::radians(camera.fovYDeg) * 0.5);
     const double hh = camera.orthoHeight * 0.5, hw = hh * camera.aspect();
-    const Bounds3 bb = mesh.bounds();
-    const double diag = bb.valid() ? glm::length(bb.extent()) : 1.0;
-    const double minLen = opt.minSegment * diag;
-
-    // Bin tets to the sampled rays their projected bounding box covers.
-    const size_t nRays = na * nb;
-    std::vector<uint32_t> count(nRays + 1, 0);
-    std::vector<uint32_t> everywhere;  // tets crossing the eye plane (perspective)
+    const size_t n = mesh.tetCount(), W = grid.W, H = grid.H, k = grid.k, na = grid.na,
+                 nb = grid.nb;
+    RayBins bins;
+    std::vector<uint32_t>& count = bins.count;
+    count.assign(grid.rays() + 1, 0);
     struct Box {
         int64_t a0, a1, b0, b1;
     };
@@ -153,7 +162,7 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
             y1 = std::max(y1, py);
         }
         if (spans) {
-            everywhere.push_back(static_cast<uint32_t>(t));
+            bins.everywhere.push_back(static_cast<uint32_t>(t));
             box[t] = {1, 0, 1, 0};
             continue;
         }
@@ -174,88 +183,124 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
             for (int64_t ai = b.a0; ai <= b.a1; ++ai)
                 ++count[static_cast<size_t>(bj) * na + static_cast<size_t>(ai) + 1];
     }
-    for (size_t i = 0; i < nRays; ++i) count[i + 1] += count[i];
-    std::vector<uint32_t> list(count.back());
-    {
-        std::vector<uint32_t> fill(count.begin(), count.end() - 1);
-        for (size_t t = 0; t < n; ++t) {
-            const Box& b = box[t];
-            for (int64_t bj = b.b0; bj <= b.b1; ++bj)
-                for (int64_t ai = b.a0; ai <= b.a1; ++ai)
-                    list[fill[static_cast<size_t>(bj) * na + static_cast<size_t>(ai)]++] =
-                        static_cast<uint32_t>(t);
-        }
+    for (size_t i = 0; i < grid.rays(); ++i) count[i + 1] += count[i];
+    bins.list.resize(count.back());
+    std::vector<uint32_t> fill(count.begin(), count.end() - 1);
+    for (size_t t = 0; t < n; ++t) {
+        const Box& b = box[t];
+        for (int64_t bj = b.b0; bj <= b.b1; ++bj)
+            for (int64_t ai = b.a0; ai <= b.a1; ++ai)
+                bins.list[fill[static_cast<size_t>(bj) * na + static_cast<size_t>(ai)]++] =
+                    static_cast<uint32_t>(t);
     }
+    return bins;
+}
+
+// Per-thread scratch of the ray checks.
+struct RayScratch {
+    std::vector<Segment> seg;
+    std::vector<int64_t> seq, tmp;
+};
+
+// Checks the order along the segments of one ray (scratch.seg, unsorted) into `part`.
+void checkRaySegments(std::span<const int64_t> pos, const CheckOptions& opt, double minLen,
+                      RayScratch& scratch, CheckResult& part) {
+    std::vector<Segment>& seg = scratch.seg;
+    std::vector<int64_t>& seq = scratch.seq;
+    std::vector<int64_t>& tmp = scratch.tmp;
+    if (seg.empty()) return;
+    ++part.raysHit;
+    part.tetsOnRays += seg.size();
+    part.maxTetsOnRay = std::max(part.maxTetsOnRay, seg.size());
+    if (seg.size() < 2) return;
+    ++part.raysChecked;
+    std::sort(seg.begin(), seg.end(), [](const Segment& x, const Segment& y) {
+        return x.mid < y.mid || (x.mid == y.mid && x.tet < y.tet);
+    });
+    // In a valid mesh the segments along a ray are disjoint; overlapping ones mean
+    // the ray runs inside a face (or the mesh overlaps itself): no order exists.
+    bool overlap = false;
+    for (size_t i = 1; i < seg.size() && !overlap; ++i)
+        overlap = seg[i].t0 < seg[i - 1].t1 - minLen;
+    if (overlap) {
+        --part.raysChecked;
+        ++part.raysDegenerate;
+        return;
+    }
+    // Front to back, draw positions must decrease; a pair i < j with
+    // pos[i] < pos[j] draws the front cell first. Negate to count inversions.
+    seq.resize(seg.size());
+    tmp.resize(seg.size());
+    for (size_t i = 0; i < seg.size(); ++i) seq[i] = -pos[seg[i].tet];
+    const uint64_t inv = countInversions(seq, tmp, 0, seq.size());
+    part.pairsChecked += seg.size() * (seg.size() - 1) / 2;
+    part.invertedPairs += inv;
+    if (inv > 0) ++part.raysWithViolations;
+    uint64_t invOut = inv;
+    if (!opt.cycleTets.empty() && inv > 0) {
+        seq.clear();
+        for (const Segment& sg : seg)
+            if (!opt.cycleTets[sg.tet]) seq.push_back(-pos[sg.tet]);
+        invOut = countInversions(seq, tmp, 0, seq.size());
+    }
+    part.invertedPairsOutsideCycles += invOut;
+    if (invOut > 0) ++part.raysWithViolationsOutsideCycles;
+}
+
+void addCounts(CheckResult& total, const CheckResult& part) {
+    total.raysHit += part.raysHit;
+    total.raysChecked += part.raysChecked;
+    total.raysDegenerate += part.raysDegenerate;
+    total.raysWithViolations += part.raysWithViolations;
+    total.pairsChecked += part.pairsChecked;
+    total.invertedPairs += part.invertedPairs;
+    total.raysWithViolationsOutsideCycles += part.raysWithViolationsOutsideCycles;
+    total.invertedPairsOutsideCycles += part.invertedPairsOutsideCycles;
+    total.tetsOnRays += part.tetsOnRays;
+    total.maxTetsOnRay = std::max(total.maxTetsOnRay, part.maxTetsOnRay);
+}
+
+}  // namespace
+
+CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<const uint32_t> order,
+                       const CheckOptions& opt) {
+    const auto start = std::chrono::steady_clock::now();
+    const size_t n = mesh.tetCount();
+    const std::vector<int64_t> pos = drawPositions(order, n);
+    if (!opt.cycleTets.empty() && opt.cycleTets.size() != n)
+        throw InputError(fmt::format("sort check: cycle mask has {} entries, the mesh has {} tets",
+                                     opt.cycleTets.size(), n));
+    camera.validate("sort check camera");
+    const RayGrid grid = rayGrid(camera, opt.rays);
+    const Bounds3 bb = mesh.bounds();
+    const double diag = bb.valid() ? glm::length(bb.extent()) : 1.0;
+    const double minLen = opt.minSegment * diag;
+    const RayBins bins = binTets(mesh, camera, grid, diag);
 
     CheckResult total;
-    total.raysCast = nRays;
+    total.raysCast = grid.rays();
     std::mutex m;
-    parallelFor(nRays, 64, [&](size_t begin, size_t end) {
+    parallelFor(grid.rays(), 64, [&](size_t begin, size_t end) {
         CheckResult part;
-        std::vector<Segment> seg;
-        std::vector<int64_t> seq, tmp;
+        RayScratch scratch;
         glm::dvec3 p[4];
         auto test = [&](uint32_t t, const Ray& ray) {
             for (int c = 0; c < 4; ++c) p[c] = mesh.position(mesh.tets[t][static_cast<size_t>(c)]);
             double t0, t1;
-            if (clipRay(p, ray, minLen, t0, t1)) seg.push_back({0.5 * (t0 + t1), t0, t1, t});
+            if (clipRay(p, ray, minLen, t0, t1))
+                scratch.seg.push_back({0.5 * (t0 + t1), t0, t1, t});
         };
         for (size_t ri = begin; ri < end; ++ri) {
-            const size_t a = ri % na, b = ri / na;
-            const Ray ray = camera.ray(static_cast<double>(pixelOf(a, W)) + 0.5,
-                                       static_cast<double>(pixelOf(b, H)) + 0.5);
-            seg.clear();
-            for (uint32_t i = count[ri]; i < count[ri + 1]; ++i) test(list[i], ray);
-            for (uint32_t t : everywhere) test(t, ray);
-            if (seg.empty()) continue;
-            ++part.raysHit;
-            part.tetsOnRays += seg.size();
-            part.maxTetsOnRay = std::max(part.maxTetsOnRay, seg.size());
-            if (seg.size() < 2) continue;
-            ++part.raysChecked;
-            std::sort(seg.begin(), seg.end(), [](const Segment& x, const Segment& y) {
-                return x.mid < y.mid || (x.mid == y.mid && x.tet < y.tet);
-            });
-            // In a valid mesh the segments along a ray are disjoint; overlapping ones mean
-            // the ray runs inside a face (or the mesh overlaps itself): no order exists.
-            bool overlap = false;
-            for (size_t i = 1; i < seg.size() && !overlap; ++i)
-                overlap = seg[i].t0 < seg[i - 1].t1 - minLen;
-            if (overlap) {
-                --part.raysChecked;
-                ++part.raysDegenerate;
-                continue;
-            }
-            // Front to back, draw positions must decrease; a pair i < j with
-            // pos[i] < pos[j] draws the front cell first. Negate to count inversions.
-            seq.resize(seg.size());
-            tmp.resize(seg.size());
-            for (size_t i = 0; i < seg.size(); ++i) seq[i] = -pos[seg[i].tet];
-            const uint64_t inv = countInversions(seq, tmp, 0, seq.size());
-            part.pairsChecked += seg.size() * (seg.size() - 1) / 2;
-            part.invertedPairs += inv;
-            if (inv > 0) ++part.raysWithViolations;
-            uint64_t invOut = inv;
-            if (mask && inv > 0) {
-                seq.clear();
-                for (const Segment& sg : seg)
-                    if (!opt.cycleTets[sg.tet]) seq.push_back(-pos[sg.tet]);
-                invOut = countInversions(seq, tmp, 0, seq.size());
-            }
-            part.invertedPairsOutsideCycles += invOut;
-            if (invOut > 0) ++part.raysWithViolationsOutsideCycles;
+            const size_t a = ri % grid.na, b = ri / grid.na;
+            const Ray ray = camera.ray(static_cast<double>(grid.pixelOf(a, grid.W)) + 0.5,
+                                       static_cast<double>(grid.pixelOf(b, grid.H)) + 0.5);
+            scratch.seg.clear();
+            for (uint32_t i = bins.count[ri]; i < bins.count[ri + 1]; ++i) test(bins.list[i], ray);
+            for (uint32_t t : bins.everywhere) test(t, ray);
+            checkRaySegments(pos, opt, minLen, scratch, part);
         }
         std::lock_guard lock(m);
-        total.raysHit += part.raysHit;
-        total.raysChecked += part.raysChecked;
-        total.raysDegenerate += part.raysDegenerate;
-        total.raysWithViolations += part.raysWithViolations;
-        total.pairsChecked += part.pairsChecked;
-        total.invertedPairs += part.invertedPairs;
-        total.raysWithViolationsOutsideCycles += part.raysWithViolationsOutsideCycles;
-        total.invertedPairsOutsideCycles += part.invertedPairsOutsideCycles;
-        total.tetsOnRays += part.tetsOnRays;
-        total.maxTetsOnRay = std::max(total.maxTetsOnRay, part.maxTetsOnRay);
+        addCounts(total, part);
     });
     total.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return total;
