@@ -345,137 +345,177 @@ RayResult Integrator::integrate(std::span<const Segment> segments, const RayInfo
     TETRAST_UNREACHABLE();
 }
 
-RayResult Integrator::integrateEA(std::span<const Segment> segs, const RayInfo& ray) const {
-    RayResult res;
+namespace {
+
+// What the emission–absorption pieces read: the model and the ray's light vectors.
+struct EaModel {
+    const TransferFunction& tf;
+    const OpticalParams& optics;
+    const VolumeLighting* lit;  // null without lighting
+    glm::dvec3 lightDir;        // unit light direction
+    glm::dvec3 hv;              // half vector normalize(lightDir − dir), or 0
+    int shininess;              // exact mode's integer shininess
+    double epsilon;             // early termination threshold on transmittance
+    double quadratureTolerance;
+};
+
+// Colour and transmittance accumulated front to back, and the quadrature error estimates.
+struct EaAccum {
     double C[3] = {0, 0, 0};
     double T = 1.0;
-    thread_local std::vector<double> xs;  // scratch, no allocation per ray
+    double errorBound = 0;
+};
+
+// Early ray termination: the transmittance fell below epsilon (or to 0).
+bool opaque(const EaAccum& acc, double epsilon) { return acc.T < epsilon || acc.T == 0.0; }
+
+double lerpU(double a, double b, double u) { return a + (b - a) * u; }
+
+// The polynomial emission factor cue·light on sub-piece [ua, ub] of piece p (u in [0, 1]).
+Poly subPieceFactor(const EaModel& m, const PieceData& p, double ua, double ub, bool diffOn,
+                    bool specOn) {
+    Poly factor = linear(lerpU(p.cueA, p.cueB, ua), lerpU(p.cueA, p.cueB, ub));
+    if (m.lit) {
+        const VolumeLighting* lit = m.lit;
+        const glm::dvec3 ga = p.gA + (p.gB - p.gA) * ua, gb = p.gA + (p.gB - p.gA) * ub;
+        Poly light = constant(lit->ambient);
+        if (diffOn)
+            light = add(light, scale(linear(glm::dot(ga, m.lightDir), glm::dot(gb, m.lightDir)),
+                                     lit->diffuse));
+        if (specOn)
+            light =
+                add(light, scale(power(linear(glm::dot(ga, m.hv), glm::dot(gb, m.hv)), m.shininess),
+                                 lit->specular));
+        factor = mul(factor, light);
+    }
+    return factor;
+}
+
+// Exact mode: piece p in sub-pieces of optical depth at most kMaxPartDepth, each by the
+// closed forms (integrator.h). Returns true when the ray terminated early.
+bool exactPieceEA(const EaModel& m, const PieceData& p, EaAccum& acc) {
+    const double tmax = std::max(p.ca.tau, p.cb.tau);
+    const double want = std::ceil(tmax * p.hp / kMaxPartDepth);
+    const int n = static_cast<int>(std::clamp(want, 1.0, 1e7));
+    // Sign of the lighting dot products on this piece (constant inside it).
+    const glm::dvec3 gm = 0.5 * (p.gA + p.gB);
+    const bool diffOn = m.lit && glm::dot(gm, m.lightDir) > 0.0;
+    const bool specOn = m.lit && m.lit->specular > 0.0 && glm::dot(gm, m.hv) > 0.0;
+    double* C = acc.C;
+    for (int j = 0; j < n; ++j) {
+        const double ua = static_cast<double>(j) / n, ub = static_cast<double>(j + 1) / n;
+        const double hq = p.hp / n;
+        const double ta = lerpU(p.ca.tau, p.cb.tau, ua), tb = lerpU(p.ca.tau, p.cb.tau, ub);
+        const double r0 = ta * hq, r1 = (tb - ta) * hq;
+        const double col[3][2] = {{lerpU(p.ca.r, p.cb.r, ua), lerpU(p.ca.r, p.cb.r, ub)},
+                                  {lerpU(p.ca.g, p.cb.g, ua), lerpU(p.ca.g, p.cb.g, ub)},
+                                  {lerpU(p.ca.b, p.cb.b, ua), lerpU(p.ca.b, p.cb.b, ub)}};
+        if (!m.lit && !m.optics.depthCue) {
+            // Fast path, c linear: by parts, ∫ r T = 1 − T(1) and
+            // ∫ u r T = m0 − T(1), so C = c_a (1 − T(1)) + Δc (m0 − T(1)).
+            const double alpha = -std::expm1(-(r0 + 0.5 * r1));
+            const double a1 = m0MinusT1(r0, r1);
+            for (int ch = 0; ch < 3; ++ch)
+                C[ch] += acc.T * (col[ch][0] * alpha + (col[ch][1] - col[ch][0]) * a1);
+            acc.T *= 1.0 - alpha;
+            if (opaque(acc, m.epsilon)) return true;
+            continue;
+        }
+        const Poly factor = subPieceFactor(m, p, ua, ub, diffOn, specOn);
+        double mom[kMaxDeg + 3];
+        moments(r0, r1, factor.deg + 2, mom);
+        for (int ch = 0; ch < 3; ++ch) {
+            const Poly w = mul(factor, linear(col[ch][0], col[ch][1]));
+            double sum = 0.0;
+            for (int k = 0; k <= w.deg; ++k)
+                sum += w.c[static_cast<size_t>(k)] * (r0 * mom[k] + r1 * mom[k + 1]);
+            C[ch] += acc.T * sum;
+        }
+        acc.T *= std::exp(-(r0 + 0.5 * r1));
+        if (opaque(acc, m.epsilon)) return true;
+    }
+    return false;
+}
+
+// Quadrature mode: piece p of segment sg with the integrand evaluated pointwise,
+// independent of the polynomial forms. Returns true when the ray terminated early.
+bool quadraturePieceEA(const EaModel& m, const Segment& sg, const RayInfo& ray, const PieceData& p,
+                       EaAccum& acc) {
+    const TransferFunction& tf = m.tf;
+    const VolumeLighting* lit = m.lit;
+    const double x0 = p.xa, dx = p.xb - p.xa, hseg = sg.t1 - sg.t0;
+    auto sAt = [&](double v) { return sg.s0 + (sg.s1 - sg.s0) * (x0 + dx * v / p.hp); };
+    auto tauAt = [&](double v) { return tf.evaluate(sAt(v)).tau; };
+    auto depthOf = [&](double v) {  // ∫₀^v τ, 3-point Gauss–Legendre (exact for linear τ)
+        const double q = std::sqrt(0.6);
+        return v *
+               (5.0 * tauAt(0.5 * v * (1 - q)) + 8.0 * tauAt(0.5 * v) +
+                5.0 * tauAt(0.5 * v * (1 + q))) /
+               18.0;
+    };
+    auto f = [&](double v, double* out) {
+        const double x = x0 + dx * v / p.hp;
+        const TfSample c = tf.evaluate(sAt(v));
+        double fac = 1.0;
+        if (m.optics.depthCue)
+            fac *= m.optics.depthCue->factor(ray.depth0 + ray.depthRate * (sg.t0 + hseg * x));
+        if (lit) {
+            const glm::dvec3 g = sg.g0 + (sg.g1 - sg.g0) * x;
+            double l = lit->ambient + lit->diffuse * std::max(0.0, glm::dot(g, m.lightDir));
+            if (lit->specular > 0.0)
+                l += lit->specular * std::pow(std::max(0.0, glm::dot(g, m.hv)), lit->shininess);
+            fac *= l;
+        }
+        const double w = fac * c.tau * std::exp(-depthOf(v));
+        out[0] = w * c.r;
+        out[1] = w * c.g;
+        out[2] = w * c.b;
+    };
+    std::array<double, 3> I{};
+    double err = 0.0;
+    gk15<3>(f, 0.0, p.hp, m.quadratureTolerance, m.quadratureTolerance * 1e-3, 0, I, err);
+    for (int ch = 0; ch < 3; ++ch) acc.C[ch] += acc.T * I[static_cast<size_t>(ch)];
+    acc.errorBound += acc.T * err;
+    acc.T *= std::exp(-depthOf(p.hp));
+    return opaque(acc, m.epsilon);
+}
+
+}  // namespace
+
+// Per segment its polynomial pieces (pieces()), each integrated exactly or by quadrature,
+// until the transmittance falls below epsilon.
+RayResult Integrator::integrateEA(std::span<const Segment> segs, const RayInfo& ray) const {
     const bool exact = opt_.mode == IntegrationMode::Exact;
     const VolumeLighting* lit = lighting_ ? &*optics_.lighting : nullptr;
     const glm::dvec3 hv = glm::length(lightDir_ - ray.dir) > 0.0
                               ? glm::normalize(lightDir_ - ray.dir)
                               : glm::dvec3(0.0);
-    auto finish = [&](bool terminated) {
-        res.r = C[0];
-        res.g = C[1];
-        res.b = C[2];
-        res.a = 1.0 - T;
-        res.terminated = terminated;
-        if (terminated) res.errorBound += T * std::max(1.0, maxEmission_);
-        return res;
-    };
+    const EaModel model{tf_, optics_,    lit,          lightDir_,
+                        hv,  shininess_, opt_.epsilon, opt_.quadratureTolerance};
+    EaAccum acc;
+    thread_local std::vector<double> xs;  // scratch, no allocation per ray
+    bool terminated = false;
     for (const Segment& sg : segs) {
         const double h = sg.t1 - sg.t0;
         if (!(h > 0.0) || invisible(sg.s0, sg.s1)) continue;
         pieces(sg, ray, xs);
-        for (size_t pi = 0; pi + 1 < xs.size(); ++pi) {
+        for (size_t pi = 0; pi + 1 < xs.size() && !terminated; ++pi) {
             const PieceData p = makePiece(tf_, optics_, sg, ray, xs[pi], xs[pi + 1]);
             if (!(p.hp > 0.0)) continue;
-            if (exact) {
-                const double tmax = std::max(p.ca.tau, p.cb.tau);
-                const double want = std::ceil(tmax * p.hp / kMaxPartDepth);
-                const int n = static_cast<int>(std::clamp(want, 1.0, 1e7));
-                // Sign of the lighting dot products on this piece (constant inside it).
-                const glm::dvec3 gm = 0.5 * (p.gA + p.gB);
-                const bool diffOn = lit && glm::dot(gm, lightDir_) > 0.0;
-                const bool specOn = lit && lit->specular > 0.0 && glm::dot(gm, hv) > 0.0;
-                for (int j = 0; j < n; ++j) {
-                    const double ua = static_cast<double>(j) / n,
-                                 ub = static_cast<double>(j + 1) / n;
-                    auto lerp = [](double a, double b, double u) { return a + (b - a) * u; };
-                    const double hq = p.hp / n;
-                    const double ta = lerp(p.ca.tau, p.cb.tau, ua),
-                                 tb = lerp(p.ca.tau, p.cb.tau, ub);
-                    const double r0 = ta * hq, r1 = (tb - ta) * hq;
-                    const double col[3][2] = {{lerp(p.ca.r, p.cb.r, ua), lerp(p.ca.r, p.cb.r, ub)},
-                                              {lerp(p.ca.g, p.cb.g, ua), lerp(p.ca.g, p.cb.g, ub)},
-                                              {lerp(p.ca.b, p.cb.b, ua), lerp(p.ca.b, p.cb.b, ub)}};
-                    if (!lit && !optics_.depthCue) {
-                        // Fast path, c linear: by parts, ∫ r T = 1 − T(1) and
-                        // ∫ u r T = m0 − T(1), so C = c_a (1 − T(1)) + Δc (m0 − T(1)).
-                        const double alpha = -std::expm1(-(r0 + 0.5 * r1));
-                        const double a1 = m0MinusT1(r0, r1);
-                        for (int ch = 0; ch < 3; ++ch)
-                            C[ch] += T * (col[ch][0] * alpha + (col[ch][1] - col[ch][0]) * a1);
-                        T *= 1.0 - alpha;
-                        if (T < opt_.epsilon || T == 0.0) return finish(true);
-                        continue;
-                    }
-                    Poly factor = linear(lerp(p.cueA, p.cueB, ua), lerp(p.cueA, p.cueB, ub));
-                    if (lit) {
-                        const glm::dvec3 ga = p.gA + (p.gB - p.gA) * ua,
-                                         gb = p.gA + (p.gB - p.gA) * ub;
-                        Poly light = constant(lit->ambient);
-                        if (diffOn)
-                            light =
-                                add(light,
-                                    scale(linear(glm::dot(ga, lightDir_), glm::dot(gb, lightDir_)),
-                                          lit->diffuse));
-                        if (specOn)
-                            light = add(
-                                light,
-                                scale(power(linear(glm::dot(ga, hv), glm::dot(gb, hv)), shininess_),
-                                      lit->specular));
-                        factor = mul(factor, light);
-                    }
-                    double m[kMaxDeg + 3];
-                    moments(r0, r1, factor.deg + 2, m);
-                    for (int ch = 0; ch < 3; ++ch) {
-                        const Poly w = mul(factor, linear(col[ch][0], col[ch][1]));
-                        double sum = 0.0;
-                        for (int k = 0; k <= w.deg; ++k)
-                            sum += w.c[static_cast<size_t>(k)] * (r0 * m[k] + r1 * m[k + 1]);
-                        C[ch] += T * sum;
-                    }
-                    T *= std::exp(-(r0 + 0.5 * r1));
-                    if (T < opt_.epsilon || T == 0.0) return finish(true);
-                }
-            } else {
-                // Quadrature: integrand evaluated pointwise, independent of the polynomial forms.
-                const double x0 = p.xa, dx = p.xb - p.xa, hseg = sg.t1 - sg.t0;
-                auto sAt = [&](double v) { return sg.s0 + (sg.s1 - sg.s0) * (x0 + dx * v / p.hp); };
-                auto tauAt = [&](double v) { return tf_.evaluate(sAt(v)).tau; };
-                auto depthOf =
-                    [&](double v) {  // ∫₀^v τ, 3-point Gauss–Legendre (exact for linear τ)
-                        const double q = std::sqrt(0.6);
-                        return v *
-                               (5.0 * tauAt(0.5 * v * (1 - q)) + 8.0 * tauAt(0.5 * v) +
-                                5.0 * tauAt(0.5 * v * (1 + q))) /
-                               18.0;
-                    };
-                auto f = [&](double v, double* out) {
-                    const double x = x0 + dx * v / p.hp;
-                    const TfSample c = tf_.evaluate(sAt(v));
-                    double fac = 1.0;
-                    if (optics_.depthCue)
-                        fac *= optics_.depthCue->factor(ray.depth0 +
-                                                        ray.depthRate * (sg.t0 + hseg * x));
-                    if (lit) {
-                        const glm::dvec3 g = sg.g0 + (sg.g1 - sg.g0) * x;
-                        double l =
-                            lit->ambient + lit->diffuse * std::max(0.0, glm::dot(g, lightDir_));
-                        if (lit->specular > 0.0)
-                            l += lit->specular *
-                                 std::pow(std::max(0.0, glm::dot(g, hv)), lit->shininess);
-                        fac *= l;
-                    }
-                    const double w = fac * c.tau * std::exp(-depthOf(v));
-                    out[0] = w * c.r;
-                    out[1] = w * c.g;
-                    out[2] = w * c.b;
-                };
-                std::array<double, 3> I{};
-                double err = 0.0;
-                gk15<3>(f, 0.0, p.hp, opt_.quadratureTolerance, opt_.quadratureTolerance * 1e-3, 0,
-                        I, err);
-                for (int ch = 0; ch < 3; ++ch) C[ch] += T * I[static_cast<size_t>(ch)];
-                res.errorBound += T * err;
-                T *= std::exp(-depthOf(p.hp));
-                if (T < opt_.epsilon || T == 0.0) return finish(true);
-            }
+            terminated =
+                exact ? exactPieceEA(model, p, acc) : quadraturePieceEA(model, sg, ray, p, acc);
         }
+        if (terminated) break;
     }
-    return finish(false);
+    RayResult res;
+    res.r = acc.C[0];
+    res.g = acc.C[1];
+    res.b = acc.C[2];
+    res.a = 1.0 - acc.T;
+    res.terminated = terminated;
+    res.errorBound = acc.errorBound;
+    if (terminated) res.errorBound += acc.T * std::max(1.0, maxEmission_);
+    return res;
 }
 
 RayResult Integrator::integrateEmission(std::span<const Segment> segs, const RayInfo& ray) const {

@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 #include <limits>
 #include <mutex>
+#include <span>
 #include <string>
 
 #include "core/error.h"
@@ -157,6 +158,70 @@ constexpr int kEdgeIndex[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {
 constexpr int kEdgeA[6] = {0, 0, 0, 1, 1, 2};
 constexpr int kEdgeB[6] = {1, 2, 3, 2, 3, 3};
 
+// One walk from a boundary entry: its entry and exit t and its segments out[begin, end).
+struct Walk {
+    double tIn, tOut;
+    size_t begin, end;
+};
+
+// The segment of tet `tet` between crossings in and outX, clipped to [tMin, tMax] (scalar
+// and gradient interpolated linearly at a clipped end).
+inline Segment clippedSegment(const Crossing& in, const Crossing& outX, uint32_t tet, double tMin,
+                              double tMax) {
+    Segment sgm{in.t, outX.t, in.s, outX.s, tet, in.g, outX.g};
+    const double len = outX.t - in.t;
+    if (in.t < tMin) {
+        const double w = (tMin - in.t) / len;
+        sgm.t0 = tMin;
+        sgm.s0 = in.s + (outX.s - in.s) * w;
+        sgm.g0 = in.g + (outX.g - in.g) * w;
+    }
+    if (outX.t > tMax) {
+        const double w = (tMax - in.t) / len;
+        sgm.t1 = tMax;
+        sgm.s1 = in.s + (outX.s - in.s) * w;
+        sgm.g1 = in.g + (outX.g - in.g) * w;
+    }
+    return sgm;
+}
+
+// The line against the mesh box enlarged by `margin` (slab test): [ta, tb]; false when it
+// misses the box or [tMin, tMax].
+bool boxSpan(const Bounds3& bounds, double margin, const glm::dvec3& origin, const glm::dvec3& dir,
+             double tMin, double tMax, double& ta, double& tb) {
+    ta = -std::numeric_limits<double>::infinity();
+    tb = -ta;
+    for (int k = 0; k < 3; ++k) {
+        const double lo = bounds.lo[k] - margin, hi = bounds.hi[k] + margin;
+        if (dir[k] == 0.0) {
+            if (origin[k] < lo || origin[k] > hi) return false;
+            continue;
+        }
+        double t0 = (lo - origin[k]) / dir[k], t1 = (hi - origin[k]) / dir[k];
+        if (t0 > t1) std::swap(t0, t1);
+        ta = std::max(ta, t0);
+        tb = std::min(tb, t1);
+    }
+    return tb > ta && !(ta >= tMax) && !(tb <= tMin);
+}
+
+// Orders the walks' segments in out[outStart, end) by (entry t, exit t) of their walks: a
+// line through a boundary vertex or edge may graze one tet (zero length) and enter another
+// at the same t.
+void orderWalks(std::vector<Walk>& walks, std::vector<Segment>& out, size_t outStart) {
+    auto before = [](const Walk& x, const Walk& y) {
+        return x.tIn != y.tIn ? x.tIn < y.tIn : x.tOut < y.tOut;
+    };
+    if (std::is_sorted(walks.begin(), walks.end(), before)) return;
+    std::stable_sort(walks.begin(), walks.end(), before);
+    std::vector<Segment> sorted;
+    sorted.reserve(out.size() - outStart);
+    for (const Walk& w : walks)
+        sorted.insert(sorted.end(), out.begin() + static_cast<std::ptrdiff_t>(w.begin),
+                      out.begin() + static_cast<std::ptrdiff_t>(w.end));
+    std::copy(sorted.begin(), sorted.end(), out.begin() + static_cast<std::ptrdiff_t>(outStart));
+}
+
 }  // namespace
 
 struct Tracer::Embree {
@@ -223,6 +288,132 @@ struct TracerAccess {
     }
 
     static void occluded(const RTCOccludedFunctionNArguments*) {}
+
+    // Every boundary entry of the line within [ta, tb] (the part in the mesh box), from one
+    // Embree traversal whose callback records them; sorted by t (ties by tet, face), each
+    // (tet, face) once.
+    static void findEntries(const Tracer& tr, const Frame& frame, const glm::dvec3& origin,
+                            const glm::dvec3& dir, double ta, double tb, double margin,
+                            std::vector<Entry>& entries) {
+        entries.clear();
+        Context ctx;
+        rtcInitIntersectContext(&ctx.base);
+        ctx.tracer = &tr;
+        ctx.frame = &frame;
+        ctx.entries = &entries;
+        RTCRayHit rh;
+        const glm::dvec3 o = origin + dir * ta;
+        rh.ray.org_x = static_cast<float>(o.x);
+        rh.ray.org_y = static_cast<float>(o.y);
+        rh.ray.org_z = static_cast<float>(o.z);
+        rh.ray.dir_x = static_cast<float>(dir.x);
+        rh.ray.dir_y = static_cast<float>(dir.y);
+        rh.ray.dir_z = static_cast<float>(dir.z);
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = static_cast<float>((tb - ta) * (1.0 + 1e-6) + margin);
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.ray.time = 0.0f;
+        rh.ray.flags = 0;
+        rh.ray.id = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(tr.embree_->scene, &ctx.base, &rh);
+        std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) {
+            return x.t != y.t ? x.t < y.t : (x.tet != y.tet ? x.tet < y.tet : x.face < y.face);
+        });
+        entries.erase(std::unique(entries.begin(), entries.end(),
+                                  [](const Entry& x, const Entry& y) {
+                                      return x.tet == y.tet && x.face == y.face;
+                                  }),
+                      entries.end());
+    }
+
+    // The face through which the line leaves tet `tet` entered through `inFace` (the one
+    // whose three directed edges have positive sign), and the crossing there; -1 when there
+    // is none.
+    static int exitFace(const Tracer& tr, const Frame& frame, std::span<const double> sc,
+                        uint32_t tet, int inFace, Crossing& outX) {
+        const Tet& tv = tr.mesh_.tets[tet];
+        Proj p[4];
+        for (int i = 0; i < 4; ++i) p[i] = project(frame, tr.mesh_, tv[static_cast<size_t>(i)]);
+        double ov[6];
+        int sg[6];
+        for (int k = 0; k < 6; ++k) {
+            const Proj& a = p[kEdgeA[k]];
+            const Proj& b = p[kEdgeB[k]];
+            ov[k] = orientValue(a, b);
+            sg[k] = detail::edgeSign(a.x, a.y, b.x, b.y);
+        }
+        auto dirSign = [&](int i, int j) {
+            const int k = kEdgeIndex[i][j];
+            return i < j ? sg[k] : -sg[k];
+        };
+        auto dirValue = [&](int i, int j) {
+            const int k = kEdgeIndex[i][j];
+            return i < j ? ov[k] : -ov[k];
+        };
+        int exit = -1;
+        for (int f = 0; f < 4; ++f) {
+            if (f == inFace) continue;
+            const auto& lf = kTetFace[static_cast<size_t>(f)];
+            if (dirSign(lf[0], lf[1]) > 0 && dirSign(lf[1], lf[2]) > 0 &&
+                dirSign(lf[2], lf[0]) > 0) {
+                exit = f;
+                break;
+            }
+        }
+        if (exit < 0) return -1;
+        const bool grad = !tr.vertexGradient_.empty();
+        const glm::dvec3 zero(0.0);
+        const auto& lf = kTetFace[static_cast<size_t>(exit)];
+        const uint32_t va = tv[static_cast<size_t>(lf[0])], vb = tv[static_cast<size_t>(lf[1])],
+                       vc = tv[static_cast<size_t>(lf[2])];
+        outX = crossAt(p[lf[0]], p[lf[1]], p[lf[2]], sc[va], sc[vb], sc[vc],
+                       grad ? tr.vertexGradient_[va] : zero, grad ? tr.vertexGradient_[vb] : zero,
+                       grad ? tr.vertexGradient_[vc] : zero, dirValue(lf[0], lf[1]),
+                       dirValue(lf[1], lf[2]), dirValue(lf[2], lf[0]), 1.0);
+        return exit;
+    }
+
+    // Walks from boundary entry e tet to tet until the line leaves the mesh or passes tMax,
+    // appending the segments clipped to [tMin, tMax]; records the walk's extent in `walk`.
+    static void walkFrom(const Tracer& tr, const Frame& frame, const Entry& e, double tMin,
+                         double tMax, std::vector<Segment>& out, TraceStats& stats, Walk& walk) {
+        const size_t stepLimit = tr.mesh_.tetCount() + 1;
+        const std::span<const double> sc = tr.mesh_.scalar();
+        uint32_t tet = e.tet;
+        int inFace = e.face;
+        Crossing in{e.t, e.s, e.g};
+        for (size_t step = 0;; ++step) {
+            if (step >= stepLimit) {
+                ++stats.walkFailures;
+                break;
+            }
+            ++stats.steps;
+            Crossing outX;
+            const int exit = exitFace(tr, frame, sc, tet, inFace, outX);
+            if (exit < 0) {
+                ++stats.walkFailures;
+                break;
+            }
+            if (outX.t < in.t) outX.t = in.t;  // rounding on near-degenerate faces
+            walk.tOut = outX.t;
+            if (outX.t > tMin && in.t < tMax)
+                out.push_back(clippedSegment(in, outX, tet, tMin, tMax));
+            if (outX.t >= tMax) break;
+            const uint32_t next = tr.topo_.neighbor[tet][static_cast<size_t>(exit)];
+            if (next == kNoTet) break;  // left the mesh
+            int back = -1;
+            for (int f = 0; f < 4; ++f)
+                if (tr.topo_.neighbor[next][static_cast<size_t>(f)] == tet) back = f;
+            TETRAST_CHECK(back >= 0);
+            tet = next;
+            inFace = back;
+            in = outX;
+        }
+        walk.end = out.size();
+    }
 
     static void error(void* user, RTCError code, const char* str) {
         auto* e = static_cast<Tracer::Embree*>(user);
@@ -307,177 +498,28 @@ glm::dvec3 Tracer::tetGradient(uint32_t t) const {
     return (d1 * glm::cross(e2, e3) + d2 * glm::cross(e3, e1) + d3 * glm::cross(e1, e2)) / det;
 }
 
+// The line against the mesh box → its boundary entries (Embree) → a walk from each entry →
+// the walks in (entry t, exit t) order.
 void Tracer::trace(const glm::dvec3& origin, const glm::dvec3& dir, double tMin, double tMax,
                    std::vector<Segment>& out, TraceStats& stats) const {
     if (!(tMax > tMin)) return;
-    // The line against the mesh box (slab test, enlarged by a margin).
     const double diag = glm::length(bounds_.extent());
     const double margin = 1e-4 * diag + 10.0 * boxMargin_;
-    double ta = -std::numeric_limits<double>::infinity(), tb = -ta;
-    for (int k = 0; k < 3; ++k) {
-        const double lo = bounds_.lo[k] - margin, hi = bounds_.hi[k] + margin;
-        if (dir[k] == 0.0) {
-            if (origin[k] < lo || origin[k] > hi) return;
-            continue;
-        }
-        double t0 = (lo - origin[k]) / dir[k], t1 = (hi - origin[k]) / dir[k];
-        if (t0 > t1) std::swap(t0, t1);
-        ta = std::max(ta, t0);
-        tb = std::min(tb, t1);
-    }
-    if (!(tb > ta) || ta >= tMax || tb <= tMin) return;
-
+    double ta, tb;
+    if (!boxSpan(bounds_, margin, origin, dir, tMin, tMax, ta, tb)) return;
     const Frame frame = makeFrame(origin, dir);
     thread_local std::vector<Entry> entries;  // scratch, no allocation per ray
-    entries.clear();
-    TracerAccess::Context ctx;
-    rtcInitIntersectContext(&ctx.base);
-    ctx.tracer = this;
-    ctx.frame = &frame;
-    ctx.entries = &entries;
-
-    RTCRayHit rh;
-    const glm::dvec3 o = origin + dir * ta;
-    rh.ray.org_x = static_cast<float>(o.x);
-    rh.ray.org_y = static_cast<float>(o.y);
-    rh.ray.org_z = static_cast<float>(o.z);
-    rh.ray.dir_x = static_cast<float>(dir.x);
-    rh.ray.dir_y = static_cast<float>(dir.y);
-    rh.ray.dir_z = static_cast<float>(dir.z);
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = static_cast<float>((tb - ta) * (1.0 + 1e-6) + margin);
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.time = 0.0f;
-    rh.ray.flags = 0;
-    rh.ray.id = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(embree_->scene, &ctx.base, &rh);
-
-    std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) {
-        return x.t != y.t ? x.t < y.t : (x.tet != y.tet ? x.tet < y.tet : x.face < y.face);
-    });
-    entries.erase(std::unique(entries.begin(), entries.end(),
-                              [](const Entry& x, const Entry& y) {
-                                  return x.tet == y.tet && x.face == y.face;
-                              }),
-                  entries.end());
+    TracerAccess::findEntries(*this, frame, origin, dir, ta, tb, margin, entries);
     stats.entries += entries.size();
-
-    const auto sc = mesh_.scalar();
-    const bool grad = !vertexGradient_.empty();
-    const glm::dvec3 zero(0.0);
-    const size_t stepLimit = mesh_.tetCount() + 1;
-
-    // Walks, to order them by (entry t, exit t): a line through a boundary vertex or edge
-    // may graze one tet (zero length) and enter another at the same t.
-    struct Walk {
-        double tIn, tOut;
-        size_t begin, end;
-    };
     thread_local std::vector<Walk> walks;
     walks.clear();
     const size_t outStart = out.size();
     for (const Entry& e : entries) {
         if (e.t >= tMax) break;
         walks.push_back({e.t, e.t, out.size(), out.size()});
-        uint32_t tet = e.tet;
-        int inFace = e.face;
-        Crossing in{e.t, e.s, e.g};
-        for (size_t step = 0;; ++step) {
-            if (step >= stepLimit) {
-                ++stats.walkFailures;
-                break;
-            }
-            ++stats.steps;
-            const Tet& tv = mesh_.tets[tet];
-            Proj p[4];
-            for (int i = 0; i < 4; ++i) p[i] = project(frame, mesh_, tv[static_cast<size_t>(i)]);
-            double ov[6];
-            int sg[6];
-            for (int k = 0; k < 6; ++k) {
-                const Proj& a = p[kEdgeA[k]];
-                const Proj& b = p[kEdgeB[k]];
-                ov[k] = orientValue(a, b);
-                sg[k] = detail::edgeSign(a.x, a.y, b.x, b.y);
-            }
-            auto dirSign = [&](int i, int j) {
-                const int k = kEdgeIndex[i][j];
-                return i < j ? sg[k] : -sg[k];
-            };
-            auto dirValue = [&](int i, int j) {
-                const int k = kEdgeIndex[i][j];
-                return i < j ? ov[k] : -ov[k];
-            };
-            int exitFace = -1;
-            for (int f = 0; f < 4; ++f) {
-                if (f == inFace) continue;
-                const auto& lf = kTetFace[static_cast<size_t>(f)];
-                if (dirSign(lf[0], lf[1]) > 0 && dirSign(lf[1], lf[2]) > 0 &&
-                    dirSign(lf[2], lf[0]) > 0) {
-                    exitFace = f;
-                    break;
-                }
-            }
-            if (exitFace < 0) {
-                ++stats.walkFailures;
-                break;
-            }
-            const auto& lf = kTetFace[static_cast<size_t>(exitFace)];
-            const uint32_t va = tv[static_cast<size_t>(lf[0])], vb = tv[static_cast<size_t>(lf[1])],
-                           vc = tv[static_cast<size_t>(lf[2])];
-            Crossing outX =
-                crossAt(p[lf[0]], p[lf[1]], p[lf[2]], sc[va], sc[vb], sc[vc],
-                        grad ? vertexGradient_[va] : zero, grad ? vertexGradient_[vb] : zero,
-                        grad ? vertexGradient_[vc] : zero, dirValue(lf[0], lf[1]),
-                        dirValue(lf[1], lf[2]), dirValue(lf[2], lf[0]), 1.0);
-            if (outX.t < in.t) outX.t = in.t;  // rounding on near-degenerate faces
-            walks.back().tOut = outX.t;
-            // Clip [in.t, outX.t] to [tMin, tMax].
-            if (outX.t > tMin && in.t < tMax) {
-                Segment sgm{in.t, outX.t, in.s, outX.s, tet, in.g, outX.g};
-                const double len = outX.t - in.t;
-                if (in.t < tMin) {
-                    const double w = (tMin - in.t) / len;
-                    sgm.t0 = tMin;
-                    sgm.s0 = in.s + (outX.s - in.s) * w;
-                    sgm.g0 = in.g + (outX.g - in.g) * w;
-                }
-                if (outX.t > tMax) {
-                    const double w = (tMax - in.t) / len;
-                    sgm.t1 = tMax;
-                    sgm.s1 = in.s + (outX.s - in.s) * w;
-                    sgm.g1 = in.g + (outX.g - in.g) * w;
-                }
-                out.push_back(sgm);
-            }
-            if (outX.t >= tMax) break;
-            const uint32_t next = topo_.neighbor[tet][static_cast<size_t>(exitFace)];
-            if (next == kNoTet) break;  // left the mesh
-            int back = -1;
-            for (int f = 0; f < 4; ++f)
-                if (topo_.neighbor[next][static_cast<size_t>(f)] == tet) back = f;
-            TETRAST_CHECK(back >= 0);
-            tet = next;
-            inFace = back;
-            in = outX;
-        }
-        walks.back().end = out.size();
+        TracerAccess::walkFrom(*this, frame, e, tMin, tMax, out, stats, walks.back());
     }
-    auto before = [](const Walk& x, const Walk& y) {
-        return x.tIn != y.tIn ? x.tIn < y.tIn : x.tOut < y.tOut;
-    };
-    if (!std::is_sorted(walks.begin(), walks.end(), before)) {
-        std::stable_sort(walks.begin(), walks.end(), before);
-        std::vector<Segment> sorted;
-        sorted.reserve(out.size() - outStart);
-        for (const Walk& w : walks)
-            sorted.insert(sorted.end(), out.begin() + static_cast<std::ptrdiff_t>(w.begin),
-                          out.begin() + static_cast<std::ptrdiff_t>(w.end));
-        std::copy(sorted.begin(), sorted.end(),
-                  out.begin() + static_cast<std::ptrdiff_t>(outStart));
-    }
+    orderWalks(walks, out, outStart);
 }
 
 }  // namespace tetrast::reference

@@ -349,8 +349,8 @@ void tarjanFrom(Traversal& w, uint32_t r) {
 // Tarjan's algorithm would emit exactly this post-order (its SCC stack is then the call path
 // and low == index at every finish). Returns false at the first edge into the path (a
 // cycle), leaving the path on s.callCell.
-bool plainPostOrderFrom(SlotView v, uint8_t* state, TraversalScratch& s,
-                        std::vector<uint32_t>& out, uint32_t r) {
+bool plainPostOrderFrom(SlotView v, uint8_t* state, TraversalScratch& s, std::vector<uint32_t>& out,
+                        uint32_t r) {
     if (state[r] != 0) return true;
     const uint32_t* start = v.start;
     const uint32_t* nbr = v.nbr;

@@ -447,12 +447,9 @@ bool splitRegion(Region& reg, int32_t cutId, std::vector<Cut>& cuts, const Toler
 // Phase 4: the binary space partition of the container: a region is split by the chosen
 // boundary plane until no boundary fragment is left in it; the leaves' faces, in the order
 // they are finished (depth first). Every cut joins the plane table.
-std::vector<std::vector<RegionFace>> partitionContainer(Region root,
-                                                        const std::vector<BoundaryTri>& tris,
-                                                        const SortOptions& options,
-                                                        const Tolerance& tol,
-                                                        std::vector<Cut>& cuts, SplitMix& rng,
-                                                        ConvexifyResult& r) {
+std::vector<std::vector<RegionFace>> partitionContainer(
+    Region root, const std::vector<BoundaryTri>& tris, const SortOptions& options,
+    const Tolerance& tol, std::vector<Cut>& cuts, SplitMix& rng, ConvexifyResult& r) {
     std::vector<std::vector<RegionFace>> leaves;
     std::vector<Region> work;
     work.push_back(std::move(root));
