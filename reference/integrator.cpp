@@ -490,8 +490,14 @@ RayResult Integrator::integrateEA(std::span<const Segment> segs, const RayInfo& 
     const glm::dvec3 hv = glm::length(lightDir_ - ray.dir) > 0.0
                               ? glm::normalize(lightDir_ - ray.dir)
                               : glm::dvec3(0.0);
-    const EaModel model{tf_, optics_,    lit,          lightDir_,
-                        hv,  shininess_, opt_.epsilon, opt_.quadratureTolerance};
+    const EaModel model{.tf = tf_,
+                        .optics = optics_,
+                        .lit = lit,
+                        .lightDir = lightDir_,
+                        .hv = hv,
+                        .shininess = shininess_,
+                        .epsilon = opt_.epsilon,
+                        .quadratureTolerance = opt_.quadratureTolerance};
     EaAccum acc;
     thread_local std::vector<double> xs;  // scratch, no allocation per ray
     bool terminated = false;

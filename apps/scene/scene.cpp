@@ -122,6 +122,184 @@ void parseGear(Obj& o, tetra::GearParams& g) {
                                  g.outerRadius));
 }
 
+// Which of the shared mesh keys a source takes, and how "does not apply to ..." messages
+// name it.
+struct SourceKeys {
+    std::string context;
+    bool split = false, tetgen = false, field = false, scalar = true;
+};
+
+SourceKeys parseFileSource(Obj& o, const fs::path& baseDir, MeshSpec& m) {
+    m.source = MeshSpec::Source::File;
+    m.file = o.child("file").path(baseDir);
+    if (tetra::isSurfaceFile(m.file))
+        o.failKey("file", "'" + m.file +
+                              "' is a surface; use \"surface\" to tetrahedralize it with "
+                              "TetGen");
+    SourceKeys k;
+    k.split = true;
+    k.context = "a mesh file";
+    return k;
+}
+
+SourceKeys parsePlot3dSource(Obj& o, const fs::path& baseDir, MeshSpec& m) {
+    m.source = MeshSpec::Source::Plot3d;
+    Obj p = o.child("plot3d").object();
+    m.xyz = p.req("xyz").path(baseDir);
+    if (auto q = p.get("q")) m.q = q->path(baseDir);
+    if (auto f = p.get("function")) m.function = f->nonEmptyStr();
+    p.finish();
+    SourceKeys k;
+    k.split = true;
+    k.scalar = false;  // the Q function is the scalar
+    k.context = "a plot3d mesh (the scalar is plot3d.function)";
+    return k;
+}
+
+SourceKeys parseRawSource(Obj& o, const fs::path& baseDir, MeshSpec& m) {
+    m.source = MeshSpec::Source::Raw;
+    Obj r = o.child("raw").object();
+    m.file = r.req("file").path(baseDir);
+    const Val d = r.req("dims");
+    d.arraySize(3, 3, "an array of 3 integers (points per axis)");
+    for (size_t i = 0; i < 3; ++i)
+        m.raw.dims[i] = static_cast<uint32_t>(d.at(i).integer(2, 1 << 16));
+    const Val t = r.req("type");
+    try {
+        m.raw.type = tetra::parseRawType(t.str());
+    } catch (const InputError& e) {
+        t.fail(e.message());
+    }
+    if (auto s = r.get("spacing")) {
+        s->arraySize(3, 3, "an array of 3 numbers > 0");
+        for (size_t i = 0; i < 3; ++i) m.raw.spacing[i] = s->at(i).positive();
+    }
+    if (auto s = r.get("origin")) {
+        const glm::dvec3 p = s->vec3();
+        m.raw.origin = {p.x, p.y, p.z};
+    }
+    if (auto b = r.get("big_endian")) m.raw.bigEndian = b->boolean();
+    r.finish();
+    SourceKeys k;
+    k.split = true;
+    k.scalar = false;
+    k.context = "a raw volume";
+    return k;
+}
+
+// generate "grid": points per axis ("n") and "bounds".
+void parseGridGenerator(Obj& o, MeshSpec& m) {
+    if (auto n = o.get("n")) {
+        if (n->isNumber()) {
+            const auto c = static_cast<uint32_t>(n->integer(2, 4096));
+            m.n = {c, c, c};
+        } else {
+            n->arraySize(3, 3, "an integer or an array of 3 integers (points per axis)");
+            m.n = {static_cast<uint32_t>(n->at(0).integer(2, 1 << 16)),
+                   static_cast<uint32_t>(n->at(1).integer(2, 1 << 16)),
+                   static_cast<uint32_t>(n->at(2).integer(2, 1 << 16))};
+        }
+        // Tets are indexed by uint32 and points by uint32.
+        if (static_cast<double>(m.n.cellCount()) * 6.0 > 4.0e9)
+            n->fail(fmt::format("grid of {}x{}x{} points is too large (at most ~4e9 tets)", m.n.ni,
+                                m.n.nj, m.n.nk));
+    }
+    if (auto b = o.get("bounds")) {
+        b->arraySize(2, 2, "[[xmin,ymin,zmin],[xmax,ymax,zmax]]");
+        m.lo = b->at(0).vec3();
+        m.hi = b->at(1).vec3();
+        if (!(m.lo.x < m.hi.x && m.lo.y < m.hi.y && m.lo.z < m.hi.z))
+            b->fail("expected min < max on every axis");
+    }
+}
+
+// The generators tetrahedralized by TetGen: torus, hollow_sphere, gear, two_gears.
+void parseTetgenGenerator(const Val& v, Obj& o, MeshSpec& m) {
+    if (m.kind == "torus") {
+        if (auto x = o.get("major_radius")) m.torus.majorRadius = x->positive();
+        if (auto x = o.get("minor_radius")) m.torus.minorRadius = x->positive();
+        if (auto x = o.get("segments")) {
+            x->arraySize(2, 2, "[around the axis, around the tube]");
+            m.torus.segmentsMajor = x->at(0).integer32(3, 4096);
+            m.torus.segmentsMinor = x->at(1).integer32(3, 4096);
+        }
+        if (!(m.torus.minorRadius < m.torus.majorRadius))
+            v.fail(fmt::format("minor_radius ({}) must be below major_radius ({})",
+                               m.torus.minorRadius, m.torus.majorRadius));
+    } else if (m.kind == "hollow_sphere") {
+        if (auto x = o.get("outer_radius")) m.hollow.outerRadius = x->positive();
+        if (auto x = o.get("inner_radius")) m.hollow.innerRadius = x->positive();
+        if (auto x = o.get("subdivisions")) m.hollow.subdivisions = x->integer32(0, 6);
+        if (!(m.hollow.innerRadius < m.hollow.outerRadius))
+            v.fail(fmt::format("inner_radius ({}) must be below outer_radius ({})",
+                               m.hollow.innerRadius, m.hollow.outerRadius));
+    } else if (m.kind == "gear") {
+        parseGear(o, m.gears.gear);
+    } else {  // two_gears
+        parseGear(o, m.gears.gear);
+        if (auto x = o.get("gap")) m.gears.gap = x->positive();
+    }
+}
+
+SourceKeys parseGenerateSource(const Val& v, Obj& o, MeshSpec& m) {
+    m.source = MeshSpec::Source::Generate;
+    const Val k = o.child("generate");
+    m.kind = k.str();
+    if (std::find(kGenerateKinds.begin(), kGenerateKinds.end(), m.kind) == kGenerateKinds.end())
+        k.fail(fmt::format("unknown generator '{}' (expected one of: {})", m.kind,
+                           joinNames(kGenerateKinds)));
+    SourceKeys keys;
+    keys.context = "generate '" + m.kind + "'";
+    keys.field = true;
+    if (m.kind == "grid") {
+        keys.split = true;
+        parseGridGenerator(o, m);
+    } else {
+        keys.tetgen = true;
+        parseTetgenGenerator(v, o, m);
+    }
+    return keys;
+}
+
+SourceKeys parseSurfaceSource(Obj& o, const fs::path& baseDir, MeshSpec& m) {
+    m.source = MeshSpec::Source::Surface;
+    m.file = o.child("surface").path(baseDir);
+    if (!tetra::isSurfaceFile(m.file))
+        o.failKey("surface", "'" + m.file + "' is not a surface file (.off, .ply or .stl)");
+    SourceKeys k;
+    k.tetgen = true;
+    k.field = true;
+    k.context = "a surface";
+    return k;
+}
+
+// The keys every source may share (split, tetgen, field, scalar: where the source takes
+// them), strict and merge_tolerance; the keys of other sources are reported as not applying.
+void parseSharedMeshKeys(Obj& o, const SourceKeys& keys, MeshSpec& m) {
+    if (keys.split)
+        if (auto s = o.get("split")) {
+            const int64_t sp = s->integer(5, 6);
+            m.opt.split = static_cast<int>(sp);
+        }
+    if (keys.tetgen)
+        if (auto t = o.get("tetgen")) {
+            m.tetgen = t->str();
+            m.tetgenPtr = t->ptr();
+            m.tetgenKey = t->key();
+        }
+    if (keys.field)
+        if (auto f = o.get("field")) m.field = parseField(*f);
+    if (keys.scalar)
+        if (auto s = o.get("scalar")) m.scalar = s->nonEmptyStr();
+    if (auto s = o.get("strict")) m.opt.strict = s->boolean();
+    if (auto t = o.get("merge_tolerance")) m.opt.mergeTolerance = t->numberIn(0.0, 1.0);
+    o.notApplicable({"split", "tetgen", "field", "scalar", "n", "bounds", "major_radius",
+                     "minor_radius", "segments", "outer_radius", "inner_radius", "subdivisions",
+                     "teeth", "root_radius", "thickness", "twist_deg", "layers", "gap"},
+                    keys.context);
+}
+
+// Exactly one source (file, plot3d, raw, generate, surface) → its own keys → the shared keys.
 MeshSpec parseMeshSpec(const Val& v, const fs::path& baseDir) {
     MeshSpec m;
     Obj o = v.object();
@@ -137,144 +315,12 @@ MeshSpec parseMeshSpec(const Val& v, const fs::path& baseDir) {
         o.failKey(present[1],
                   fmt::format("conflicts with '{}' (a mesh has exactly one source)", present[0]));
     const std::string src = present[0];
-    std::string context;  // for "does not apply to ..." messages
-    bool usesSplit = false, usesTetgen = false, usesField = false, usesScalar = true;
-    if (src == "file") {
-        m.source = MeshSpec::Source::File;
-        m.file = o.child("file").path(baseDir);
-        if (tetra::isSurfaceFile(m.file))
-            o.failKey("file", "'" + m.file +
-                                  "' is a surface; use \"surface\" to tetrahedralize it with "
-                                  "TetGen");
-        usesSplit = true;
-        context = "a mesh file";
-    } else if (src == "plot3d") {
-        m.source = MeshSpec::Source::Plot3d;
-        Obj p = o.child("plot3d").object();
-        m.xyz = p.req("xyz").path(baseDir);
-        if (auto q = p.get("q")) m.q = q->path(baseDir);
-        if (auto f = p.get("function")) m.function = f->nonEmptyStr();
-        p.finish();
-        usesSplit = true;
-        usesScalar = false;  // the Q function is the scalar
-        context = "a plot3d mesh (the scalar is plot3d.function)";
-    } else if (src == "raw") {
-        m.source = MeshSpec::Source::Raw;
-        Obj r = o.child("raw").object();
-        m.file = r.req("file").path(baseDir);
-        const Val d = r.req("dims");
-        d.arraySize(3, 3, "an array of 3 integers (points per axis)");
-        for (size_t i = 0; i < 3; ++i)
-            m.raw.dims[i] = static_cast<uint32_t>(d.at(i).integer(2, 1 << 16));
-        const Val t = r.req("type");
-        try {
-            m.raw.type = tetra::parseRawType(t.str());
-        } catch (const InputError& e) {
-            t.fail(e.message());
-        }
-        if (auto s = r.get("spacing")) {
-            s->arraySize(3, 3, "an array of 3 numbers > 0");
-            for (size_t i = 0; i < 3; ++i) m.raw.spacing[i] = s->at(i).positive();
-        }
-        if (auto s = r.get("origin")) {
-            const glm::dvec3 p = s->vec3();
-            m.raw.origin = {p.x, p.y, p.z};
-        }
-        if (auto b = r.get("big_endian")) m.raw.bigEndian = b->boolean();
-        r.finish();
-        usesSplit = true;
-        usesScalar = false;
-        context = "a raw volume";
-    } else if (src == "generate") {
-        m.source = MeshSpec::Source::Generate;
-        const Val k = o.child("generate");
-        m.kind = k.str();
-        if (std::find(kGenerateKinds.begin(), kGenerateKinds.end(), m.kind) == kGenerateKinds.end())
-            k.fail(fmt::format("unknown generator '{}' (expected one of: {})", m.kind,
-                               joinNames(kGenerateKinds)));
-        context = "generate '" + m.kind + "'";
-        usesField = true;
-        if (m.kind == "grid") {
-            usesSplit = true;
-            if (auto n = o.get("n")) {
-                if (n->isNumber()) {
-                    const auto c = static_cast<uint32_t>(n->integer(2, 4096));
-                    m.n = {c, c, c};
-                } else {
-                    n->arraySize(3, 3, "an integer or an array of 3 integers (points per axis)");
-                    m.n = {static_cast<uint32_t>(n->at(0).integer(2, 1 << 16)),
-                           static_cast<uint32_t>(n->at(1).integer(2, 1 << 16)),
-                           static_cast<uint32_t>(n->at(2).integer(2, 1 << 16))};
-                }
-                // Tets are indexed by uint32 and points by uint32.
-                if (static_cast<double>(m.n.cellCount()) * 6.0 > 4.0e9)
-                    n->fail(fmt::format("grid of {}x{}x{} points is too large (at most ~4e9 tets)",
-                                        m.n.ni, m.n.nj, m.n.nk));
-            }
-            if (auto b = o.get("bounds")) {
-                b->arraySize(2, 2, "[[xmin,ymin,zmin],[xmax,ymax,zmax]]");
-                m.lo = b->at(0).vec3();
-                m.hi = b->at(1).vec3();
-                if (!(m.lo.x < m.hi.x && m.lo.y < m.hi.y && m.lo.z < m.hi.z))
-                    b->fail("expected min < max on every axis");
-            }
-        } else {
-            usesTetgen = true;
-            if (m.kind == "torus") {
-                if (auto x = o.get("major_radius")) m.torus.majorRadius = x->positive();
-                if (auto x = o.get("minor_radius")) m.torus.minorRadius = x->positive();
-                if (auto x = o.get("segments")) {
-                    x->arraySize(2, 2, "[around the axis, around the tube]");
-                    m.torus.segmentsMajor = x->at(0).integer32(3, 4096);
-                    m.torus.segmentsMinor = x->at(1).integer32(3, 4096);
-                }
-                if (!(m.torus.minorRadius < m.torus.majorRadius))
-                    v.fail(fmt::format("minor_radius ({}) must be below major_radius ({})",
-                                       m.torus.minorRadius, m.torus.majorRadius));
-            } else if (m.kind == "hollow_sphere") {
-                if (auto x = o.get("outer_radius")) m.hollow.outerRadius = x->positive();
-                if (auto x = o.get("inner_radius")) m.hollow.innerRadius = x->positive();
-                if (auto x = o.get("subdivisions")) m.hollow.subdivisions = x->integer32(0, 6);
-                if (!(m.hollow.innerRadius < m.hollow.outerRadius))
-                    v.fail(fmt::format("inner_radius ({}) must be below outer_radius ({})",
-                                       m.hollow.innerRadius, m.hollow.outerRadius));
-            } else if (m.kind == "gear") {
-                parseGear(o, m.gears.gear);
-            } else {  // two_gears
-                parseGear(o, m.gears.gear);
-                if (auto x = o.get("gap")) m.gears.gap = x->positive();
-            }
-        }
-    } else {
-        m.source = MeshSpec::Source::Surface;
-        m.file = o.child("surface").path(baseDir);
-        if (!tetra::isSurfaceFile(m.file))
-            o.failKey("surface", "'" + m.file + "' is not a surface file (.off, .ply or .stl)");
-        usesTetgen = true;
-        usesField = true;
-        context = "a surface";
-    }
-    if (usesSplit)
-        if (auto s = o.get("split")) {
-            const int64_t sp = s->integer(5, 6);
-            m.opt.split = static_cast<int>(sp);
-        }
-    if (usesTetgen)
-        if (auto t = o.get("tetgen")) {
-            m.tetgen = t->str();
-            m.tetgenPtr = t->ptr();
-            m.tetgenKey = t->key();
-        }
-    if (usesField)
-        if (auto f = o.get("field")) m.field = parseField(*f);
-    if (usesScalar)
-        if (auto s = o.get("scalar")) m.scalar = s->nonEmptyStr();
-    if (auto s = o.get("strict")) m.opt.strict = s->boolean();
-    if (auto t = o.get("merge_tolerance")) m.opt.mergeTolerance = t->numberIn(0.0, 1.0);
-    o.notApplicable({"split", "tetgen", "field", "scalar", "n", "bounds", "major_radius",
-                     "minor_radius", "segments", "outer_radius", "inner_radius", "subdivisions",
-                     "teeth", "root_radius", "thickness", "twist_deg", "layers", "gap"},
-                    context);
+    const SourceKeys keys = src == "file"       ? parseFileSource(o, baseDir, m)
+                            : src == "plot3d"   ? parsePlot3dSource(o, baseDir, m)
+                            : src == "raw"      ? parseRawSource(o, baseDir, m)
+                            : src == "generate" ? parseGenerateSource(v, o, m)
+                                                : parseSurfaceSource(o, baseDir, m);
+    parseSharedMeshKeys(o, keys, m);
     o.finish();
     if (m.source == MeshSpec::Source::File) m.opt.field = m.scalar;
     if (m.source == MeshSpec::Source::Plot3d) m.opt.field = m.function;

@@ -1,4 +1,4 @@
-// `tetrast eval vp PROGRAM_FILE` (issue 5): runs a vertex program (!!VP1.0, !!VP1.1,
+// `tetrast eval vp PROGRAM_FILE`: runs a vertex program (!!VP1.0, !!VP1.1,
 // !!VSP1.0, !!ARBvp1.0) on one vertex in a precision profile and prints every written output
 // register as numbers and as hex bit patterns — the tool for precision experiments.
 //   --profile gf3|nv3x|nv40|exact   --set vp.rcp=approx22 (any profile knob)
@@ -79,24 +79,12 @@ pipeline::VpMat4 parseMatrix(const std::string& text, const std::string& option)
     return m;
 }
 
-void runEvalVp(const EvalVpOptions& o) {
-    pipeline::Profile profile = pipeline::Profile::preset(o.profile);
-    for (const std::string& s : o.sets) profile.setKnobAssignment(s);
-    const std::string src = readFile(o.file, "program");
-    pipeline::VertexProgram prog = pipeline::VertexProgram::assemble(src, o.file);
-    const auto& d = prog.decoded();
-    if (o.disasm) {
-        std::printf("%s", pipeline::disassemble(d).c_str());
-        return;
-    }
-
-    pipeline::VpParameterState params;
-    pipeline::VpMatrixState matrices;
-    if (!o.modelview.empty()) matrices.modelview = parseMatrix(o.modelview, "--modelview");
-    if (!o.projection.empty()) matrices.projection = parseMatrix(o.projection, "--projection");
+// --attrib NAME=x,y,z,w: the vertex attributes (missing components and attributes
+// (0, 0, 0, 1)).
+std::array<VpVec4, pipeline::kVpAttribs> parseAttribs(const std::vector<std::string>& args) {
     std::array<VpVec4, pipeline::kVpAttribs> attribs{};
     for (auto& a : attribs) a = {0, 0, 0, 1};
-    for (const std::string& a : o.attribs) {
+    for (const std::string& a : args) {
         auto [name, value] = splitAssign(a, "--attrib");
         const int idx = attribIndex(name);
         if (idx < 0)
@@ -106,7 +94,13 @@ void runEvalVp(const EvalVpOptions& o) {
                             name));
         attribs[size_t(idx)] = parseVector(value, "--attrib " + name);
     }
-    for (const std::string& p : o.params) {
+    return attribs;
+}
+
+// --param NAME=x,y,z,w: program parameters (c[n], program.env[n]) and program locals.
+void parseParams(const std::vector<std::string>& args, pipeline::VertexProgram& prog,
+                 pipeline::VpParameterState& params) {
+    for (const std::string& p : args) {
         auto [name, value] = splitAssign(p, "--param");
         const VpVec4 v = parseVector(value, "--param " + name);
         std::optional<int> idx;
@@ -127,7 +121,11 @@ void runEvalVp(const EvalVpOptions& o) {
             params.set(*idx, v);
         }
     }
-    for (const std::string& t : o.tracks) {
+}
+
+// --track c[n]=MATRIX[.TRANSFORM]: matrices tracked into c[n..n+3].
+void parseTracks(const std::vector<std::string>& args, pipeline::VpParameterState& params) {
+    for (const std::string& t : args) {
         auto [name, value] = splitAssign(t, "--track");
         auto idx = bracketed(name, "c");
         if (!idx) idx = parseIndex(name);
@@ -163,14 +161,12 @@ void runEvalVp(const EvalVpOptions& o) {
         }
         params.trackMatrix(*idx, which, 0, tf);
     }
-    params.updateTracked(matrices);
+}
 
-    pipeline::VpRoutine routine(prog, params, matrices, profile.vp);
-    const bool f64 = routine.arith() == pipeline::VpArith::Binary64;
-    const char* arith = routine.arith() == pipeline::VpArith::Binary32Rtz   ? "binary32 rtz"
-                        : routine.arith() == pipeline::VpArith::Binary32Rne ? "binary32 rne"
-                                                                            : "binary64";
-    // Name → 4 values of every register to report.
+// Runs the program once and names every register it wrote: the c[] of a state program, else
+// the written outputs.
+RegisterRows runVertex(pipeline::VpRoutine& routine, const pipeline::DecodedVertexProgram& d,
+                       const std::array<VpVec4, pipeline::kVpAttribs>& attribs) {
     RegisterRows rows;
     const auto addRow = [&rows](std::string name, const VpVec4& v) {
         rows.emplace_back(std::move(name), std::vector<double>(v.begin(), v.end()));
@@ -186,6 +182,35 @@ void runEvalVp(const EvalVpOptions& o) {
                 addRow(d.isArb() ? pipeline::arbOutputName(r) : pipeline::outputName(r),
                        out[size_t(r)]);
     }
+    return rows;
+}
+
+// Profile → program (or its disassembly) → inputs → one run → the register report.
+void runEvalVp(const EvalVpOptions& o) {
+    pipeline::Profile profile = pipeline::Profile::preset(o.profile);
+    for (const std::string& s : o.sets) profile.setKnobAssignment(s);
+    const std::string src = readFile(o.file, "program");
+    pipeline::VertexProgram prog = pipeline::VertexProgram::assemble(src, o.file);
+    const auto& d = prog.decoded();
+    if (o.disasm) {
+        std::printf("%s", pipeline::disassemble(d).c_str());
+        return;
+    }
+    pipeline::VpParameterState params;
+    pipeline::VpMatrixState matrices;
+    if (!o.modelview.empty()) matrices.modelview = parseMatrix(o.modelview, "--modelview");
+    if (!o.projection.empty()) matrices.projection = parseMatrix(o.projection, "--projection");
+    const std::array<VpVec4, pipeline::kVpAttribs> attribs = parseAttribs(o.attribs);
+    parseParams(o.params, prog, params);
+    parseTracks(o.tracks, params);
+    params.updateTracked(matrices);
+
+    pipeline::VpRoutine routine(prog, params, matrices, profile.vp);
+    const bool f64 = routine.arith() == pipeline::VpArith::Binary64;
+    const char* arith = routine.arith() == pipeline::VpArith::Binary32Rtz   ? "binary32 rtz"
+                        : routine.arith() == pipeline::VpArith::Binary32Rne ? "binary32 rne"
+                                                                            : "binary64";
+    const RegisterRows rows = runVertex(routine, d, attribs);
     const ValueFormat bitsOf = [f64](double x) { return hexBits(x, f64); };
     if (o.json) {
         json j;

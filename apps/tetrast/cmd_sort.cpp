@@ -1,13 +1,13 @@
-// `tetrast sort` (issue 8): orders a scene's tets back to front with one of the visibility
-// sorts of sort/sorter.h and, with --verify, measures the order against the true per-ray
-// order (sort/checker.h). Prints a summary, or one JSON object with --json.
+// `tetrast sort`: orders a scene's tets back to front with one of the visibility sorts of
+// sort/sorter.h and, with --verify, measures the order against the true per-ray order
+// (sort/checker.h). Prints a summary, or one JSON object with --json.
 //
-// JSON fields beyond the issue's list: with --verify, rays_with_violations_outside_cycles
-// and inverted_pairs_outside_cycles count only pairs of tets that are in no strongly
-// connected component of the frame (for a graph method these must be 0: every remaining
-// violation is the cycle fall-back's); tet_only_cycles counts components without
-// auxiliary cells; cutting ("bsp" or "exterior"), exterior_cuts and separations describe
-// convexify's exterior decomposition; snap and min_contact echo the options.
+// JSON fields beyond the plain counts: with --verify, rays_with_violations_outside_cycles and
+// inverted_pairs_outside_cycles count only pairs of tets that are in no strongly connected
+// component of the frame (for a graph method these must be 0: every remaining violation is
+// the cycle fall-back's); tet_only_cycles counts components without auxiliary cells;
+// cutting ("bsp" or "exterior"), exterior_cuts and separations describe convexify's
+// exterior decomposition; snap and min_contact echo the options.
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -78,14 +78,7 @@ sort::Method resolveMethod(const SortCliOptions& o, const scene::Scene& sc,
     return sort::parseMethod(name);
 }
 
-void runSort(const SortCliOptions& o) {
-    const scene::Scene sc = scene::loadScene(o.scene);
-    tetra::LoadReport rep;
-    const TetMesh mesh = scene::loadSceneMesh(sc, &rep, o.strict);
-    const Camera cam = scene::sceneCamera(sc, mesh);
-    const MeshTopology topo = buildTopology(mesh);
-    std::string source;
-    const sort::Method method = resolveMethod(o, sc, topo, source);
+sort::SortOptions sortOptions(const SortCliOptions& o) {
     sort::SortOptions so;
     so.cutCandidates = o.cutCandidates;
     so.seed = o.seed;
@@ -96,104 +89,111 @@ void runSort(const SortCliOptions& o) {
     so.concavityCuts = !o.anyCut;
     so.minContactRelative = o.minContact;
     so.snapRelative = o.snap;
-    auto sorter = sort::makeSorter(method, mesh, topo, so);
-    std::vector<uint32_t> order;
-    double total = 0, best = 1e300;
-    for (int i = 0; i < o.repeat; ++i) {
-        sorter->sort(cam, order);
-        total += sorter->stats().sortSeconds;
-        best = std::min(best, sorter->stats().sortSeconds);
-    }
-    const sort::SortStats& st = sorter->stats();
-    const double mean = total / o.repeat;
-    const double cellsPerSecond = mean > 0 ? static_cast<double>(mesh.tetCount()) / mean : 0.0;
-    sort::CheckResult chk;
+    return so;
+}
+
+// What one `tetrast sort` run measured.
+struct SortRun {
+    const TetMesh& mesh;
+    const Camera& cam;
+    const MeshTopology& topo;
+    sort::Method method{};
+    std::string source{};  // where the method came from
+    sort::SortStats stats{};
+    double mean = 0, best = 1e300;  // sort seconds over the repeats
+    double cellsPerSecond = 0;
+    sort::CheckResult check{};  // with --verify
+};
+
+void writeOrder(const std::string& file, const std::vector<uint32_t>& order) {
+    std::ofstream out(file);
+    if (!out) throw InputError(fmt::format("{}: cannot open for writing", file));
+    for (uint32_t t : order) out << t << '\n';
+    if (!out) throw InputError(fmt::format("{}: write failed", file));
+}
+
+const char* projectionName(const Camera& cam) {
+    return cam.projection == Projection::Perspective ? "perspective" : "orthographic";
+}
+
+void printSortJson(const SortCliOptions& o, const SortRun& run) {
+    const sort::SortStats& st = run.stats;
+    const sort::CheckResult& chk = run.check;
+    json j = {{"scene", o.scene},
+              {"method", std::string(sort::methodName(run.method))},
+              {"method_source", run.source},
+              {"projection", projectionName(run.cam)},
+              {"cells", run.mesh.tetCount()},
+              {"convex", run.topo.convex},
+              {"components", run.topo.componentCount},
+              {"boundary_faces", run.topo.boundary.size()},
+              {"aux_cells", st.auxCells},
+              {"aux_faces", st.auxFaces},
+              {"cuts", st.cuts},
+              {"cut_candidates", o.cutCandidates},
+              {"container", o.container},
+              {"exterior_leaves", st.exteriorLeaves},
+              {"merges", st.merges},
+              {"cutting", o.exterior ? "exterior" : "bsp"},
+              {"exterior_cuts", st.exteriorCuts},
+              {"separations", st.separations},
+              {"merge", !o.noMerge},
+              {"concavity_cuts", !o.anyCut},
+              {"min_contact", o.minContact},
+              {"snap", o.snap},
+              {"dropped_contacts", st.droppedContacts},
+              {"cycles", st.cycles},
+              {"cells_in_cycles", st.cellsInCycles},
+              {"tets_in_cycles", st.tetsInCycles},
+              {"tet_only_cycles", st.tetOnlyCycles},
+              {"forced_cells", st.forcedCells},
+              {"preprocess_seconds", st.preprocessSeconds},
+              {"sort_seconds", run.mean},
+              {"sort_seconds_best", run.best},
+              {"repeat", o.repeat},
+              {"cells_per_second", run.cellsPerSecond},
+              {"threads", threadCount()},
+              {"verified", o.verify}};
     if (o.verify) {
-        sort::CheckOptions co;
-        co.rays = o.rays;
-        co.cycleTets = sorter->cycleTetMask();
-        chk = sort::checkOrder(mesh, cam, order, co);
+        j["rays_cast"] = chk.raysCast;
+        j["rays_checked"] = chk.raysChecked;
+        j["rays_with_violations"] = chk.raysWithViolations;
+        j["rays_degenerate"] = chk.raysDegenerate;
+        j["violation_share"] = chk.violationShare();
+        j["pairs_checked"] = chk.pairsChecked;
+        j["inverted_pairs"] = chk.invertedPairs;
+        j["rays_with_violations_outside_cycles"] = chk.raysWithViolationsOutsideCycles;
+        j["inverted_pairs_outside_cycles"] = chk.invertedPairsOutsideCycles;
+        j["max_tets_on_ray"] = chk.maxTetsOnRay;
+        j["verify_seconds"] = chk.seconds;
+    } else {
+        j["rays_checked"] = nullptr;
+        j["rays_with_violations"] = nullptr;
+        j["inverted_pairs"] = nullptr;
+        j["rays_with_violations_outside_cycles"] = nullptr;
+        j["inverted_pairs_outside_cycles"] = nullptr;
     }
-    if (!o.orderFile.empty()) {
-        std::ofstream out(o.orderFile);
-        if (!out) throw InputError(fmt::format("{}: cannot open for writing", o.orderFile));
-        for (uint32_t t : order) out << t << '\n';
-        if (!out) throw InputError(fmt::format("{}: write failed", o.orderFile));
-    }
-    const std::string name(sort::methodName(method));
-    if (o.json) {
-        json j = {{"scene", o.scene},
-                  {"method", name},
-                  {"method_source", source},
-                  {"projection",
-                   cam.projection == Projection::Perspective ? "perspective" : "orthographic"},
-                  {"cells", mesh.tetCount()},
-                  {"convex", topo.convex},
-                  {"components", topo.componentCount},
-                  {"boundary_faces", topo.boundary.size()},
-                  {"aux_cells", st.auxCells},
-                  {"aux_faces", st.auxFaces},
-                  {"cuts", st.cuts},
-                  {"cut_candidates", o.cutCandidates},
-                  {"container", o.container},
-                  {"exterior_leaves", st.exteriorLeaves},
-                  {"merges", st.merges},
-                  {"cutting", o.exterior ? "exterior" : "bsp"},
-                  {"exterior_cuts", st.exteriorCuts},
-                  {"separations", st.separations},
-                  {"merge", !o.noMerge},
-                  {"concavity_cuts", !o.anyCut},
-                  {"min_contact", o.minContact},
-                  {"snap", o.snap},
-                  {"dropped_contacts", st.droppedContacts},
-                  {"cycles", st.cycles},
-                  {"cells_in_cycles", st.cellsInCycles},
-                  {"tets_in_cycles", st.tetsInCycles},
-                  {"tet_only_cycles", st.tetOnlyCycles},
-                  {"forced_cells", st.forcedCells},
-                  {"preprocess_seconds", st.preprocessSeconds},
-                  {"sort_seconds", mean},
-                  {"sort_seconds_best", best},
-                  {"repeat", o.repeat},
-                  {"cells_per_second", cellsPerSecond},
-                  {"threads", threadCount()},
-                  {"verified", o.verify}};
-        if (o.verify) {
-            j["rays_cast"] = chk.raysCast;
-            j["rays_checked"] = chk.raysChecked;
-            j["rays_with_violations"] = chk.raysWithViolations;
-            j["rays_degenerate"] = chk.raysDegenerate;
-            j["violation_share"] = chk.violationShare();
-            j["pairs_checked"] = chk.pairsChecked;
-            j["inverted_pairs"] = chk.invertedPairs;
-            j["rays_with_violations_outside_cycles"] = chk.raysWithViolationsOutsideCycles;
-            j["inverted_pairs_outside_cycles"] = chk.invertedPairsOutsideCycles;
-            j["max_tets_on_ray"] = chk.maxTetsOnRay;
-            j["verify_seconds"] = chk.seconds;
-        } else {
-            j["rays_checked"] = nullptr;
-            j["rays_with_violations"] = nullptr;
-            j["inverted_pairs"] = nullptr;
-            j["rays_with_violations_outside_cycles"] = nullptr;
-            j["inverted_pairs_outside_cycles"] = nullptr;
-        }
-        if (!o.orderFile.empty()) j["order_file"] = o.orderFile;
-        std::printf("%s\n", j.dump(2).c_str());
-        return;
-    }
+    if (!o.orderFile.empty()) j["order_file"] = o.orderFile;
+    std::printf("%s\n", j.dump(2).c_str());
+}
+
+void printSortSummary(const SortCliOptions& o, const SortRun& run) {
+    const sort::SortStats& st = run.stats;
+    const sort::CheckResult& chk = run.check;
+    const std::string name(sort::methodName(run.method));
     std::printf("sort: %s, method %s (%s), %s camera\n", o.scene.c_str(), name.c_str(),
-                source.c_str(),
-                cam.projection == Projection::Perspective ? "perspective" : "orthographic");
-    std::printf("  %zu tets, %zu boundary faces, %u component(s), %s\n", mesh.tetCount(),
-                topo.boundary.size(), topo.componentCount, topo.convex ? "convex" : "non-convex");
-    if (method == sort::Method::Convexify && o.exterior)
+                run.source.c_str(), projectionName(run.cam));
+    std::printf("  %zu tets, %zu boundary faces, %u component(s), %s\n", run.mesh.tetCount(),
+                run.topo.boundary.size(), run.topo.componentCount,
+                run.topo.convex ? "convex" : "non-convex");
+    if (run.method == sort::Method::Convexify && o.exterior)
         std::printf(
             "  convexify: %zu auxiliary cells (%.1f faces each; exterior-only cutting of %zu "
             "atoms: %zu cuts, %zu free separations, %zu merges), %zu graph faces, %d cut "
             "candidates\n",
             st.auxCells, st.averageAuxCellFaces, st.exteriorLeaves, st.exteriorCuts, st.separations,
             st.merges, st.auxFaces, o.cutCandidates);
-    else if (method == sort::Method::Convexify)
+    else if (run.method == sort::Method::Convexify)
         std::printf(
             "  convexify: %zu auxiliary cells (%.1f faces each; %zu exterior leaves, %zu "
             "merges), %zu graph faces, %zu cuts, %d cut candidates\n",
@@ -202,8 +202,8 @@ void runSort(const SortCliOptions& o) {
     std::printf(
         "  preprocess %.3f ms, sort %.3f ms (best %.3f ms of %d), %.2f M cells/s, %d "
         "threads\n",
-        st.preprocessSeconds * 1e3, mean * 1e3, best * 1e3, o.repeat, cellsPerSecond * 1e-6,
-        threadCount());
+        st.preprocessSeconds * 1e3, run.mean * 1e3, run.best * 1e3, o.repeat,
+        run.cellsPerSecond * 1e-6, threadCount());
     if (st.cycles > 0)
         std::printf(
             "  cycles: %zu strongly connected components with %zu cells (%zu tets; %zu "
@@ -226,6 +226,40 @@ void runSort(const SortCliOptions& o) {
             chk.raysWithViolationsOutsideCycles,
             static_cast<unsigned long long>(chk.invertedPairsOutsideCycles));
     if (!o.orderFile.empty()) std::printf("  order written to %s\n", o.orderFile.c_str());
+}
+
+// Scene → mesh, camera, topology → the sorter, run `repeat` times → the optional check
+// against the per-ray order → the order file → the report.
+void runSort(const SortCliOptions& o) {
+    const scene::Scene sc = scene::loadScene(o.scene);
+    tetra::LoadReport rep;
+    const TetMesh mesh = scene::loadSceneMesh(sc, &rep, o.strict);
+    const Camera cam = scene::sceneCamera(sc, mesh);
+    const MeshTopology topo = buildTopology(mesh);
+    SortRun run{.mesh = mesh, .cam = cam, .topo = topo};
+    run.method = resolveMethod(o, sc, topo, run.source);
+    auto sorter = sort::makeSorter(run.method, mesh, topo, sortOptions(o));
+    std::vector<uint32_t> order;
+    double total = 0;
+    for (int i = 0; i < o.repeat; ++i) {
+        sorter->sort(cam, order);
+        total += sorter->stats().sortSeconds;
+        run.best = std::min(run.best, sorter->stats().sortSeconds);
+    }
+    run.stats = sorter->stats();
+    run.mean = total / o.repeat;
+    run.cellsPerSecond = run.mean > 0 ? static_cast<double>(mesh.tetCount()) / run.mean : 0.0;
+    if (o.verify) {
+        sort::CheckOptions co;
+        co.rays = o.rays;
+        co.cycleTets = sorter->cycleTetMask();
+        run.check = sort::checkOrder(mesh, cam, order, co);
+    }
+    if (!o.orderFile.empty()) writeOrder(o.orderFile, order);
+    if (o.json)
+        printSortJson(o, run);
+    else
+        printSortSummary(o, run);
 }
 
 }  // namespace
