@@ -1,46 +1,21 @@
-// `tetrast sort` end to end: runs the CLI binary ($TETRAST_BIN, set by ctest) on generated
-// scenes. Skips when the binary has not been built.
+// `tetrast sort` end to end: runs the CLI binary ($TETRAST_BIN, set by ctest; cli_run.h) on
+// generated scenes.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "apps/cli_run.h"
 #include "test_data.h"
 
-namespace tetrast::sort {
+namespace tetrast::test {
 namespace {
-
-namespace fs = std::filesystem;
-
-struct CliRun {
-    int code = -1;
-    std::string out;
-};
-
-CliRun run(const std::string& args) {
-    CliRun r;
-    const char* bin = std::getenv("TETRAST_BIN");
-    const std::string cmd = std::string(bin) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
 
 fs::path writeScene(const std::string& name, const std::string& mesh, const std::string& camera,
                     const std::string& variant = "{\"algorithm\": \"pt\"}") {
-    const fs::path dir = fs::temp_directory_path() / "tetrast_sort_cli_test";
-    fs::create_directories(dir);
-    const fs::path f = dir / name;
+    const fs::path f = tmpDir() / name;
     std::ofstream(f) << "{\n  \"mesh\": " << mesh
                      << ",\n  \"transfer_function\": {\"points\": [[0, 0,0,0, 0], [1, 1,1,1, "
                         "1]]},\n  \"model\": \"emission_absorption\",\n  \"camera\": "
@@ -50,12 +25,6 @@ fs::path writeScene(const std::string& name, const std::string& mesh, const std:
     return f;
 }
 
-#define REQUIRE_BIN()                                \
-    const char* binEnv = std::getenv("TETRAST_BIN"); \
-    if (!binEnv || !fs::exists(binEnv))              \
-    GTEST_SKIP() << "tetrast binary not built "      \
-                    "(TETRAST_BIN unset or missing)"
-
 const char* kGrid =
     "{\"generate\": \"grid\", \"n\": [7, 7, 7], \"bounds\": [[-1,-1,-1],[1,1,1]], "
     "\"field\": {\"type\": \"linear\", \"gradient\": [1,0,0], \"offset\": 0}, \"split\": 5}";
@@ -63,12 +32,11 @@ const char* kCamera =
     "{\"projection\": \"perspective\", \"eye\": [3, 2, 4], \"target\": [0, 0, 0], \"up\": [0, "
     "1, 0], \"fov_y_deg\": 40}";
 
-TEST(CmdSort, JsonReportForAConvexGrid) {
-    REQUIRE_BIN();
+TEST(SortCli, JsonReportForAConvexGrid) {
     const fs::path scene = writeScene("grid.json", kGrid, kCamera);
     for (const char* m : {"centroid", "mpvo", "mpvonc", "convexify"}) {
         const CliRun r = run("sort " + scene.string() + " --method " + m + " --verify --json");
-        ASSERT_EQ(r.code, 0) << r.out;
+        ASSERT_EQ(r.rc, 0) << r.out << r.err;
         const nlohmann::json j = nlohmann::json::parse(r.out);
         EXPECT_EQ(j["method"], m);
         EXPECT_EQ(j["cells"], 5 * 6 * 6 * 6);
@@ -87,14 +55,13 @@ TEST(CmdSort, JsonReportForAConvexGrid) {
     }
 }
 
-TEST(CmdSort, MethodFromTheSceneAndOrderFile) {
-    REQUIRE_BIN();
+TEST(SortCli, MethodFromTheSceneAndOrderFile) {
     const fs::path scene =
         writeScene("grid_centroid.json", kGrid, kCamera,
                    "{\"algorithm\": \"pt\", \"method\": \"classic\", \"sort\": \"centroid\"}");
     const fs::path order = scene.parent_path() / "order.txt";
     const CliRun r = run("sort " + scene.string() + " --json --order " + order.string());
-    ASSERT_EQ(r.code, 0) << r.out;
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["method"], "centroid");
     EXPECT_EQ(j["method_source"], "scene variant.sort");
@@ -108,15 +75,14 @@ TEST(CmdSort, MethodFromTheSceneAndOrderFile) {
 // SPX through the CLI: the convexify switches reach the sorter and the report adds up
 // (aux cells = exterior leaves − merges; no merging keeps every leaf; merging only lowers
 // the count).
-TEST(CmdSort, ConvexifySwitchesOnSpx) {
-    REQUIRE_BIN();
+TEST(SortCli, ConvexifySwitchesOnSpx) {
     TETRAST_REQUIRE_DATA(file, "spx/spx.vtk");
     const std::string mesh = "{\"file\": \"" + file.string() + "\", \"scalar\": \"scalars\"}";
     const fs::path scene =
         writeScene("spx.json", mesh, "{\"fit\": true, \"azimuth_deg\": 20, \"elevation_deg\": 15}");
     auto report = [&](const std::string& flags) {
         const CliRun r = run("sort " + scene.string() + " --method convexify --json " + flags);
-        EXPECT_EQ(r.code, 0) << r.out;
+        EXPECT_EQ(r.rc, 0) << r.out << r.err;
         return nlohmann::json::parse(r.out);
     };
     const nlohmann::json merged = report("");
@@ -149,16 +115,15 @@ TEST(CmdSort, ConvexifySwitchesOnSpx) {
     EXPECT_LE(ext["inverted_pairs_outside_cycles"].get<int>(), ext["inverted_pairs"].get<int>());
 }
 
-TEST(CmdSort, UsageErrors) {
-    REQUIRE_BIN();
+TEST(SortCli, UsageErrors) {
     const fs::path scene = writeScene("grid2.json", kGrid, kCamera);
     CliRun r = run("sort " + scene.string() + " --method bsp");
-    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(r.rc, 2) << r.out << r.err;
     r = run("sort " + scene.string() + " --method convexify --cut-candidates 0");
-    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(r.rc, 2) << r.out << r.err;
     r = run("sort " + (scene.parent_path() / "missing.json").string());
-    EXPECT_NE(r.code, 0) << r.out;
+    EXPECT_NE(r.rc, 0) << r.out << r.err;
 }
 
 }  // namespace
-}  // namespace tetrast::sort
+}  // namespace tetrast::test

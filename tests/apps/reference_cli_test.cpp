@@ -1,75 +1,46 @@
-// `tetrast reference` and `tetrast compare` end to end (issue 3). Runs the binary named by
-// $TETRAST_BIN (set by ctest); skips when it is not set.
+// `tetrast reference` and `tetrast compare` end to end: the exact ground truth of a
+// closed-form scene, the image metrics and their errors. Runs the binary named by
+// $TETRAST_BIN (set by ctest; cli_run.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "apps/cli_run.h"
 #include "core/image.h"
 
+namespace tetrast::test {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct CliRun {
-    int code;
-    std::string out;
-};
-
-CliRun run(const std::string& args) {
-    const std::string cmd = std::string(std::getenv("TETRAST_BIN")) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-#define REQUIRE_BIN()                                                \
-    if (!std::getenv("TETRAST_BIN") || !*std::getenv("TETRAST_BIN")) \
-    GTEST_SKIP() << "TETRAST_BIN not set (run through ctest); skipping CLI test"
-
-fs::path tempDir() {
-    const fs::path d =
-        fs::temp_directory_path() / ("tetrast_ref_cli_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-}
-
-TEST(Cli, CompareMetricsAndErrors) {
-    REQUIRE_BIN();
-    const fs::path d = tempDir();
-    tetrast::Image a(16, 12, {0.25f, 0.5f, 0.75f, 1.0f}), b = a;
+TEST(ReferenceCli, CompareMetricsAndErrors) {
+    const fs::path d = tmpDir();
+    Image a(16, 12, {0.25f, 0.5f, 0.75f, 1.0f}), b = a;
     b.pixel(3, 4)[0] = 0.5f;
-    tetrast::writeImage(d / "a.exr", a);
-    tetrast::writeImage(d / "b.exr", b);
-    tetrast::writeImage(d / "c.exr", tetrast::Image(8, 8));
+    writeImage(d / "a.exr", a);
+    writeImage(d / "b.exr", b);
+    writeImage(d / "c.exr", Image(8, 8));
     const CliRun r = run("compare " + (d / "a.exr").string() + " " + (d / "b.exr").string() +
                          " --json --diff " + (d / "diff.png").string());
-    ASSERT_EQ(r.code, 0) << r.out;
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_DOUBLE_EQ(j["max_abs"].get<double>(), 0.25);
     EXPECT_NEAR(j["rmse"].get<double>(), std::sqrt(0.25 * 0.25 / (16 * 12 * 4)), 1e-12);
     EXPECT_DOUBLE_EQ(j["over_4_255"].get<double>(), 1.0 / 192.0);
     EXPECT_TRUE(fs::exists(d / "diff.scale-2.500e-01.png"));
     const CliRun bad = run("compare " + (d / "a.exr").string() + " " + (d / "c.exr").string());
-    EXPECT_EQ(bad.code, 1);
-    EXPECT_NE(bad.out.find("same size"), std::string::npos) << bad.out;
+    EXPECT_EQ(bad.rc, 1);
+    EXPECT_NE(bad.err.find("same size"), std::string::npos) << bad.err;
     const CliRun usage =
         run("compare " + (d / "a.exr").string() + " " + (d / "b.exr").string() + " --channels rg");
-    EXPECT_EQ(usage.code, 2) << usage.out;
+    EXPECT_EQ(usage.rc, 2) << usage.out << usage.err;
     fs::remove_all(d);
 }
 
-TEST(Cli, ReferenceClosedFormScene) {
-    REQUIRE_BIN();
-    const fs::path d = tempDir();
+TEST(ReferenceCli, ReferenceClosedFormScene) {
+    const fs::path d = tmpDir();
     // Unit cube, s = x, tau = 1 + 2s, white, orthographic down −z: alpha = 1 − exp(−(1 + 2x)).
     std::ofstream(d / "cube.json") << R"({
   "mesh": {"generate": "grid", "n": [5, 5, 5], "bounds": [[0,0,0],[1,1,1]],
@@ -83,31 +54,32 @@ TEST(Cli, ReferenceClosedFormScene) {
     const CliRun r =
         run("reference " + (d / "cube.json").string() + " -o " + (d / "out.exr").string() +
             " --json --segments " + (d / "seg.exr").string() + " --epsilon 0");
-    ASSERT_EQ(r.code, 0) << r.out;
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["rays"].get<int>(), 64);
     EXPECT_EQ(j["walk_failures"].get<int>(), 0);
     EXPECT_GT(j["segments_per_ray"].get<double>(), 1.0);
-    const tetrast::Image img = tetrast::readImage(d / "out.exr");
+    const Image img = readImage(d / "out.exr");
     ASSERT_EQ(img.width(), 8);
     for (int x = 0; x < 8; ++x) {
         const double s = (x + 0.5) / 8.0;
         EXPECT_NEAR(img.at(x, 3)[3], 1.0 - std::exp(-(1.0 + 2.0 * s)), 1e-6);
         EXPECT_NEAR(img.at(x, 3)[0], 1.0 - std::exp(-(1.0 + 2.0 * s)), 1e-6);
     }
-    const tetrast::Image seg = tetrast::readImage(d / "seg.exr");
+    const Image seg = readImage(d / "seg.exr");
     EXPECT_GE(seg.at(4, 4)[0], 1.0f);
     EXPECT_EQ(seg.at(4, 4)[2], 1.0f);  // one boundary entry
     // Quadrature mode agrees; bad options are usage errors.
     const CliRun q = run("reference " + (d / "cube.json").string() + " -o " +
                          (d / "q.exr").string() + " --mode quadrature --epsilon 0");
-    ASSERT_EQ(q.code, 0) << q.out;
+    ASSERT_EQ(q.rc, 0) << q.out << q.err;
     const CliRun cmp =
         run("compare " + (d / "out.exr").string() + " " + (d / "q.exr").string() + " --json");
     EXPECT_LT(nlohmann::json::parse(cmp.out)["max_abs"].get<double>(), 1e-6);
-    EXPECT_EQ(run("reference " + (d / "cube.json").string() + " -o x.exr --mode fast").code, 2);
-    EXPECT_EQ(run("reference " + (d / "cube.json").string() + " -o x.exr --spp 0").code, 2);
+    EXPECT_EQ(run("reference " + (d / "cube.json").string() + " -o x.exr --mode fast").rc, 2);
+    EXPECT_EQ(run("reference " + (d / "cube.json").string() + " -o x.exr --spp 0").rc, 2);
     fs::remove_all(d);
 }
 
 }  // namespace
+}  // namespace tetrast::test
