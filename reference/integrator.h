@@ -1,5 +1,5 @@
 // reference::Integrator — exact integration of the optical model of design.md §3 along the
-// segments of one ray (issue 3), plus an independent adaptive-quadrature mode.
+// segments of one ray, plus an independent adaptive-quadrature mode.
 //
 // Every segment is split where the integrand stops being polynomial: at the TF control-point
 // scalars, at the depth-cue ramp ends, and where a lighting dot product changes sign. On each

@@ -1,4 +1,4 @@
-// reference/metrics — image error metrics for emulator-vs-reference comparisons (issue 3):
+// reference/metrics — image error metrics for emulator-vs-reference comparisons:
 // RMSE, PSNR, max / mean absolute error, share of pixels over 1/255 and 4/255, and SSIM
 // (Wang, Bovik, Sheikh & Simoncelli 2004: 11×11 Gaussian window, σ = 1.5, K1 = 0.01,
 // K2 = 0.03, dynamic range L = 1, mean over the windows that fit inside the image ("valid"

@@ -1,4 +1,4 @@
-// sort::checkOrder — measures a visibility order against the true per-ray order (issue 8).
+// sort::checkOrder — measures a visibility order against the true per-ray order.
 // Independent of the sorters: rays through pixel centres of the camera (an even sub-grid of
 // about `rays` pixels) are clipped against every tet whose projected bounding box covers
 // them (brute-force ray/tet clipping by the four face planes, tets binned per ray); the

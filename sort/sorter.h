@@ -1,4 +1,4 @@
-// sort::Sorter — visibility-ordering services (issue 8, design.md §2, papers.md §3).
+// sort::Sorter — visibility-ordering services (design.md §2, papers.md §3).
 // Each method does its view-independent preprocessing once (centroids, face planes,
 // adjacency, convexification) and then returns a back-to-front permutation of the tets
 // per frame:
@@ -68,8 +68,9 @@ struct SortOptions {
     // convexify: the seed's exterior-only cutting (§6.1) instead of the BSP of the whole
     // container: one connected sub-volume of the exterior is cut at a time and disconnected
     // parts are separated for free (sort/convexify.h). Off by default: on SPX it gives
-    // about as many cells as the BSP (bench/RESULTS.md), 3–10× slower, and its cells are
-    // convex only to ~2e-7 of the diagonal (slivers thinner than the snap distance).
+    // about as many cells as the BSP at a higher preprocessing cost (bench/RESULTS.md), and
+    // its cells are convex only to ~2e-7 of the diagonal (slivers thinner than the snap
+    // distance).
     bool exteriorCuts = false;
     // convexify: merge neighbouring exterior cells whose union is convex (sort/convexify.h);
     // the BSP leaves, or the sub-volumes of the exterior-only cutting.

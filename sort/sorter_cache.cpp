@@ -1,7 +1,7 @@
 // sort::cachedSorter — sorters kept across frames (sort/sorter.h). The key is the exact
 // content the sorters read (positions, tets, topology neighbours and boundary faces, the
-// convex flag), compared element for element: a lookup costs one pass over ~40 bytes per tet
-// (about 1 ms on Blunt Fin) against the ~30 ms of building an mpvonc graph.
+// convex flag), compared element for element: a lookup costs one pass over ~40 bytes per tet,
+// much less than building an mpvonc graph (face planes, topology and CSR lists per tet).
 #include <algorithm>
 #include <array>
 #include <cstring>

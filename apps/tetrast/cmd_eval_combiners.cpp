@@ -1,4 +1,4 @@
-// `tetrast eval combiners SETUP_FILE` (issue 6): runs one fragment through the register
+// `tetrast eval combiners SETUP_FILE`: runs one fragment through the register
 // combiners of an nvparse `!!RC1.0` setup in a precision profile and prints the final colour
 // and every register a general stage wrote, as numbers and as raw combiner codes k (value
 // k/S, S = 2^(combiner.bits−1) − 1: k/255 for the 9-bit default).

@@ -1,4 +1,4 @@
-// `tetrast eval fp PROGRAM_FILE` (issue 7): runs an ARB fragment program (!!ARBfp1.0) on one
+// `tetrast eval fp PROGRAM_FILE`: runs an ARB fragment program (!!ARBfp1.0) on one
 // fragment in a precision profile and prints result.color (and result.depth if written) as
 // numbers and as bit patterns of the register format, and whether KIL killed the fragment.
 //   --profile gf3|nv3x|nv40|exact (default nv3x)   --set fp.arith=binary16 (any profile knob)

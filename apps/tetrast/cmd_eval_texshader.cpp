@@ -1,4 +1,4 @@
-// `tetrast eval texshader SETUP_FILE` (issue 6): runs an nvparse `!!TS1.0` texture-shader
+// `tetrast eval texshader SETUP_FILE`: runs an nvparse `!!TS1.0` texture-shader
 // script on one fragment and prints, per stage, the op, its consistency and result type, the
 // typed shader result and the texture unit RGBA result (the combiners' TEXTUREi) as numbers
 // and bit patterns, plus the kill flag and a replaced depth.

@@ -1,4 +1,4 @@
-// `tetrast mesh info|convert|generate` (issue 2): inspect, convert and generate meshes.
+// `tetrast mesh info|convert|generate`: inspect, convert and generate meshes.
 // Inputs: a scene (.json: its mesh object), a surface (.off/.ply/.stl, tetrahedralized
 // with TetGen), or a mesh file readMesh knows (.vtk, .node/.ele). Errors are InputErrors
 // (exit 1); malformed options are UsageErrors (exit 2).

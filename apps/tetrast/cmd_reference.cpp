@@ -1,4 +1,4 @@
-// `tetrast reference` and `tetrast compare` (issue 3): render a scene with the exact Embree
+// `tetrast reference` and `tetrast compare`: render a scene with the exact Embree
 // ground truth into a float EXR, and compare two images with the metrics of
 // reference/metrics.h (plus an optional difference heat map).
 #include <fmt/format.h>
