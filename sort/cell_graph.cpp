@@ -204,6 +204,30 @@ struct Traversal {
     uint32_t counter = 0;  // Tarjan's visit index
 };
 
+enum class Scan { Descend, Finished, Stop };
+
+// Continues the scan of cell c's slots (c on top of the call stack, from its saved position)
+// for a neighbour behind c: Descend with `pred` the first unvisited one (the position after
+// it saved), Stop when onPath(pred) returns false for a neighbour on the path / SCC stack
+// (state 1), Finished when the slots are exhausted.
+template <class OnPath>
+inline Scan scanBehind(SlotView v, const uint8_t* state, TraversalScratch& s, uint32_t c,
+                       uint32_t& pred, OnPath onPath) {
+    uint32_t pos = s.callPos.back();
+    const uint32_t end = v.start[c + 1];
+    while (pos < end) {
+        const uint32_t k = pos++;
+        if (!v.behind[k]) continue;
+        pred = v.nbr[k];
+        if (state[pred] == 0) {
+            s.callPos.back() = pos;
+            return Scan::Descend;
+        }
+        if (state[pred] == 1 && !onPath(pred)) return Scan::Stop;
+    }
+    return Scan::Finished;
+}
+
 // Fall-back for a strongly connected component (the top `size` cells of the SCC stack from
 // `first`): Kahn's algorithm inside it, taking the farthest ready cell first (max-heap on
 // the centroid key, ties by lower index); when every remaining cell still waits for a
@@ -306,8 +330,6 @@ void tarjanFrom(Traversal& w, uint32_t r) {
     if (state[r] != 0) return;
     TraversalScratch& s = w.s;
     const uint32_t* start = w.v.start;
-    const uint32_t* nbr = w.v.nbr;
-    const uint8_t* behind = w.v.behind;
     auto push = [&](uint32_t v) {
         s.index[v] = s.low[v] = w.counter++;
         state[v] = 1;
@@ -318,22 +340,15 @@ void tarjanFrom(Traversal& w, uint32_t r) {
     push(r);
     while (!s.callCell.empty()) {
         const uint32_t c = s.callCell.back();
-        uint32_t pos = s.callPos.back();
-        const uint32_t end = start[c + 1];
-        bool descended = false;
-        while (pos < end) {
-            const uint32_t k = pos++;
-            if (!behind[k]) continue;
-            const uint32_t pred = nbr[k];
-            if (state[pred] == 0) {
-                s.callPos.back() = pos;
-                push(pred);
-                descended = true;
-                break;
-            }
-            if (state[pred] == 1) s.low[c] = std::min(s.low[c], s.index[pred]);
+        uint32_t pred = kNoTet;
+        const auto onStack = [&](uint32_t p) {
+            s.low[c] = std::min(s.low[c], s.index[p]);
+            return true;
+        };
+        if (scanBehind(w.v, state, s, c, pred, onStack) == Scan::Descend) {
+            push(pred);
+            continue;
         }
-        if (descended) continue;
         s.callCell.pop_back();
         s.callPos.pop_back();
         if (s.low[c] == s.index[c]) emitComponent(w, c);
@@ -353,31 +368,21 @@ bool plainPostOrderFrom(SlotView v, uint8_t* state, TraversalScratch& s, std::ve
                         uint32_t r) {
     if (state[r] != 0) return true;
     const uint32_t* start = v.start;
-    const uint32_t* nbr = v.nbr;
-    const uint8_t* behind = v.behind;
     state[r] = 1;
     s.callCell.push_back(r);
     s.callPos.push_back(start[r]);
     while (!s.callCell.empty()) {
         const uint32_t c = s.callCell.back();
-        uint32_t pos = s.callPos.back();
-        const uint32_t end = start[c + 1];
-        bool descended = false;
-        while (pos < end) {
-            const uint32_t k = pos++;
-            if (!behind[k]) continue;
-            const uint32_t pred = nbr[k];
-            if (state[pred] == 0) {
-                s.callPos.back() = pos;
-                state[pred] = 1;
-                s.callCell.push_back(pred);
-                s.callPos.push_back(start[pred]);
-                descended = true;
-                break;
-            }
-            if (state[pred] == 1) return false;  // an edge into the path: a cycle
+        uint32_t pred = kNoTet;
+        // An edge into the path: a cycle.
+        const Scan scan = scanBehind(v, state, s, c, pred, [](uint32_t) { return false; });
+        if (scan == Scan::Stop) return false;
+        if (scan == Scan::Descend) {
+            state[pred] = 1;
+            s.callCell.push_back(pred);
+            s.callPos.push_back(start[pred]);
+            continue;
         }
-        if (descended) continue;
         s.callCell.pop_back();
         s.callPos.pop_back();
         state[c] = 2;
