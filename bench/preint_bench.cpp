@@ -1,4 +1,4 @@
-// Pre-integration table builds (tetra/preint): the default 256×256×16 layout, full and
+// Pre-integration table builds (tetra/tables/preint.h): the default 256×256×16 layout, full and
 // incremental, and the 2D emission table. Reported as texels/s.
 #include "bench_main.h"
 #include <benchmark/benchmark.h>

@@ -233,7 +233,7 @@ class CombinerProgram {
     std::vector<OpStage> stages_;
 };
 
-// Parses an nvparse `!!RC1.0` register-combiner script (pipeline/rc_parser.cpp; grammar of
+// Parses an nvparse `!!RC1.0` register-combiner script (pipeline/front/rc_parser.cpp; grammar of
 // NVIDIA SDK nvparse rc1.0): optional global `const0 = (r, g, b, a);` / `const1`, up to 8 general
 // combiners `{ [const0 = ...;] rgb { spare0 = expand(tex0) . col0; ... [scale_by_two();] }
 // alpha { ... } }` with `reg = a * b;`, `reg = a . b;`, `reg = a;`, `reg = mux();`,

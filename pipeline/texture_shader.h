@@ -250,7 +250,7 @@ class TextureShaderProgram {
     bool writesDepth_ = false;
 };
 
-// ---- nvparse "!!TS1.0" text (pipeline/ts_parser.cpp)
+// ---- nvparse "!!TS1.0" text (pipeline/front/ts_parser.cpp)
 // ---------------------------------------------
 
 // Parses an nvparse texture-shader script: the header `!!TS1.0`, then one instruction per

@@ -40,7 +40,7 @@ void appendLutBuildKnobs(std::vector<VariantKnobInfo>& knobs) {
     knobs.push_back({"lut_length", {}, "16", "texels on the length axis", 2, 256});
 }
 
-// The knobs both vicp forms read (tetra/vicp_render.cpp): vertex layout, the thickness
+// The knobs both vicp forms read (tetra/vicp/vicp_render.cpp): vertex layout, the thickness
 // image, the table sizes.
 void appendVicpKnobs(std::vector<VariantKnobInfo>& knobs) {
     knobs.push_back({"layout",

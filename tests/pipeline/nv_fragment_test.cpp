@@ -253,7 +253,7 @@ TEST(NvFragment, CullFragmentKillsTheLanesItRejects) {
 namespace tetrast::pipeline {
 namespace {
 
-// The pt/preint (pass-through) and pt/stein (· PRIMARY) combiner setups, as tetra/pt_render.cpp
+// The pt/preint (pass-through) and pt/stein (· PRIMARY) combiner setups, as tetra/pt/pt_render.cpp
 // builds them.
 CombinerSetup ptCombiners(bool modulate) {
     CombinerSetup c;

@@ -1,4 +1,4 @@
-// nvparse `!!RC1.0` scripts → CombinerSetup (pipeline/rc_parser.cpp): every construct of the
+// nvparse `!!RC1.0` scripts → CombinerSetup (pipeline/front/rc_parser.cpp): every construct of the
 // rc1.0 grammar lands in the right CombinerSetup field, nvparse's defaults and rewrites, a parsed
 // setup computes what the text says, and errors carry line, column and token.
 #include <gtest/gtest.h>

@@ -317,7 +317,7 @@ TEST(Blend, ExhaustiveCommonModesMatchIndependentModel) {
 }
 
 TEST(Blend, Modulate8EqualsTheBinary32ProductReencodedForEveryPair) {
-    // The fused device routines rely on both identities (pipeline/device_fused.cpp).
+    // The fused device routines rely on both identities (pipeline/device/fused.cpp).
     int mismatches = 0;
     for (int a = 0; a < 256; ++a) {
         const float fa = decodeUnorm8(static_cast<uint8_t>(a));

@@ -1,4 +1,4 @@
-// Image metrics (issue 3): closed-form values on constructed images, SSIM against a direct
+// Image metrics: closed-form values on constructed images, SSIM against a direct
 // brute-force evaluation of Wang et al.'s definition, errors and the heat map.
 #include "reference/metrics.h"
 

@@ -1,4 +1,4 @@
-// Tests of the Embree reference renderer (issue 3): closed forms, exact vs quadrature vs
+// Tests of the Embree reference renderer: closed forms, exact vs quadrature vs
 // brute force, non-convex re-entry, rays through vertices and edges, near plane inside the
 // mesh, thread-count independence, input errors.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// No-leak tests of the reference tet walk on real and generated non-convex meshes (issue 3):
+// No-leak tests of the reference tet walk on real and generated non-convex meshes:
 // for random lines, the sum of segment lengths equals the inside length computed
 // independently by brute-force ray/triangle intersection of every boundary face.
 #include <gtest/gtest.h>

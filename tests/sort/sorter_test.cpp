@@ -98,7 +98,7 @@ TEST(CentroidSort, NegativeAndMixedSignKeys) {
     EXPECT_EQ(order, (std::vector<uint32_t>{0, 2, 5, 3, 4, 1, 6}));
 }
 
-// The property of issue 8: MPVO orders of convex meshes have no violation, for many
+// The defining property of MPVO: orders of convex meshes have no violation, for many
 // random views, both projections and both grid splits; centroid orders do have some.
 TEST(Mpvo, ConvexJitteredGridsHaveNoViolations) {
     uint64_t centroidInversions = 0, centroidRays = 0;

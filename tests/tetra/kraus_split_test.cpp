@@ -1,4 +1,4 @@
-// The object-space split of Kraus, Qiao & Ebert 2004 §2.2 (tetra/kraus_split.h), checked
+// The object-space split of Kraus, Qiao & Ebert 2004 §2.2 (tetra/pt/kraus_split.h), checked
 // against independent geometry: signed volumes, barycentric point location, projection.
 #include "tetra/pt/kraus_split.h"
 

@@ -1,4 +1,4 @@
-// PT on the real data sets (issue 9 "must show"): Blunt Fin and SPX render without cracks —
+// PT on the real data sets: Blunt Fin and SPX render without cracks —
 // with constant extinction, no pixel the reference covers is left empty by the render, and
 // the render covers nothing the reference leaves empty.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// PT variants (issue 9) against the Embree reference on the `exact` profile.
+// PT variants against the Embree reference on the `exact` profile.
 #include "tetra/render.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Test helpers shared by the vicp render tests (vicp/gf3 and vicp/fragment; issue 10): the
+// Test helpers shared by the vicp render tests (vicp/gf3 and vicp/fragment): the
 // generated orbital scene, a render call, the Embree reference, the Cyrus–Beck thickness of a
 // ray through one tet and the Figure 7 seam count on single-tet thickness images.
 #pragma once

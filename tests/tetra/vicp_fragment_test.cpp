@@ -1,4 +1,4 @@
-// vicp/fragment (Weiler, Kraus & Ertl 2002 §8; issue 10): the exit search per fragment in an
+// vicp/fragment (Weiler, Kraus & Ertl 2002 §8): the exit search per fragment in an
 // ARB fragment program. The thickness of single tets against the closed form (orthographic
 // and perspective), the Figure 7 scene without seams, every optical model against the Embree
 // reference next to vicp/gf3, thread-count independence and the profile error.

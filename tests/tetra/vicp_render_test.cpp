@@ -1,4 +1,4 @@
-// vicp/gf3 (Weiler, Kraus & Ertl 2002; issue 10) through tetra::render: the Figure 7 edge
+// vicp/gf3 (Weiler, Kraus & Ertl 2002) through tetra::render: the Figure 7 edge
 // artifact measured on the debug=thickness image, and every optical model against the
 // Embree reference (small images, stated tolerances).
 #include <gtest/gtest.h>

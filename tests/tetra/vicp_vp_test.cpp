@@ -1,4 +1,4 @@
-// Weiler, Kraus & Ertl 2002 vertex data and vertex program (issue 10, step 1): the 12 vertices
+// Weiler, Kraus & Ertl 2002 vertex data and vertex program: the 12 vertices
 // of a tet run through the emulated NV_vertex_program stage, every output checked against a
 // closed-form binary64 computation of eq. 3 / eq. 4 / §4.3 / Fig. 8's coordinates, and the
 // interpolated ray parameters against an independent ray–tet clip.

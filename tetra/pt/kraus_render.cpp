@@ -1,7 +1,7 @@
 // pt/kraus — Kraus, Qiao & Ebert 2004, "Projecting Tetrahedra without Rendering Artifacts",
 // on the emulated NV3x/NV40 (tetra/render.h):
 //  - §2: each visible tet is split on the CPU in object space into 3 or 4 small tets, one
-//    per PT triangle (tetra/kraus_split.h); the front triangle of each is drawn with, per
+//    per PT triangle (tetra/pt/kraus_split.h); the front triangle of each is drawn with, per
 //    vertex, its front point, the back point on the same eye ray and both scalars;
 //  - tetra/programs/kraus.vp (ARB_vertex_program) outputs NDC with w = 1 and the attributes
 //    divided by clip w (interp=perspective) or not (interp=screen);

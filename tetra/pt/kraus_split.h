@@ -13,7 +13,7 @@
 //    tets (x1, x2, a, c), (x1, x2, c, b), (x1, x2, b, d), (x1, x2, d, a).
 // The pieces tile the tet (their volumes sum to its volume). Degenerate projections (a
 // vertex on an edge, a face seen edge-on) come out of the classification as class 1 with
-// zero-volume pieces, never dropped (tetra/pt_classify.h).
+// zero-volume pieces, never dropped (tetra/pt/pt_classify.h).
 //
 // The pieces share their vertices, so they are returned as PT's five vertices with one
 // index triple per piece: vertex[0] is the pair (front ≠ back), vertex[1..4] are corners

@@ -9,7 +9,7 @@
 //    1 − exp(−tau·l), so the opacity is exponentiated per fragment; the mean TF colour is
 //    Gouraud shaded and MODULATE gives premultiplied (c·α, α); same blending.
 //  pt/preint — Röttger, Kraus & Ertl 2000: (s_front, s_back, l) as texture coordinates,
-//    interpolated screen-linearly as they did, into the 3D pre-integrated table (tetra/preint),
+//    interpolated screen-linearly as they did, into the 3D pre-integrated table (tetra/tables/preint.h),
 //    the fetched RGBA is the fragment colour, same blending.
 // Fragment path (variant knob `path`): `combiners` is the GeForce3 way — a texture-shader
 // stage (TEXTURE_3D for preint, TEXTURE_2D for stein) feeding the register combiners
