@@ -85,15 +85,79 @@ enum class TexConsumer : uint8_t { Combiner, TextureShader, FragmentProgram };
 const char* toString(TexFormat f);
 const char* toString(WrapMode w);
 const char* toString(TexFilter f);
-BaseFormat baseFormat(TexFormat f) noexcept;
-int componentCount(TexFormat f) noexcept;   // stored components per texel (RGBA8 4, LA8 2, ...)
-bool isSignedFormat(TexFormat f) noexcept;  // any stored component signed
-// Stored component c (0-based, storage order) is signed: the DSDT_MAG formats mix signed
-// ds, dt with unsigned magnitude (and vibrance); every other format is uniform.
-bool isSignedComponent(TexFormat f, int c) noexcept;
-bool isFloatFormat(TexFormat f) noexcept;
-int componentBits(TexFormat f) noexcept;  // 8, 16 or 32 (RGBA16F: 16)
-size_t texelBytes(TexFormat f) noexcept;
+// The component layout of each format, inline: the samplers ask per texel.
+//   componentCount: stored components per texel (RGBA8 4, LA8 2, ...)
+//   isSignedFormat: any stored component signed
+//   isSignedComponent: stored component c (0-based, storage order) is signed — the DSDT_MAG
+//     formats mix signed ds, dt with unsigned magnitude (and vibrance); every other format
+//     is uniform
+//   componentBits: 8, 16 or 32 (RGBA16F: 16)
+inline BaseFormat baseFormat(TexFormat f) noexcept {
+    switch (f) {
+        case TexFormat::RGBA8:
+        case TexFormat::SIGNED_RGBA8:
+        case TexFormat::RGBA16F:
+        case TexFormat::RGBA32F:
+            return BaseFormat::Rgba;
+        case TexFormat::LA8:
+            return BaseFormat::LuminanceAlpha;
+        case TexFormat::L8:
+            return BaseFormat::Luminance;
+        case TexFormat::A8:
+            return BaseFormat::Alpha;
+        case TexFormat::I8:
+            return BaseFormat::Intensity;
+        case TexFormat::HILO16:
+        case TexFormat::SIGNED_HILO16:
+        case TexFormat::DSDT8:  // two signed components, never a colour: as HILO
+            return BaseFormat::Hilo;
+        case TexFormat::DSDT8_MAG8:
+            return BaseFormat::DsdtMag;
+        case TexFormat::DSDT8_MAG8_INTENSITY8:
+            return BaseFormat::DsdtMagIntensity;
+    }
+    return BaseFormat::Rgba;
+}
+inline int componentCount(TexFormat f) noexcept {
+    switch (baseFormat(f)) {
+        case BaseFormat::Rgba:
+        case BaseFormat::DsdtMagIntensity:
+            return 4;
+        case BaseFormat::DsdtMag:
+            return 3;
+        case BaseFormat::LuminanceAlpha:
+        case BaseFormat::Hilo:
+            return 2;
+        default:
+            return 1;
+    }
+}
+inline bool isSignedFormat(TexFormat f) noexcept {
+    return f == TexFormat::SIGNED_HILO16 || f == TexFormat::SIGNED_RGBA8 || f == TexFormat::DSDT8 ||
+           f == TexFormat::DSDT8_MAG8 || f == TexFormat::DSDT8_MAG8_INTENSITY8;
+}
+inline bool isSignedComponent(TexFormat f, int c) noexcept {
+    if (f == TexFormat::DSDT8_MAG8 || f == TexFormat::DSDT8_MAG8_INTENSITY8) return c < 2;
+    return isSignedFormat(f);
+}
+inline bool isFloatFormat(TexFormat f) noexcept {
+    return f == TexFormat::RGBA16F || f == TexFormat::RGBA32F;
+}
+inline int componentBits(TexFormat f) noexcept {
+    switch (f) {
+        case TexFormat::HILO16:
+        case TexFormat::SIGNED_HILO16:
+        case TexFormat::RGBA16F:
+            return 16;
+        case TexFormat::RGBA32F:
+            return 32;
+        default:
+            return 8;
+    }
+}
+inline size_t texelBytes(TexFormat f) noexcept {
+    return static_cast<size_t>(componentCount(f) * componentBits(f) / 8);
+}
 
 // Precision knobs of the texture units (the Profile aggregates these).
 struct TextureKnobs {

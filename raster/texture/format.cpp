@@ -1,4 +1,5 @@
-// Texture format metadata: names, base formats, component layout (texture.h).
+// Texture format names (texture.h); the component layout queries are inline in texture.h, as
+// the samplers call them per texel.
 #include "raster/texture.h"
 #include "raster/texture/internal.h"
 
@@ -66,73 +67,6 @@ const char* toString(TexFilter f) {
             return "LINEAR_MIPMAP_LINEAR";
     }
     return "?";
-}
-
-BaseFormat baseFormat(TexFormat f) noexcept {
-    switch (f) {
-        case TexFormat::RGBA8:
-        case TexFormat::SIGNED_RGBA8:
-        case TexFormat::RGBA16F:
-        case TexFormat::RGBA32F:
-            return BaseFormat::Rgba;
-        case TexFormat::LA8:
-            return BaseFormat::LuminanceAlpha;
-        case TexFormat::L8:
-            return BaseFormat::Luminance;
-        case TexFormat::A8:
-            return BaseFormat::Alpha;
-        case TexFormat::I8:
-            return BaseFormat::Intensity;
-        case TexFormat::HILO16:
-        case TexFormat::SIGNED_HILO16:
-        case TexFormat::DSDT8:  // two signed components, never a colour: as HILO
-            return BaseFormat::Hilo;
-        case TexFormat::DSDT8_MAG8:
-            return BaseFormat::DsdtMag;
-        case TexFormat::DSDT8_MAG8_INTENSITY8:
-            return BaseFormat::DsdtMagIntensity;
-    }
-    return BaseFormat::Rgba;
-}
-int componentCount(TexFormat f) noexcept {
-    switch (baseFormat(f)) {
-        case BaseFormat::Rgba:
-        case BaseFormat::DsdtMagIntensity:
-            return 4;
-        case BaseFormat::DsdtMag:
-            return 3;
-        case BaseFormat::LuminanceAlpha:
-        case BaseFormat::Hilo:
-            return 2;
-        default:
-            return 1;
-    }
-}
-bool isSignedFormat(TexFormat f) noexcept {
-    return f == TexFormat::SIGNED_HILO16 || f == TexFormat::SIGNED_RGBA8 || f == TexFormat::DSDT8 ||
-           f == TexFormat::DSDT8_MAG8 || f == TexFormat::DSDT8_MAG8_INTENSITY8;
-}
-bool isSignedComponent(TexFormat f, int c) noexcept {
-    if (f == TexFormat::DSDT8_MAG8 || f == TexFormat::DSDT8_MAG8_INTENSITY8) return c < 2;
-    return isSignedFormat(f);
-}
-bool isFloatFormat(TexFormat f) noexcept {
-    return f == TexFormat::RGBA16F || f == TexFormat::RGBA32F;
-}
-int componentBits(TexFormat f) noexcept {
-    switch (f) {
-        case TexFormat::HILO16:
-        case TexFormat::SIGNED_HILO16:
-        case TexFormat::RGBA16F:
-            return 16;
-        case TexFormat::RGBA32F:
-            return 32;
-        default:
-            return 8;
-    }
-}
-size_t texelBytes(TexFormat f) noexcept {
-    return static_cast<size_t>(componentCount(f) * componentBits(f) / 8);
 }
 
 template std::array<float, 4> expandBaseFormat<float>(BaseFormat, TexConsumer,
