@@ -171,6 +171,18 @@ void buildFanIndices(const std::vector<uint8_t>& count, const std::vector<FanTri
 }
 
 
+TableLayout tableLayout(const LutKnobs& lut, const PreparedCells& cells) {
+    TableLayout L;
+    L.nFront = L.nBack = lut.size;
+    L.nLength = lut.length;
+    L.sMin = cells.sMin;
+    L.sMax = cells.sMax;
+    L.lMax = cells.lMax;
+    L.axis = lut.axis;
+    L.storage = lut.storage;
+    return L;
+}
+
 void startDevice(pipeline::Device& dev, const RenderRequest& rq) {
     dev.resize(rq.camera.width, rq.camera.height);
     dev.clear({rq.background[0], rq.background[1], rq.background[2], rq.background[3]});

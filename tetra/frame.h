@@ -82,6 +82,10 @@ struct PreparedCells {
 // sortMethod, cellsInCycles.
 PreparedCells prepareCells(const Frame& f, bool orderIndependent);
 
+// The table layout of the knobs over the prepared cells' ranges: lut_size² × lut_length
+// texels over [sMin, sMax] and lengths up to lMax, the knobs' length axis and storage.
+TableLayout tableLayout(const LutKnobs& lut, const PreparedCells& cells);
+
 // Corner positions and scalars of cell t, for the CPU-side projection of PT and its
 // variants. false when a corner is at or behind the eye plane (clip w ≤ 0): the cell is
 // skipped and counted as tetsBehindEye. `clip` receives viewProj · (p, 1) per corner.

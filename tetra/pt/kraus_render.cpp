@@ -136,14 +136,7 @@ struct KrausTables {
 
 KrausTables krausTables(const Frame& f, const KrausKnobs& k, const PreparedCells& cells,
                         const pipeline::Profile& profile) {
-    TableLayout L;
-    L.nFront = L.nBack = k.lut.size;
-    L.nLength = k.lut.length;
-    L.sMin = cells.sMin;
-    L.sMax = cells.sMax;
-    L.lMax = cells.lMax;
-    L.axis = k.lut.axis;
-    L.storage = k.lut.storage;
+    const TableLayout L = tableLayout(k.lut, cells);
     TableOptions opt;
     opt.build = k.lut.build;
     KrausTables t;

@@ -95,13 +95,7 @@ struct PtTables {
 // pt/preint: the 3D pre-integrated table (context cache) and its RGBA8 or float texture.
 void preintTable(const Frame& f, const PtKnobs& k, const PreparedCells& cells, PtTables& out) {
     const RenderRequest& rq = f.rq;
-    TableLayout L;
-    L.nFront = L.nBack = k.lut.size;
-    L.nLength = k.lut.length;
-    L.sMin = cells.sMin;
-    L.sMax = cells.sMax;
-    L.lMax = cells.lMax;
-    L.axis = k.lut.axis;
+    const TableLayout L = tableLayout(k.lut, cells);
     // The fan interpolates the table coordinate of l between the thick vertex and the
     // silhouette (l = 0): exact when the coordinate is affine in l, i.e. uniform only. A
     // log or exp2 axis interpolated this way under-reads every interior thickness (on the
@@ -112,7 +106,6 @@ void preintTable(const Frame& f, const PtKnobs& k, const PreparedCells& cells, P
             "fan can only interpolate it, which is exact for lut_scale=uniform only); use "
             "method kraus, which computes it in a fragment program",
             k.lut.axisName));
-    L.storage = k.lut.storage;
     TableOptions opt;
     opt.build = k.lut.build;
     if (L.storage == TableStorage::Hilo16)

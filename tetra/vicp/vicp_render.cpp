@@ -218,13 +218,8 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
 // The pre-integrated table (iso: their Fig. 10 table; thickness: none) as an RGBA8 texture.
 void buildTables(const Frame& f, VicpDraw& d) {
     const RenderRequest& rq = f.rq;
+    d.L = tableLayout(d.knobs.lut, d.cells);  // RGBA8, uniform length axis
     TableLayout& L = d.L;
-    L.nFront = L.nBack = d.knobs.lut.size;
-    L.nLength = d.knobs.lut.length;
-    L.sMin = d.cells.sMin;
-    L.sMax = d.cells.sMax;
-    L.lMax = d.cells.lMax;
-    L.storage = TableStorage::Rgba8;
     const raster::TextureKnobs& knobs = rq.profile.tex;
     if (d.iso) {
         d.tableTex = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D,
