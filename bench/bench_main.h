@@ -6,13 +6,13 @@
 
 #include "core/parallel.h"
 
-#define TETRAST_BENCHMARK_MAIN()                                                  \
-    int main(int argc, char** argv) {                                             \
-        tetrast::tuneAllocator();                                                 \
-        ::benchmark::Initialize(&argc, argv);                                     \
-        if (::benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;       \
-        ::benchmark::RunSpecifiedBenchmarks();                                    \
-        ::benchmark::Shutdown();                                                  \
-        return 0;                                                                 \
-    }                                                                             \
+#define TETRAST_BENCHMARK_MAIN()                                            \
+    int main(int argc, char** argv) {                                       \
+        tetrast::tuneAllocator();                                           \
+        ::benchmark::Initialize(&argc, argv);                               \
+        if (::benchmark::ReportUnrecognizedArguments(argc, argv)) return 1; \
+        ::benchmark::RunSpecifiedBenchmarks();                              \
+        ::benchmark::Shutdown();                                            \
+        return 0;                                                           \
+    }                                                                       \
     static_assert(true, "")

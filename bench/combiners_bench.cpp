@@ -3,12 +3,12 @@
 // setup (N·L of expanded normals, times the colour, plus the secondary colour in the final
 // combiner) and for all 8 stages, in the 9-bit fixed-point (gf3) and binary64 (exact)
 // arithmetic. One thread; a quad is 4 fragments.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
 #include <vector>
 
+#include "bench_main.h"
 #include "pipeline/combiners.h"
 
 namespace {

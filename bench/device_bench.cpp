@@ -2,7 +2,6 @@
 // 3D RGBA8 lookup, MODULATE with the interpolated colour, ONE/ONE_MINUS_SRC_ALPHA blending
 // into RGBA8), for small (PT-like, ~30 px) and large triangles, on 1 and 2 threads, with the
 // fast path and with the generic routine. Also the untextured PT workload.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
@@ -10,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "pipeline/device.h"
 

@@ -2,7 +2,6 @@
 // program with two trilinear 3D RGBA8 lookups (the second one dependent on the first) on a
 // full-screen 512×512 quad, ONE/ONE_MINUS_SRC_ALPHA blending into RGBA8, on 1 and 2 threads,
 // at the binary32 (nv40) and binary64 (exact registers, binary32 interpolation) formats.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 
@@ -12,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "pipeline/device.h"
 #include "pipeline/fragment_program.h"

@@ -1,13 +1,13 @@
 // Generators and the scene loader: grid generation with an analytic field (+ validation),
 // TetGen tetrahedralization of the built-in gear shapes (forked child included), and
 // scene-file parsing/validation.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
 #include <string>
 
 #include "apps/scene/scene.h"
+#include "bench_main.h"
 #include "tetra/mesh/generators.h"
 
 namespace {

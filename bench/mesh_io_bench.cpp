@@ -1,11 +1,11 @@
 // Mesh loading throughput (tetra/mesh/mesh_io.h) on the real data sets: read + split + validate,
 // and the validation steps alone. Results in bench/RESULTS.md ("Mesh I/O").
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <filesystem>
 
+#include "bench_main.h"
 #include "tetra/mesh/mesh_io.h"
 #include "tetra/mesh/validate.h"
 

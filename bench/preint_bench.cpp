@@ -1,8 +1,8 @@
 // Pre-integration table builds (tetra/tables/preint.h): the default 256×256×16 layout, full and
 // incremental, and the 2D emission table. Reported as texels/s.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "tetra/tables/preint.h"
 

@@ -2,7 +2,6 @@
 // 800×600, emission_absorption, exact mode, on 1 and 2 threads. The scene is
 // scenes/bluntfin.json with the image size overridden. Also checks that the images of the
 // thread counts are bit-identical (aborts otherwise). Results: bench/RESULTS.md.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include <memory>
 
 #include "apps/scene/scene.h"
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "reference/renderer.h"
 

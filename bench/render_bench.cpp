@@ -1,11 +1,11 @@
 // Whole-scene PT renders: Blunt Fin (187K tets), 800×600, each variant on 1 and 2
 // threads, gf3 profile. Reports tets/s over sort + draw and the render statistics.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <memory>
 
 #include "bench/bench_scene.h"
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "tetra/render.h"
 

@@ -3,7 +3,6 @@
 // split 5) and SPX. One thread (the seed's 2.1 M tets/s MPVO was single-threaded); the
 // view-independent preprocessing is reported as a counter, not timed per frame.
 // Run: build/<dir>/bench/sort_bench [--benchmark_filter=...]; TETRAST_DATA locates the data.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "bench_main.h"
 #include "core/camera.h"
 #include "core/parallel.h"
 #include "sort/sorter.h"

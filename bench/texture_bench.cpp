@@ -2,13 +2,13 @@
 // raster/fragment_ops.h): trilinear 3D RGBA8 samples/s (fast path and generic routine) and
 // RGBA8 and RGBA16F blends/s (ONE/ONE_MINUS_SRC_ALPHA fast path and the generic routine),
 // single thread.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
 #include <string>
 #include <vector>
 
+#include "bench_main.h"
 #include "raster/fragment_ops.h"
 #include "raster/texture.h"
 

@@ -3,12 +3,12 @@
 // a 64³ RGBA8 table), one thread, on gf3 (binary32, 8-bit weights) and exact (binary64), with
 // the per-draw plan resolved once (as a draw runs) and, for comparison, the one-off run form
 // that resolves per quad.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
 #include <vector>
 
+#include "bench_main.h"
 #include "pipeline/texture_shader.h"
 
 namespace {

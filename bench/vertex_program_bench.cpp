@@ -1,12 +1,12 @@
 // Vertex program interpreter throughput: vertices/s for a 40-instruction
 // NV_vertex_program 1.1 program (every instruction kind) on 1 and 2 threads, in each ALU
 // (binary32 round-toward-zero = gf3, binary32 nearest, binary64 = exact).
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <random>
 #include <vector>
 
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "pipeline/vertex_program.h"
 #include "tests/pipeline/vp_mixed_program.h"

@@ -4,7 +4,6 @@
 // and a generated orbital field of 148,955 tets (32³ grid split 5, as theirs), 1 and 2 threads,
 // float vs short vertex layouts. The vertex arrays are built once per mesh and cached (their
 // point): the first render warms that cache and the tables, the loop times whole frames.
-#include "bench_main.h"
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "bench/bench_scene.h"
+#include "bench_main.h"
 #include "core/parallel.h"
 #include "pipeline/vertex_program.h"
 #include "tetra/render.h"
@@ -69,11 +69,11 @@ void BM_Vicp(benchmark::State& st, int which, const char* layout, const char* me
     setThreadCount(0);
 }
 // Each row on 1 and 2 threads, wall-clock milliseconds.
-#define VICP_ROW(name, scene, layout, method)            \
+#define VICP_ROW(name, scene, layout, method)               \
     BENCHMARK_CAPTURE(BM_Vicp, name, scene, layout, method) \
-        ->Arg(1)                                          \
-        ->Arg(2)                                          \
-        ->Unit(benchmark::kMillisecond)                   \
+        ->Arg(1)                                            \
+        ->Arg(2)                                            \
+        ->Unit(benchmark::kMillisecond)                     \
         ->UseRealTime()
 VICP_ROW(bluntfin_float, 0, "float", "gf3");
 VICP_ROW(bluntfin_short, 0, "short", "gf3");

@@ -496,8 +496,8 @@ bool compileInput(const CombinerProgram& p, int64_t S, const CombInput& in, bool
     const CombMapping m = in.mapping;
     oi.isSigned = m == CombMapping::SignedIdentity || m == CombMapping::SignedNegate;
     setMapping(oi, m, static_cast<int32_t>(S));
-    const bool isConst = in.reg == CombReg::Zero || in.reg == CombReg::Constant0 ||
-                         in.reg == CombReg::Constant1;
+    const bool isConst =
+        in.reg == CombReg::Zero || in.reg == CombReg::Constant0 || in.reg == CombReg::Constant1;
     if (!isConst) {
         oi.reg = static_cast<int8_t>(idx(in.reg));
         return false;

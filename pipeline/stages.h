@@ -16,10 +16,10 @@
 #pragma once
 
 #include <array>
-#include <type_traits>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include "raster/texture.h"
 

@@ -354,7 +354,8 @@ struct TsQuadState {
             qc.r[k] = static_cast<Real>(r[k]);
         }
         constexpr uint32_t allLanes = 0xF;
-        plan.tex.sample(unit, qc, texel, allLanes);  // the plan's samplers expand for texture shaders
+        plan.tex.sample(unit, qc, texel,
+                        allLanes);  // the plan's samplers expand for texture shaders
         fetched = true;
     }
     // Dot product of the stage's (s, t, r) with the remapped previous result.
@@ -811,7 +812,8 @@ void TextureShaderProgram::runT(const TsPlan<Real>& plan, const FragmentQuad<Rea
             return plan.stageD;
         else
             return plan.stageF;
-    }();
+    }
+    ();
     TsQuadState<Real, M> q{setup_, plan, quad, out};
     for (int i = 0; i < stages_; ++i) {
         const TsStageFn<Real, M> op = routines[size_t(i)];

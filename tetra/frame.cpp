@@ -170,7 +170,6 @@ void buildFanIndices(const std::vector<uint8_t>& count, const std::vector<FanTri
     });
 }
 
-
 TableLayout tableLayout(const LutKnobs& lut, const PreparedCells& cells) {
     TableLayout L;
     L.nFront = L.nBack = lut.size;
@@ -229,14 +228,15 @@ TextureList cachedTableTextures(TableTextureCache& cache,
     return *cache.getOrBuild(TableTextureKey{table, tag, knobs}, build);
 }
 
-std::shared_ptr<raster::Texture> rgbaTableTexture(const PreintTable& table, raster::TexFormat format,
+std::shared_ptr<raster::Texture> rgbaTableTexture(const PreintTable& table,
+                                                  raster::TexFormat format,
                                                   const std::array<double, 4>& divide,
                                                   const raster::TextureKnobs& knobs) {
     const TableLayout& L = table.layout;
     auto tex = table.is3D ? std::make_shared<raster::Texture>(raster::TexTarget::Tex3D, format,
-                                                             L.nFront, L.nBack, L.nLength)
+                                                              L.nFront, L.nBack, L.nLength)
                           : std::make_shared<raster::Texture>(raster::TexTarget::Tex2D, format,
-                                                             L.nFront, L.nBack);
+                                                              L.nFront, L.nBack);
     std::vector<float> texels(table.rgba.size());
     for (size_t i = 0; i < texels.size(); ++i)
         texels[i] = static_cast<float>(table.rgba[i] / divide[i % 4]);

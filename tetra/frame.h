@@ -171,7 +171,8 @@ TextureList cachedTableTextures(TableTextureCache& cache,
                                 const std::function<TextureList()>& build);
 // A 3D texture of the table's RGBA texels (RGBA8 or RGBA32F), channel c divided by
 // divide[c] (pt/preint uploads the colours as they are; pt/kraus scales them into [0, 1]).
-std::shared_ptr<raster::Texture> rgbaTableTexture(const PreintTable& table, raster::TexFormat format,
+std::shared_ptr<raster::Texture> rgbaTableTexture(const PreintTable& table,
+                                                  raster::TexFormat format,
                                                   const std::array<double, 4>& divide,
                                                   const raster::TextureKnobs& knobs);
 

@@ -39,7 +39,9 @@ bool PtKnobs::combiners() const {
 PtKnobs PtKnobs::from(const Variant& v) {
     PtKnobs k;
     const std::string& m = v.method();
-    k.method = m == "classic" ? PtMethod::Classic : m == "stein" ? PtMethod::Stein : PtMethod::Preint;
+    k.method = m == "classic" ? PtMethod::Classic
+               : m == "stein" ? PtMethod::Stein
+                              : PtMethod::Preint;
     if (k.method != PtMethod::Classic) {
         const std::string& p = v.get("path");
         k.path = p == "combiners" ? PtPath::Combiners : p == "fixed" ? PtPath::Fixed : PtPath::Auto;
@@ -67,9 +69,12 @@ KrausKnobs KrausKnobs::from(const Variant& v) {
 
 pipeline::MinimumTextureLayout VicpKnobs::minimumLayout(int tsVersion) const {
     switch (minFormat) {
-        case VicpMinFormat::La8: return pipeline::MinimumTextureLayout::La8;
-        case VicpMinFormat::Rgba8: return pipeline::MinimumTextureLayout::Rgba8BlueOne;
-        case VicpMinFormat::Auto: break;
+        case VicpMinFormat::La8:
+            return pipeline::MinimumTextureLayout::La8;
+        case VicpMinFormat::Rgba8:
+            return pipeline::MinimumTextureLayout::Rgba8BlueOne;
+        case VicpMinFormat::Auto:
+            break;
     }
     return tsVersion >= 3 ? pipeline::MinimumTextureLayout::La8
                           : pipeline::MinimumTextureLayout::Rgba8BlueOne;

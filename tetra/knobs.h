@@ -20,15 +20,15 @@ namespace tetrast::tetra {
 
 // Every algorithm: which cells are drawn and in which order (tetra/render.cpp prepareCells).
 struct CellKnobs {
-    bool cull = true;          // cull: skip cells whose scalar range the TF maps to nothing
-    std::string sort = "auto"; // sort: auto | none | centroid | mpvo | mpvonc | convexify
+    bool cull = true;           // cull: skip cells whose scalar range the TF maps to nothing
+    std::string sort = "auto";  // sort: auto | none | centroid | mpvo | mpvonc | convexify
     static CellKnobs from(const Variant& v);
 };
 
 // The pre-integrated table: size and build (pt/preint, pt/kraus, vicp), axis and storage
 // (pt/preint, pt/kraus).
 struct LutKnobs {
-    int size = 256, length = 16;   // lut_size, lut_length
+    int size = 256, length = 16;  // lut_size, lut_length
     LengthAxis axis = LengthAxis::Uniform;
     std::string axisName = "uniform";  // lut_scale as given (messages, program selection)
     TableStorage storage = TableStorage::Rgba8;
@@ -69,10 +69,10 @@ enum class VicpMinFormat { Auto, La8, Rgba8 };
 
 // vicp/gf3 and vicp/fragment.
 struct VicpKnobs {
-    bool gf3 = true;                 // method gf3 (else fragment)
-    bool debugThickness = false;     // debug=thickness
+    bool gf3 = true;              // method gf3 (else fragment)
+    bool debugThickness = false;  // debug=thickness
     VicpLayout layout = VicpLayout::Float;
-    LutKnobs lut;                    // lut_size, lut_length
+    LutKnobs lut;  // lut_size, lut_length
     // gf3 only:
     bool edgeFix = true;
     double big = 4;

@@ -203,7 +203,6 @@ void processTriangles(const DrawInputs& in, const UninitVector<Real>& post, int 
     }
 }
 
-
 // The used vertices in ascending index order (sc.usedList) and each one's position in it
 // (sc.dense, kUnused for the others); returns their number.
 template <class Real>
@@ -307,8 +306,7 @@ DrawStats Device::draw(const VertexArrays& va, std::span<const uint32_t> indices
     lastRoutine_ = d.routineName;
     if (d.f64) {
         const auto scratch = scratch_->pools().get<double>().acquire();
-        return drawT<double>(d.in, d.ctxD, d.routineD, va, state_.current, indices, fb_,
-                             *scratch);
+        return drawT<double>(d.in, d.ctxD, d.routineD, va, state_.current, indices, fb_, *scratch);
     }
     const auto scratch = scratch_->pools().get<float>().acquire();
     return drawT<float>(d.in, d.ctxF, d.routineF, va, state_.current, indices, fb_, *scratch);

@@ -125,7 +125,6 @@ void writeOver8Lanes(raster::Framebuffer& fb, int x, int y, __m128 r, __m128 g, 
                      unsigned mask);
 #endif
 
-
 // ---- keys and the routine cache --------------------------------------------------------------
 
 // The fragment-side key: everything that selects code, normalised (disabled features are

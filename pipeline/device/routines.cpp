@@ -291,8 +291,7 @@ void genericTile(const DrawContext<Real>& ctx, std::span<const RasterTri<Real>* 
 }
 
 template void genericTile<float>(const DrawContext<float>&,
-                                 std::span<const RasterTri<float>* const>, const Rect&,
-                                 TileStats&);
+                                 std::span<const RasterTri<float>* const>, const Rect&, TileStats&);
 template void genericTile<double>(const DrawContext<double>&,
                                   std::span<const RasterTri<double>* const>, const Rect&,
                                   TileStats&);
@@ -386,9 +385,8 @@ bool isOver8(const FragmentKey& k) {
            k.eqRgb == raster::BlendEquation::Add && k.eqAlpha == raster::BlendEquation::Add &&
            k.srcRgb == raster::BlendFactor::One && k.srcAlpha == raster::BlendFactor::One &&
            k.dstRgb == raster::BlendFactor::OneMinusSrcAlpha &&
-           k.dstAlpha == raster::BlendFactor::OneMinusSrcAlpha && k.colorMask == 0xF &&
-           !k.dither && k.arith8 == raster::BlendArith8::Exact &&
-           k.cwTie == raster::FixRound::NearestHalfUp;
+           k.dstAlpha == raster::BlendFactor::OneMinusSrcAlpha && k.colorMask == 0xF && !k.dither &&
+           k.arith8 == raster::BlendArith8::Exact && k.cwTie == raster::FixRound::NearestHalfUp;
 }
 
 Routine genericRoutine() { return Routine{"generic", &genericTile<float>, &genericTile<double>}; }
@@ -427,6 +425,5 @@ Routine chooseRoutine(const FragmentKey& k, bool fastPaths) {
                     FusedKind::ReplaceTex3d, "fused:replace(tex3d_rgba8)>over8");
     return generic;
 }
-
 
 }  // namespace tetrast::pipeline::device_detail

@@ -134,8 +134,7 @@ std::array<TexEnvUnit, kMaxTextureUnits> fixedFunctionUnits(const PipelineState&
 
 // The bound fragment stage, or the fixed-function one for the units.
 void selectFragmentStage(const PipelineState& s,
-                         const std::array<TexEnvUnit, kMaxTextureUnits>& ffUnits,
-                         DerivedState& d) {
+                         const std::array<TexEnvUnit, kMaxTextureUnits>& ffUnits, DerivedState& d) {
     d.ffFrag.reset();
     if (!s.fragmentStage) d.ffFrag = std::make_unique<FixedFunctionFragmentStage>(ffUnits);
     d.in.fstage = s.fragmentStage ? s.fragmentStage.get() : d.ffFrag.get();
@@ -174,8 +173,7 @@ FragmentOps deriveFragmentOps(const PipelineState& s, const Profile& profile,
 
 // The varyings, texture units and per-fragment operations of the key (zero-filled,
 // normalised); the units' samplers into texF / texD.
-FragmentKey deriveFragmentKey(const PipelineState& s, const Profile& profile,
-                              const DerivedState& d,
+FragmentKey deriveFragmentKey(const PipelineState& s, const Profile& profile, const DerivedState& d,
                               const std::array<TexEnvUnit, kMaxTextureUnits>& ffUnits,
                               const FragmentOps& ops, TextureAccess<float>& texF,
                               TextureAccess<double>& texD) {
@@ -289,8 +287,8 @@ void Device::deriveFragment(const std::array<TexEnvUnit, kMaxTextureUnits>& ffUn
     TextureAccess<double> texD;
     d.key = deriveFragmentKey(state_, profile_, d, ffUnits, ops, texF, texD);
     const Routine chosen = lookUpRoutine(impl_->cache, d.key, fastPaths_, counters_);
-    const bool useFused = !d.f64 && chosen.f32Fused &&
-                          d.in.rs.subpixelBits <= device_detail::kFusedMaxSubpixelBits;
+    const bool useFused =
+        !d.f64 && chosen.f32Fused && d.in.rs.subpixelBits <= device_detail::kFusedMaxSubpixelBits;
     d.routineName = useFused ? chosen.fusedName : chosen.name;
     const Routine generic = genericRoutine();
     if (d.f64) {

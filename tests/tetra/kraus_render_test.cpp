@@ -14,9 +14,9 @@
 #include "reference/renderer.h"
 #include "tetra/mesh/fields.h"
 #include "tetra/mesh/structured.h"
-#include "tetra/tables/preint.h"
 #include "tetra/render.h"
 #include "tetra/render_detail.h"
+#include "tetra/tables/preint.h"
 
 namespace tetrast::tetra {
 namespace {

@@ -216,8 +216,8 @@ TEST(Preint, TablesAreCachedByTheirInputs) {
     EXPECT_EQ(c.misses, 3u);
     EXPECT_EQ(c.evictions, 1u);
     L.axis = LengthAxis::Uniform;
-    EXPECT_EQ(cachedTable(cache, b, optics, L).get(), t3.get());  // still held
-    EXPECT_NE(cachedTable(cache, a, optics, L).get(), t1.get());  // rebuilt
+    EXPECT_EQ(cachedTable(cache, b, optics, L).get(), t3.get());                 // still held
+    EXPECT_NE(cachedTable(cache, a, optics, L).get(), t1.get());                 // rebuilt
     EXPECT_EQ(maxTableDifference(*cachedTable(cache, a, optics, L), *t1), 0.0);  // same values
 }
 

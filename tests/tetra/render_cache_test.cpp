@@ -9,10 +9,10 @@
 
 #include "core/parallel.h"
 #include "sort/sorter.h"
+#include "tetra/context_caches.h"
 #include "tetra/mesh/fields.h"
 #include "tetra/mesh/structured.h"
 #include "tetra/render.h"
-#include "tetra/context_caches.h"
 #include "tetra/render_detail.h"
 
 namespace tetrast::tetra {

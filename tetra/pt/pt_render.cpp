@@ -9,8 +9,8 @@
 //    1 − exp(−tau·l), so the opacity is exponentiated per fragment; the mean TF colour is
 //    Gouraud shaded and MODULATE gives premultiplied (c·α, α); same blending.
 //  pt/preint — Röttger, Kraus & Ertl 2000: (s_front, s_back, l) as texture coordinates,
-//    interpolated screen-linearly as they did, into the 3D pre-integrated table (tetra/tables/preint.h),
-//    the fetched RGBA is the fragment colour, same blending.
+//    interpolated screen-linearly as they did, into the 3D pre-integrated table
+//    (tetra/tables/preint.h), the fetched RGBA is the fragment colour, same blending.
 // Fragment path (variant knob `path`): `combiners` is the GeForce3 way — a texture-shader
 // stage (TEXTURE_3D for preint, TEXTURE_2D for stein) feeding the register combiners
 // (pipeline/nv_fragment.h): preint passes TEXTURE0 through general combiner 0, stein computes
@@ -128,15 +128,15 @@ void preintTable(const Frame& f, const PtKnobs& k, const PreparedCells& cells, P
                 std::max({table.scale[0], table.scale[1], table.scale[2]})));
     // The quantised texture depends only on the table and the upload knobs: built once.
     const bool isFloat = L.storage == TableStorage::Float;
-    out.texture = cachedTableTextures(f.caches.tableTextures, out.table,
-                                      isFloat ? "pt-float" : "pt-rgba8", rq.profile.tex, [&] {
-                                          return TextureList{rgbaTableTexture(
-                                              table,
-                                              isFloat ? raster::TexFormat::RGBA32F
-                                                      : raster::TexFormat::RGBA8,
-                                              {1, 1, 1, 1}, rq.profile.tex)};
-                                      })
-                      .front();
+    out.texture =
+        cachedTableTextures(
+            f.caches.tableTextures, out.table, isFloat ? "pt-float" : "pt-rgba8", rq.profile.tex,
+            [&] {
+                return TextureList{rgbaTableTexture(
+                    table, isFloat ? raster::TexFormat::RGBA32F : raster::TexFormat::RGBA8,
+                    {1, 1, 1, 1}, rq.profile.tex)};
+            })
+            .front();
 }
 
 // pt/stein: texel (i, j) holds 1 − exp(−tau_i·l_j), tau_i = tauMax·i/(n−1), l_j = lMax·j/(n−1).
@@ -147,14 +147,14 @@ void steinTexture(const Frame& f, const PtKnobs& k, const PreparedCells& cells, 
     if (!(out.tauMax > 0.0)) out.tauMax = 1.0;
     const double tauMax = out.tauMax;
     const int expSize = out.expSize = k.expSize;
-    out.texture = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D,
-                                                    raster::TexFormat::I8, expSize, expSize);
+    out.texture = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D, raster::TexFormat::I8,
+                                                    expSize, expSize);
     std::vector<float> texels(static_cast<size_t>(expSize) * static_cast<size_t>(expSize));
     for (int j = 0; j < expSize; ++j)
         for (int i = 0; i < expSize; ++i) {
             const double tau = tauMax * i / (expSize - 1), l = lMax * j / (expSize - 1);
-            texels[static_cast<size_t>(j) * static_cast<size_t>(expSize) +
-                   static_cast<size_t>(i)] = static_cast<float>(-std::expm1(-tau * l));
+            texels[static_cast<size_t>(j) * static_cast<size_t>(expSize) + static_cast<size_t>(i)] =
+                static_cast<float>(-std::expm1(-tau * l));
         }
     out.texture->uploadFloat(texels, rq.profile.tex);
 }
@@ -225,8 +225,8 @@ struct FanWriter {
 
 // Classifies every drawn cell and writes its fan (CPU work, as the papers did), then the
 // index list.
-void buildFans(const Frame& f, const PtKnobs& k, const PreparedCells& cells,
-               const PtTables& tables, FanArrays& fa) {
+void buildFans(const Frame& f, const PtKnobs& k, const PreparedCells& cells, const PtTables& tables,
+               FanArrays& fa) {
     const RenderRequest& rq = f.rq;
     const glm::dmat4 vp = rq.camera.viewProjection();
     const bool persp = rq.camera.projection == Projection::Perspective;

@@ -102,7 +102,8 @@ pipeline::VertexProgram assembleVicpVertexProgram(int lights, VicpForm form) {
 
 std::shared_ptr<const pipeline::VertexProgram> vicpVertexProgram(VicpProgramCache& cache,
                                                                  int lights, VicpForm form) {
-    return cache.getOrBuild({lights, form}, [&] { return assembleVicpVertexProgram(lights, form); });
+    return cache.getOrBuild({lights, form},
+                            [&] { return assembleVicpVertexProgram(lights, form); });
 }
 
 std::string vicpFragmentProgramSource(bool perspective, std::string_view model) {

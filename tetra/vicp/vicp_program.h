@@ -33,7 +33,8 @@ struct VicpProgramParams {
     glm::dvec3 eye{0.0};
     double colorScale = 1.0;  // k: COL0.rgb ·= k (the isosurface shade is sent halved)
     // Flat shading of isosurfaces (§5.2): shade = colorOffset + Σ diffuse·max(0, n·L) with n
-    // the normalised gradient turned towards the viewer. Needs assembleVicpVertexProgram(lights.size()).
+    // the normalised gradient turned towards the viewer. Needs
+    // assembleVicpVertexProgram(lights.size()).
     std::vector<DirectionalLight> lights;
     double big = 4.0;     // entering / unbounded ray parameters become big·q (> 1 after /q)
     bool edgeFix = true;  // §4.3
