@@ -19,7 +19,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <type_traits>
 
 #include "raster/texture.h"
 
@@ -182,18 +181,6 @@ class TextureAccess {
                 out.a[k] = Real(1);
             }
             return;
-        }
-        // The two binary32 trilinear paths called directly (what sampleQuad's switch would
-        // call for them), saving a call level per quad on the volume renderers' hot lookups.
-        if constexpr (std::is_same_v<Real, float>) {
-            if (unit.params.quadPath == raster::QuadPath::Rgba8Trilinear) {
-                raster::sampleTrilinearRgba8(unit.params, *unit.texture, c, out);
-                return;
-            }
-            if (unit.params.quadPath == raster::QuadPath::Hilo16Edge) {
-                raster::sampleTrilinearHilo16(unit.params, *unit.texture, c, out);
-                return;
-            }
         }
         raster::sampleQuad<Real>(unit.params, *unit.texture, c, out, mask);
     }
