@@ -167,6 +167,7 @@ struct TextureKnobs {
     bool floatLinear = true;  // tex.float_linear: LINEAR on RGBA16F/RGBA32F (nv3x: false)
     SignedDecode signedDecode = SignedDecode::Nvidia;  // tex.signed_decode
     FixRound uploadRound = FixRound::NearestHalfUp;    // float → code rounding at upload
+    bool operator==(const TextureKnobs&) const = default;
 };
 
 // A texture image (one level). Dimensions: 1D (w), 2D/RECTANGLE (w, h), 3D (w, h, d); any

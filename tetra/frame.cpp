@@ -214,11 +214,7 @@ Image drawFrame(pipeline::Device& dev, const pipeline::VertexArrays& va,
 }
 
 bool SameTableTextures::operator()(const TableTextureKey& a, const TableTextureKey& b) const {
-    const raster::TextureKnobs &x = a.knobs, &y = b.knobs;
-    return a.table == b.table && a.tag == b.tag && x.weightBits == y.weightBits &&
-           x.resultBits8 == y.resultBits8 && x.resultBits16 == y.resultBits16 &&
-           x.floatLinear == y.floatLinear && x.signedDecode == y.signedDecode &&
-           x.uploadRound == y.uploadRound;
+    return a.table == b.table && a.tag == b.tag && a.knobs == b.knobs;
 }
 
 TextureList cachedTableTextures(TableTextureCache& cache,
