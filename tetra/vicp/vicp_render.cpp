@@ -161,8 +161,7 @@ raster::SamplerState tableSampler(bool nearest) {
 struct VicpDraw {
     VicpKnobs knobs;
     std::string name;  // "vicp/gf3", "vicp/fragment"
-    bool gf3 = true;
-    bool thickness = false, iso = false, table3D = false;
+    bool iso = false, table3D = false;
     OpticalModel model = OpticalModel::Emission;
     PreparedCells cells;
     std::shared_ptr<const VicpVertexData> data;
@@ -178,21 +177,19 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
     if (var.method() != "gf3" && var.method() != "fragment")
         throw InputError(fmt::format("{} is not implemented", d.name));
     d.knobs = VicpKnobs::from(var);
-    d.gf3 = d.knobs.gf3;
-    if (d.gf3)
+    if (d.knobs.gf3)
         requireOrthographic(rq.camera, "vicp/gf3");
     else if (!rq.profile.fp.available)
         throw InputError(fmt::format(
             "vicp/fragment needs ARB_fragment_program, which profile '{}' does not expose "
             "(fp.available=false): use profile nv3x (or nv40, exact)",
             rq.profile.name));
-    d.thickness = d.knobs.debugThickness;
     d.model = rq.optics.model;
     const char* name = d.name.c_str();
     if (rq.optics.lighting)
         throw InputError(
             fmt::format("{}: volume lighting is not available (their §5 has none)", name));
-    d.iso = d.model == OpticalModel::Isosurface && !d.thickness;
+    d.iso = d.model == OpticalModel::Isosurface && !d.knobs.debugThickness;
     if (d.iso && rq.optics.isovalues.empty())
         throw InputError(fmt::format("{} isosurface: no isovalues given", name));
     if (d.model == OpticalModel::Absorption && rq.optics.depthCue)
@@ -200,19 +197,19 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
             "{}: depth cueing of the absorption model would scale the optical depth, which a "
             "per-vertex intensity cannot do; remove depth_cue or pick another model",
             name));
-    if (d.model == OpticalModel::Mip && !d.thickness &&
+    if (d.model == OpticalModel::Mip && !d.knobs.debugThickness &&
         (rq.background[0] != 0 || rq.background[1] != 0 || rq.background[2] != 0 ||
          rq.background[3] != 0))
         throw InputError(
             fmt::format("{} mip: the MAX blend equation needs a black background (§5.1)", name));
-    if (!(d.thickness || d.iso || isOrderIndependent(d.model)) &&
+    if (!(d.knobs.debugThickness || d.iso || isOrderIndependent(d.model)) &&
         CellKnobs::from(var).sort == "none")
         throw InputError(fmt::format(
             "{}: emission_absorption needs a visibility order (sort=auto, mpvo, ...); unsorted "
             "rendering is for emission, absorption and mip",
             name));
-    d.table3D = !d.thickness && (d.model == OpticalModel::Absorption ||
-                                 d.model == OpticalModel::EmissionAbsorption);
+    d.table3D = !d.knobs.debugThickness && (d.model == OpticalModel::Absorption ||
+                                            d.model == OpticalModel::EmissionAbsorption);
 }
 
 // The pre-integrated table (iso: their Fig. 10 table; thickness: none) as an RGBA8 texture.
@@ -225,7 +222,7 @@ void buildTables(const Frame& f, VicpDraw& d) {
         d.tableTex = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D,
                                                        raster::TexFormat::RGBA8, L.nFront, L.nBack);
         d.tableTex->uploadFloat(isoTable(rq.optics, L), knobs);
-    } else if (!d.thickness) {
+    } else if (!d.knobs.debugThickness) {
         d.table = cachedTable(f.caches.tables, rq.tf, rq.optics, L, {});
         TETRAST_CHECK(d.table->is3D == d.table3D);
         // Quantised once per (table, upload knobs), like the PT variants' tables.
@@ -243,7 +240,7 @@ void baseProgramParams(const RenderRequest& rq, VicpDraw& d) {
     pp.viewDir = rq.camera.viewDir();
     pp.eye = rq.camera.eye;
     pp.perspective = rq.camera.projection == Projection::Perspective;
-    pp.depthCue = d.thickness ? std::nullopt : rq.optics.depthCue;
+    pp.depthCue = d.knobs.debugThickness ? std::nullopt : rq.optics.depthCue;
     const TableLayout& L = d.L;
     const double c0 = L.sCoord(L.sMin, L.nFront), c1 = L.sCoord(L.sMax, L.nFront);
     pp.sAlpha = (c1 - c0) / (L.sMax - L.sMin);
@@ -264,7 +261,7 @@ void bindGf3Path(const Frame& f, VicpDraw& d, pipeline::Device& dev) {
     const RenderRequest& rq = f.rq;
     const pipeline::Profile& prof = rq.profile;
     const OpticalModel model = d.model;
-    const bool thickness = d.thickness, iso = d.iso, table3D = d.table3D;
+    const bool thickness = d.knobs.debugThickness, iso = d.iso, table3D = d.table3D;
     const pipeline::MinimumTextureLayout minLayout = d.knobs.minimumLayout(prof.ts.version);
     dev.bindTexture(0,
                     minimumTexture(f.caches.minimumTextures, d.knobs.minTex, minLayout, prof.tex),
@@ -339,13 +336,13 @@ void bindGf3Path(const Frame& f, VicpDraw& d, pipeline::Device& dev) {
 
 // vicp/fragment's fragment path (their §8): vicp_fragment.fp with the table on unit 0.
 void bindFragmentPath(const RenderRequest& rq, const VicpDraw& d, pipeline::Device& dev) {
-    const std::string model = d.thickness ? "thickness" : std::string(toString(d.model));
+    const std::string model = d.knobs.debugThickness ? "thickness" : std::string(toString(d.model));
     pipeline::FragmentProgram fprog =
         pipeline::FragmentProgram::assemble(vicpFragmentProgramSource(d.pp.perspective, model),
                                             "vicp_fragment.fp", rq.profile.fp.limits);
     fprog.setLocal(0, {d.pp.lKappa, d.pp.lBeta, 0.0, 0.0});
     pipeline::VpVec4 scale{1.0, 1.0, 1.0, 1.0};
-    if (d.thickness)
+    if (d.knobs.debugThickness)
         scale = {1.0 / d.cells.lMax, 1.0 / d.cells.lMax, 1.0 / d.cells.lMax, 1.0};
     else if (d.iso)
         scale = {2.0, 2.0, 2.0, 1.0};
@@ -361,7 +358,7 @@ void bindFragmentPath(const RenderRequest& rq, const VicpDraw& d, pipeline::Devi
 // emission and the thickness image, MAX for mip, over for the others.
 void setBlending(const VicpDraw& d, pipeline::Device& dev) {
     raster::BlendState blend = overBlend();
-    if (d.thickness || d.model == OpticalModel::Emission) {
+    if (d.knobs.debugThickness || d.model == OpticalModel::Emission) {
         blend.dstRgb = blend.dstAlpha = raster::BlendFactor::One;
     } else if (d.model == OpticalModel::Mip) {
         blend.equationRgb = blend.equationAlpha = raster::BlendEquation::Max;
@@ -384,7 +381,7 @@ void setUpDevice(const Frame& f, VicpDraw& d, pipeline::Device& dev) {
     dev.setCullFace(raster::CullFace::Back);
     dev.setFrontFace(raster::FrontFace::Ccw);
     setBlending(d, dev);
-    if (d.gf3)
+    if (d.knobs.gf3)
         bindGf3Path(f, d, dev);
     else
         bindFragmentPath(rq, d, dev);
@@ -393,7 +390,7 @@ void setUpDevice(const Frame& f, VicpDraw& d, pipeline::Device& dev) {
     vicpProgramState(*d.data, d.pp, params, matrices);
     const auto program =
         vicpVertexProgram(f.caches.vicpPrograms, static_cast<int>(d.pp.lights.size()),
-                          d.gf3 ? VicpForm::Gf3 : VicpForm::Fragment);
+                          d.knobs.gf3 ? VicpForm::Gf3 : VicpForm::Fragment);
     dev.setVertexStage(std::make_shared<pipeline::VertexProgramStage>(
         pipeline::VpRoutine(*program, params, matrices, prof.vp), prof.ff.transform));
 }
@@ -405,7 +402,7 @@ Image renderVicp(const Frame& f) {
     RenderStats& st = f.st;
     VicpDraw d;
     checkRequest(rq, d);
-    d.cells = prepareCells(f, d.thickness || d.iso || isOrderIndependent(d.model));
+    d.cells = prepareCells(f, d.knobs.debugThickness || d.iso || isOrderIndependent(d.model));
     {
         PhaseTimer t(st.prepareSeconds);
         d.data = cachedVicpVertexData(f.caches.vicpData, *rq.mesh, d.knobs.layout);
