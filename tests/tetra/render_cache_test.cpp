@@ -69,10 +69,7 @@ bool sameImage(const Image& a, const Image& b) {
 
 const char* const kKrausHilo[] = {"lut=hilo16", "lut_scale=log", "lut_size=64"};
 
-Image renderKrausHilo(const Scene& s, RenderStats* st = nullptr) {
-    return renderScene(s, "kraus", "nv3x", {kKrausHilo[0], kKrausHilo[1], kKrausHilo[2]}, st);
-}
-Image renderKrausHiloIn(const Scene& s, RenderStats* st, RenderContext* context) {
+Image renderKrausHilo(const Scene& s, RenderStats* st = nullptr, RenderContext* context = nullptr) {
     return renderScene(s, "kraus", "nv3x", {kKrausHilo[0], kKrausHilo[1], kKrausHilo[2]}, st,
                        context);
 }
@@ -259,11 +256,11 @@ TEST(RenderContext, OwnsBoundedCachesAndReportsThem) {
     limits.tables = 1;
     RenderContext a(limits), b;
     RenderStats st;
-    const Image first = renderKrausHiloIn(s, &st, &a);
+    const Image first = renderKrausHilo(s, &st, &a);
     EXPECT_GT(st.sortBuildSeconds, 0.0);
-    EXPECT_TRUE(sameImage(renderKrausHiloIn(s, &st, &a), first));
+    EXPECT_TRUE(sameImage(renderKrausHilo(s, &st, &a), first));
     EXPECT_EQ(st.sortBuildSeconds, 0.0);  // a's sorter
-    EXPECT_TRUE(sameImage(renderKrausHiloIn(s, &st, &b), first));
+    EXPECT_TRUE(sameImage(renderKrausHilo(s, &st, &b), first));
     EXPECT_GT(st.sortBuildSeconds, 0.0);  // b built its own
     nlohmann::json r = a.cacheReport();
     EXPECT_EQ(r["tables"]["size"], 1u);
@@ -277,12 +274,12 @@ TEST(RenderContext, OwnsBoundedCachesAndReportsThem) {
     // A second transfer function evicts the first table from a (capacity 1).
     const TransferFunction tf = s.tf;
     s.tf = TransferFunction({{0.0, 0.1, 0.9, 0.2, 4.0}, {1.0, 0.8, 0.1, 0.6, 0.5}});
-    renderKrausHiloIn(s, &st, &a);
+    renderKrausHilo(s, &st, &a);
     r = a.cacheReport();
     EXPECT_EQ(r["tables"]["size"], 1u);
     EXPECT_EQ(r["tables"]["evictions"], 1u);
     s.tf = tf;
-    EXPECT_TRUE(sameImage(renderKrausHiloIn(s, &st, &a), first));  // rebuilt, same image
+    EXPECT_TRUE(sameImage(renderKrausHilo(s, &st, &a), first));  // rebuilt, same image
     a.clear();
     r = a.cacheReport();
     EXPECT_EQ(r["tables"]["size"], 0u);
