@@ -39,7 +39,7 @@ add_library(tetrast_paths INTERFACE)
 target_compile_definitions(tetrast_paths INTERFACE
   TETRAST_DATA_DEFAULT="${TETRAST_DATA_DEFAULT}" TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}")
 
-# Modules: dependencies run one way (design.md §2).
+# Modules: dependencies run one way (docs/architecture.md §1).
 tetrast_module(core      PUBLIC_DEPS glm::glm TBB::tbb OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json fmt::fmt)
 tetrast_module(raster    PUBLIC_DEPS tetrast::core)
 tetrast_module(pipeline  PUBLIC_DEPS tetrast::raster)

@@ -1,8 +1,8 @@
-# tetrast_embed_programs(TARGET DIR): every file in DIR (the GPU program texts of design.md
-# §1, `tetra/programs/*.vp|*.fp|*.ts|*.rc`) becomes a string in the target, looked up by file
-# name through tetra/programs.h. Editing a program re-runs the configure step, so the binary
-# always carries the texts of the tree it was built from (no run-time dependency on the
-# source directory).
+# tetrast_embed_programs(TARGET DIR): every file in DIR (the GPU program texts of
+# docs/algorithms.md, `tetra/programs/*.vp|*.fp|*.ts|*.rc`) becomes a string in the target,
+# looked up by file name through tetra/programs.h. Editing a program re-runs the configure
+# step, so the binary always carries the texts of the tree it was built from (no run-time
+# dependency on the source directory).
 function(tetrast_embed_programs target dir)
   file(GLOB files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.vp ${CMAKE_SOURCE_DIR}/${dir}/*.fp
        ${CMAKE_SOURCE_DIR}/${dir}/*.ts ${CMAKE_SOURCE_DIR}/${dir}/*.rc)

@@ -1,5 +1,5 @@
 # tetrast_warnings: the warning set of style.md §10; errors with TETRAST_WERROR=ON.
-# Numerics: contraction off everywhere, never fast-math (pipeline-semantics.md, design.md §4).
+# Numerics: contraction off everywhere, never fast-math (docs/pipeline.md conventions).
 add_library(tetrast_warnings INTERFACE)
 target_compile_options(tetrast_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion

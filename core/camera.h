@@ -1,6 +1,6 @@
 // core::Camera — orthographic and perspective cameras with GL-convention matrices.
 // Pixel (i, j) (j = 0 is the top row of the image) samples the ray through its centre
-// (i + ½, j + ½) (design.md §3). Window y in GL runs bottom-up: window y = height − j.
+// (i + ½, j + ½) (docs/algorithms.md §1). Window y in GL runs bottom-up: window y = height − j.
 #pragma once
 
 #include <glm/mat4x4.hpp>

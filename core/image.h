@@ -1,4 +1,4 @@
-// core::Image — float RGBA, linear, premultiplied alpha (design.md §3 image conventions).
+// core::Image — float RGBA, linear, premultiplied alpha (docs/algorithms.md §1).
 // PNG holds the framebuffer value itself (no gamma, no alpha un-premultiplication), so an
 // 8-bit framebuffer value k/255 round-trips bit-exactly; EXR keeps the binary32 floats.
 #pragma once

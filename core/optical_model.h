@@ -1,4 +1,4 @@
-// core::OpticalModel — the one optical model every renderer integrates (design.md §3).
+// core::OpticalModel — the one optical model every renderer integrates (docs/algorithms.md §1).
 #pragma once
 
 #include <array>
@@ -15,7 +15,7 @@ enum class OpticalModel { EmissionAbsorption, Emission, Absorption, Mip, Isosurf
 std::string_view toString(OpticalModel m);
 // Throws InputError listing the valid names.
 OpticalModel parseOpticalModel(std::string_view name);
-// Order independent models need no visibility sort (design.md §8).
+// Order independent models need no visibility sort (docs/algorithms.md §2).
 bool isOrderIndependent(OpticalModel m);
 
 struct DirectionalLight {
@@ -49,7 +49,7 @@ struct VolumeLighting {
 
 struct OpticalParams {
     OpticalModel model = OpticalModel::EmissionAbsorption;
-    double mipUnitLength = 1.0;       // u of design.md §3 (mip alpha = 1 − exp(−tau·u))
+    double mipUnitLength = 1.0;       // u: mip alpha = 1 − exp(−tau·u) (docs/algorithms.md)
     std::vector<Isovalue> isovalues;  // isosurface model
     double isoAmbient = 0.2;
     std::vector<DirectionalLight> lights;  // isosurface flat shading

@@ -1,5 +1,5 @@
 // core::TransferFunction — piecewise linear in s over control points (s_i, r, g, b, tau)
-// (design.md §3): rgb is the emitted colour, tau >= 0 the extinction per world unit.
+// (docs/algorithms.md §1): rgb is the emitted colour, tau >= 0 the extinction per world unit.
 // Outside the first/last control point the end values hold. Equal consecutive s values
 // give a step (the value jumps at s_i; evaluate() takes the right-hand value there).
 #pragma once

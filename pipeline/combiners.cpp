@@ -1,5 +1,5 @@
 // NV_register_combiners / 2: validation, compilation and evaluation (see combiners.h and
-// pipeline-semantics.md §7).
+// docs/pipeline.md §8).
 #include "pipeline/combiners.h"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// NV_register_combiners / NV_register_combiners2 (pipeline-semantics.md §7): general combiner
+// NV_register_combiners / NV_register_combiners2 (docs/pipeline.md §8): general combiner
 // stages with RGB and alpha portions, the final combiner, and their arithmetic in the 9-bit
 // signed combiner format (§7.5) or in binary64 (`combiner.arith = float`).
 //

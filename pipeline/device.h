@@ -1,4 +1,4 @@
-// pipeline::Device — the emulated GL-like device (design.md §4, style.md §2–3).
+// pipeline::Device — the emulated GL-like device (docs/architecture.md §3).
 //
 // Bound state (PipelineState: viewport, depth range, cull/front face, scissor, texture units
 // with textures and env modes, alpha/depth test, blend state, and optional programmable

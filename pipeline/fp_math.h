@@ -1,5 +1,5 @@
 // Transcendental and reciprocal functions of the emulated fragment ALU (ARB_fragment_program
-// EX2 LG2 POW RCP RSQ SIN COS SCS; pipeline-semantics.md §3.2–3.3).  Bit-defined binary64
+// EX2 LG2 POW RCP RSQ SIN COS SCS; docs/pipeline.md §9).  Bit-defined binary64
 // routines without libm; the fragment interpreter rounds their results once into the register
 // format.  Special values follow the NV_fragment_program table (IEEE-like):
 //   fpEx2:  NaN → NaN, −Inf → +0, +Inf → +Inf, overflow → +Inf, underflow → 0 / denormal.

@@ -1,7 +1,7 @@
 // Programmable fragment stage: decoded ARB_fragment_program 1.0 and a batch interpreter over
 // SoA lanes (up to kQuadBatch quads × 4 fragments), attached to the Device as a FragmentStage.
 // Sources: OpenGL-Registry extensions/ARB/ARB_fragment_program.txt §3.11, NV_fragment_program
-// for the nv3x/nv40 numerics; digest docs/pipeline-semantics.md §3.2–3.3, §5.
+// for the nv3x/nv40 numerics; our docs/pipeline.md §9.
 //
 // The program reuses the vertex stage's operand model (VpSrc/VpDst/VpParamBinding of
 // vertex_program.h, parsed by the shared ARB grammar of front/arb_program_parser.h).

@@ -1,5 +1,5 @@
-// Precision knobs of the programmable stages: vertex programs (pipeline-semantics.md §0, §2.5,
-// §3.1), fragment programs (§3.2–3.3) and register combiners (§7.5).
+// Precision knobs of the programmable stages: vertex programs (docs/pipeline.md §2),
+// fragment programs (§9) and register combiners (§8).
 // The Profile (pipeline/profile.h) embeds these; stage code reads knobs, never profile names.
 #pragma once
 
@@ -51,13 +51,13 @@ struct CombinerKnobs {
 
 namespace tetrast::pipeline {
 
-// Texture shader stages (NV_texture_shader 1–3, pipeline-semantics.md §6).
+// Texture shader stages (NV_texture_shader 1–3, docs/pipeline.md §7).
 // Arithmetic of the shader coordinate math (dot products, divisions, offsets): the spec says
 // only "floating point" [F]; gf3 binary32, exact binary64.
 enum class TsArith { Binary32, Binary64 };
 // RGB of an ALPHA-format texel in the texture unit RGBA result that reaches the combiners:
 // (1,1,1,A) per NV_texture_shader Table 3.E, or (0,0,0,A) as the combiners read an ALPHA
-// texture without shaders — the two specs disagree (pipeline-semantics.md §5.1).
+// texture without shaders — the two specs disagree (docs/pipeline.md §7.4).
 enum class TsAlphaRgb { One, Zero };
 
 struct TextureShaderKnobs {
@@ -67,7 +67,7 @@ struct TextureShaderKnobs {
     TsAlphaRgb alphaRgb = TsAlphaRgb::One;  // ts.alpha_rgb
 };
 
-// Register format of an ARB fragment program's ALU (pipeline-semantics.md §3.3).  Every
+// Register format of an ARB fragment program's ALU (docs/pipeline.md §9.1).  Every
 // instruction evaluates its result in binary64 and rounds it once, to nearest even, into
 // this format when it is written (data moves keep their bits).
 enum class FpArith {

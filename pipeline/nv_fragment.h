@@ -1,4 +1,4 @@
-// The GeForce3 fragment path (pipeline-semantics.md §6–§7): NV_texture_shader stages
+// The GeForce3 fragment path (docs/pipeline.md §7–§8): NV_texture_shader stages
 // feeding NV_register_combiners, as one FragmentStage the Device runs
 // (Device::setFragmentStage). This is the glue only — texture_shader.h and combiners.h hold
 // the two units and their arithmetic.

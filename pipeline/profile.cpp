@@ -12,7 +12,7 @@ Profile Profile::gf3() {
     p.name = "gf3";
     p.vp = VertexKnobs{};  // NV_vertex_program: binary32 RTZ, FTZ
     p.ff.transform = Precision::Binary32;
-    p.raster.subpixelBits = 4;  // [?] pipeline-semantics §4
+    p.raster.subpixelBits = 4;  // [?] hardware lore (docs/pipeline.md §3.2)
     p.raster.interp = Precision::Binary32;
     p.raster.colorBits = 8;
     p.tex = raster::TextureKnobs{};

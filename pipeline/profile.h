@@ -1,4 +1,4 @@
-// Precision profiles of the emulated pipeline (pipeline-semantics.md §0, design.md §4): a
+// Precision profiles of the emulated pipeline (docs/pipeline.md §0): a
 // plain struct of knobs aggregating the knob structs of each stage, with the presets gf3,
 // nv3x, nv40 and exact. Every knob has a dotted name and can be set from text
 // (`--set raster.subpixel_bits=4`); stage code reads knobs, never the profile's name.
@@ -28,7 +28,7 @@ struct FixedFunctionKnobs {
     Precision transform = Precision::Binary32;  // ff.transform = binary32 | binary64
 };
 
-// Rasterizer and interpolators (pipeline-semantics.md §4).
+// Rasterizer and interpolators (docs/pipeline.md §3, §4).
 struct RasterKnobs {
     int subpixelBits = 8;                                   // raster.subpixel_bits 1..16
     raster::FillRule fillRule = raster::FillRule::TopLeft;  // raster.fill_rule
@@ -37,7 +37,7 @@ struct RasterKnobs {
                         // interpolation; 0 = not quantised
 };
 
-// Framebuffer formats (pipeline-semantics.md §0 "Colour buffer", "Depth").
+// Framebuffer formats (docs/pipeline.md §10.2, §11).
 struct FramebufferKnobs {
     raster::ColorFormat color = raster::ColorFormat::RGBA8;    // fb.color
     raster::DepthFormat depth = raster::DepthFormat::Fixed24;  // fb.depth

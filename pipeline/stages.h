@@ -1,5 +1,5 @@
-// Interfaces of the programmable stages the Device draw loop calls (design.md §4,
-// style.md §3). The fixed-function paths (pipeline/fixed_function.h) implement the same
+// Interfaces of the programmable stages the Device draw loop calls (docs/architecture.md
+// §3). The fixed-function paths (pipeline/fixed_function.h) implement the same
 // interfaces, so NV/ARB vertex programs, texture shaders + register combiners and ARB
 // fragment programs attach later without changing the draw loop.
 //

@@ -1,4 +1,4 @@
-// NV_texture_shader / NV_texture_shader2 / NV_texture_shader3 stages (pipeline-semantics.md §6):
+// NV_texture_shader / NV_texture_shader2 / NV_texture_shader3 stages (docs/pipeline.md §7):
 // the GL state as a plain struct (TextureShaderSetup), compiled once per draw into a
 // TextureShaderProgram that runs 2×2 quads. Its output per unit is the texture unit RGBA result
 // — what the register combiners read as TEXTUREi — plus the typed shader result, a kill mask
@@ -267,7 +267,7 @@ class TextureShaderProgram {
 TextureShaderSetup parseTextureShaderText(std::string_view source, const std::string& file = "",
                                           int maxStages = 4);
 
-// ---- Weiler, Kraus & Ertl 2002 minimum texture (§4.1, Fig. 8; papers.md §1) -------------------
+// ---- Weiler, Kraus & Ertl 2002 minimum texture (§4.1, Fig. 8; docs/pipeline.md §12) ----------
 
 // Layout of the minimum texture's texel.
 enum class MinimumTextureLayout : uint8_t {

@@ -1,7 +1,7 @@
 // Programmable vertex stage: decoded NV_vertex_program 1.0/1.1, NV vertex state programs
 // (VSP1.0) and ARB_vertex_program 1.0, and a batch interpreter over SoA lanes.
 // Sources: OpenGL-Registry extensions/NV/NV_vertex_program.txt, NV_vertex_program1_1.txt,
-// extensions/ARB/ARB_vertex_program.txt; our digest docs/pipeline-semantics.md §2, §3.1.
+// extensions/ARB/ARB_vertex_program.txt; our docs/pipeline.md §2.
 //
 // Arithmetic (knobs.h VertexKnobs):
 //  - NV programs: binary32 round-toward-zero with denormals flushed on input and output
@@ -19,7 +19,7 @@
 //    just inside the spec's 2^-11 bound and exact at integers / powers of two
 //    (vp.explog = spec_worst).  EX2/LG2/POW (ARB): the accurate routines.
 // Data moves (MOV, SWZ, negation, DST's copied components) keep bit patterns unchanged.
-// Where the specs leave freedom we chose (pipeline-semantics.md §2.5, §3.1 [R]):
+// Where the specs leave freedom we chose (docs/spec-choices.md):
 //  - relative reads outside c[0..95] (NV) or outside the ARB array read (0, 0, 0, 0);
 //  - ARL clamps floor(s) to ±2^20 (NaN → out of range), enough for every offset;
 //  - unwritten outputs are (0, 0, 0, 1); XPD leaves the destination's w unchanged;

@@ -1,5 +1,5 @@
-// Numeric formats of the emulated GeForce3 → NV40 pipeline (pipeline-semantics.md §1, §5.1,
-// §7.5, §3.3, §8, §9): unsigned/signed normalised fixed point (GL 1.5 Table 2.9 and §2.14.9,
+// Numeric formats of the emulated GeForce3 → NV40 pipeline (docs/pipeline.md §1):
+// unsigned/signed normalised fixed point (GL 1.5 Table 2.9 and §2.14.9,
 // NV_texture_shader's signed convention), the 9-bit combiner value k/255
 // (NV_texture_shader "9-bit signed fixed point"), IEEE binary16 (ARB_half_float_pixel,
 // NV_half_float), fp24 s1e7m16, NV_fragment_program fx12, and 24-bit fixed window depth.

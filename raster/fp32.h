@@ -1,5 +1,5 @@
 // IEEE binary32 arithmetic with an explicit rounding mode, implemented in software so that
-// no translation unit has to change the FPU rounding mode (pipeline-semantics.md §2.4, §2.5).
+// no translation unit has to change the FPU rounding mode (docs/pipeline.md §1.8).
 //
 // NV_vertex_program arithmetic is "s1e8m23 or better, round toward zero", denormals flushed.
 // Rounding toward zero is done exactly: every result is formed as an exact (or exactly

@@ -1,4 +1,4 @@
-// Per-fragment operations — see fragment_ops.h (pipeline-semantics.md §8, §9).
+// Per-fragment operations — see fragment_ops.h (docs/pipeline.md §10, §11).
 #include "raster/fragment_ops.h"
 
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// Per-fragment operations after the fragment stage (pipeline-semantics.md §8, §9; GL 1.5
+// Per-fragment operations after the fragment stage (docs/pipeline.md §10, §11; GL 1.5
 // §4.1.4 alpha test, §4.1.6 depth buffer test, §4.1.8 blending (EXT_blend_minmax,
 // EXT_blend_subtract, EXT_blend_func_separate / GL 1.4, EXT_blend_color), §4.1.9 dithering,
 // §4.2.2 colour mask; ARB_color_buffer_float for float buffers; NV_float_buffer's "no

@@ -1,4 +1,4 @@
-// Framebuffer of the emulated device (pipeline-semantics.md §0, §8, §9; GL 1.5 §4.2,
+// Framebuffer of the emulated device (docs/pipeline.md §10, §11; GL 1.5 §4.2,
 // NV_float_buffer, ARB_color_buffer_float): one colour buffer (RGBA8, RGBA16F, RGBA32F, or
 // binary64 for the `exact` profile) plus a depth buffer (24-bit fixed, or binary64).
 //

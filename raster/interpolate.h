@@ -1,5 +1,5 @@
 // Attribute and depth interpolation inside a triangle (OpenGL 1.5 §3.5.1 eq. 3.6,
-// pipeline-semantics.md §4). Everything here is a function of the exact integer edge
+// docs/pipeline.md §4). Everything here is a function of the exact integer edge
 // values of a fragment centre and per-vertex values, computed in `Real` (binary32 for the
 // gf3/nv3x/nv40 interpolators, binary64 for `exact`) in a fixed operation order:
 //

@@ -5,7 +5,7 @@
 //
 // Window coordinates follow GL: x right, y up, pixel (i, j) has its centre at (i+½, j+½).
 // Snapping happens once, after the viewport transform: X = ⌊x_w·2^b + ½⌋ with b =
-// `subpixelBits` (pipeline-semantics.md §4 [R]). Coverage, facing and barycentrics are all
+// `subpixelBits` (docs/pipeline.md §3.2). Coverage, facing and barycentrics are all
 // computed from the snapped integers, so a translation by whole pixels gives identical
 // fragments (GL invariance rule) and two triangles that share an edge evaluate exactly
 // opposite edge functions — a centre on a shared edge is produced by exactly one of them.

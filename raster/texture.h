@@ -1,4 +1,4 @@
-// Texture units of the emulated pipeline (pipeline-semantics.md §5; GL 1.5 §3.8.7–3.8.9,
+// Texture units of the emulated pipeline (docs/pipeline.md §5; GL 1.5 §3.8.7–3.8.9,
 // NV_texture_rectangle, NV_texture_shader formats, ARB_texture_border_clamp, GL 1.4
 // MIRRORED_REPEAT, NV_float_buffer float textures).
 //

@@ -1,4 +1,4 @@
-// reference::Integrator — exact integration of the optical model of design.md §3 along the
+// reference::Integrator — exact integration of the optical model of docs/algorithms.md §1 along the
 // segments of one ray, plus an independent adaptive-quadrature mode.
 //
 // Every segment is split where the integrand stops being polynomial: at the TF control-point
@@ -22,7 +22,7 @@
 // |K15 − G7| <= max(tol·|I|, tol·1e-3·(piece share)) (tol default 1e-11); the estimates are
 // added to the error bound. mip by golden-section search, isosurface by bisection.
 //
-// Conventions (design.md §3; stated here because every renderer must match them):
+// Conventions (docs/algorithms.md §1; stated here because every renderer must match them):
 //  * emission_absorption: rgb = ∫ cue·light·c·τ·T dt, a = 1 − T(end); cue scales emission only.
 //  * emission: rgb = ∫ cue·c·τ dt, a = ∫ cue·τ dt (additive, unclamped).
 //  * absorption: rgb = 0, a = 1 − exp(−∫ cue·τ dt) (cue scales extinction), so the image is

@@ -1,4 +1,4 @@
-// reference::Renderer — the Embree ground-truth renderer (design.md §5): one ray per
+// reference::Renderer — the Embree ground-truth renderer (docs/algorithms.md §7): one ray per
 // pixel centre, or an N×N stratified supersample, through Tracer (exact walk) and Integrator
 // (exact or quadrature integration), background composited last. Parallel over pixel tiles
 // with TBB; every pixel is computed independently, so images are bit-identical for any

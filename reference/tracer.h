@@ -1,4 +1,4 @@
-// reference::Tracer — the ray/mesh part of the Embree ground truth (design.md §5).
+// reference::Tracer — the ray/mesh part of the Embree ground truth (docs/algorithms.md §7).
 //
 // An Embree 3 BVH over the mesh's boundary faces (user geometry, so every intersection test
 // is our own exact double-precision predicate) finds every place a line enters the mesh; from

@@ -1,4 +1,4 @@
-// sort::Sorter — visibility-ordering services (design.md §2, papers.md §3).
+// sort::Sorter — visibility-ordering services (docs/algorithms.md §6).
 // Each method does its view-independent preprocessing once (centroids, face planes,
 // adjacency, convexification) and then returns a back-to-front permutation of the tets
 // per frame:

@@ -1,4 +1,4 @@
-// The GPU program texts the algorithms send to the emulated device (design.md §1): files in
+// The GPU program texts the algorithms send to the emulated device (docs/algorithms.md): files in
 // tetra/programs/ (`*.vp` vertex programs, `*.fp` fragment programs, `*.ts` texture-shader
 // and `*.rc` register-combiner scripts), embedded at build time (cmake/TetrastResources.cmake)
 // and assembled at run time by our own assemblers, as a 2002 driver received them.

@@ -1,4 +1,4 @@
-// Algorithm variants (design.md §1, §9): `variant.algorithm` + `variant.method` and the
+// Algorithm variants (docs/algorithms.md): `variant.algorithm` + `variant.method` and the
 // method's knobs, validated against a registry so that unknown algorithms, methods, knobs
 // or values are errors that list what is allowed (`tetrast render --list` prints it).
 #pragma once

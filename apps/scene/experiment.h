@@ -1,4 +1,4 @@
-// The experiment file (design.md §6, docs/experiment-format.md): a list of scenes × a list of
+// The experiment file (docs/experiment-format.md): a list of scenes × a list of
 // named variants, read by `tetrast report` and `tetrast bench`. Loaded with the same strict
 // JSON and validation as scene files: every error is "FILE:LINE: key 'a.b': ...". Each
 // variant is resolved against each of its scenes at load time, so an unknown knob or profile

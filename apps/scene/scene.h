@@ -1,4 +1,4 @@
-// The scene file (design.md §9, docs/scene-format.md): loaded with full validation —
+// The scene file (docs/scene-format.md): loaded with full validation —
 // unknown keys, wrong types, missing fields and bad values are InputErrors naming
 // FILE:LINE: key 'x': .... This is an apps/ library reused by the CLI, tests and benchmarks.
 #pragma once

@@ -1,5 +1,5 @@
 // `tetrast render SCENE [--variant k=v]... [--profile P] [--set k=v]... -o OUT [--json]`
-// and `tetrast render --list` (design.md §7).
+// and `tetrast render --list` (README.md, docs/algorithms.md).
 #include <fmt/format.h>
 
 #include <cstdio>

@@ -1,5 +1,5 @@
 // `tetrast report EXPERIMENT -o DIR [--frames N] [--json]` and `tetrast bench EXPERIMENT
-// [--json]` (design.md §6–§7): run an experiment's scenes × variants. For each
+// [--json]` (docs/experiment-format.md): run an experiment's scenes × variants. For each
 // scene the Embree reference is rendered once and cached under a hash of everything that
 // changes it; each variant is rendered warm-up + N times and timed (medians, split as
 // tetra::RenderStats splits them), compared against the reference with reference/metrics.h,

@@ -1,5 +1,5 @@
 // Assembler for ARB_fragment_program 1.0 (OpenGL-Registry extensions/ARB/ARB_fragment_program.txt
-// §3.11.1–3.11.6; pipeline-semantics.md §3.2).  The grammar shared with ARB_vertex_program
+// §3.11.1–3.11.6; docs/pipeline.md §9).  The grammar shared with ARB_vertex_program
 // (declarations, parameter bindings, operands, SWZ, slot allocation) is arb::Parser; this file
 // adds the fragment attribute and result bindings, the options, the instruction set with _SAT,
 // texture instructions, the resource limits and the texture-indirection count.

@@ -1,4 +1,4 @@
-// Texture storage and upload (texture.h, pipeline-semantics.md §5.1).
+// Texture storage and upload (texture.h, docs/pipeline.md §5.1).
 #include <fmt/format.h>
 
 #include <cstring>

@@ -1,4 +1,4 @@
-// NV_register_combiners / 2 (pipeline/combiners.h, pipeline-semantics.md §7): every input
+// NV_register_combiners / 2 (pipeline/combiners.h, docs/pipeline.md §8): every input
 // mapping on every 9-bit value against an independent rational model, the spec-derived cases
 // of §7.6, parallel reads, per-stage constants, the read mask, and the specialised routine
 // against the generic one on random setups (bit for bit).

@@ -1,4 +1,4 @@
-// Profile presets (pipeline-semantics.md §0) and the knob interface: every knob round-trips
+// Profile presets (docs/pipeline.md §0) and the knob interface: every knob round-trips
 // through text, bad names/values are located InputErrors listing what is accepted.
 #include "pipeline/profile.h"
 
@@ -37,7 +37,7 @@ TEST(Profile, PresetsFollowTheSemanticsTable) {
     EXPECT_EQ(g.tex.weightBits, 8);
     EXPECT_FALSE(g.fp.available);  // NV2x: no ARB_fragment_program
     EXPECT_TRUE(n3.fp.available && n4.fp.available && ex.fp.available);
-    // Signed decode convention is the same in every profile (pipeline-semantics §0).
+    // Signed decode convention is the same in every profile (docs/pipeline.md §0).
     EXPECT_EQ(g.tex.signedDecode, ex.tex.signedDecode);
     for (const auto& name : Profile::presetNames()) EXPECT_EQ(Profile::preset(name).name, name);
     EXPECT_THROW(Profile::preset("gf4"), InputError);
@@ -76,7 +76,7 @@ TEST(Profile, SetKnobChangesTheField) {
     EXPECT_EQ(p.raster.subpixelBits, 12);
     p.setKnobAssignment("raster.fill_rule=bottom_right");
     EXPECT_EQ(p.raster.fillRule, raster::FillRule::BottomRight);
-    p.setKnob("filter.weight_bits", "5");  // alias used in design.md's scene example
+    p.setKnob("filter.weight_bits", "5");  // the alias of tex.weight_bits
     EXPECT_EQ(p.tex.weightBits, 5);
     p.setKnob("fb.color", "rgba16f");
     EXPECT_EQ(p.fb.color, raster::ColorFormat::RGBA16F);

@@ -1,4 +1,4 @@
-// NV_texture_shader's cube-map operations (pipeline-semantics.md §6.2, §6.3.7):
+// NV_texture_shader's cube-map operations (docs/pipeline.md §5.7, §7.2):
 // TEXTURE_CUBE_MAP, DOT_PRODUCT_TEXTURE_CUBE_MAP, DOT_PRODUCT_REFLECT_CUBE_MAP (eye from the
 // q coordinates), DOT_PRODUCT_CONST_EYE_REFLECT_CUBE_MAP and the ts3
 // DEPENDENT_RGB_TEXTURE_CUBE_MAP. A coded 4×4-per-face cube map makes the face and texel of

@@ -1,4 +1,4 @@
-// NV_texture_shader's DS/DT/MAG offset ops (pipeline-semantics.md §6.2, §6.3.4):
+// NV_texture_shader's DS/DT/MAG offset ops (docs/pipeline.md §7.1, §7.2):
 // OFFSET_TEXTURE_2D/RECTANGLE_SCALE_NV and the ts3 projective forms. The fetch is that of
 // OFFSET_TEXTURE_2D; the texture unit RGB is then scaled by clamp01(scale·mag + bias) with mag
 // the previous stage's magnitude; alpha and the shader result stay unscaled. Expected values

@@ -1,4 +1,4 @@
-// NV_texture_shader 1–3 stages: the spec-derived tests of pipeline-semantics.md §6.3, stage
+// NV_texture_shader 1–3 stages: the spec-derived tests of docs/pipeline.md §7, stage
 // consistency, previous-stage inputs, HILO/signed results, and the Weiler et al. 2002 Figure 8
 // setup (minimum texture → DOT_PRODUCT stages → 3D dependent lookup).
 #include "pipeline/texture_shader.h"

@@ -1,4 +1,4 @@
-// Vertex program execution: the spec-derived cases of pipeline-semantics.md §2.6 and §3.1
+// Vertex program execution: the spec-derived cases of docs/pipeline.md §2.2 and §2.3
 // as exact bit patterns, the spec idioms, the Weiler et al. 2002 fragments, and the batch
 // interpreter against one-vertex-at-a-time runs and an independent exact model.
 #include "pipeline/vertex_program.h"

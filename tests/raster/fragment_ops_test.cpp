@@ -2,7 +2,7 @@
 // blending — exhaustive over every (source, destination, source alpha) 8-bit triple for the
 // common modes against an independent double model, random-differential over every factor
 // and equation, fast paths bit-identical to the generic routine over all inputs — fp16
-// blending, dithering, colour mask and state validation (pipeline-semantics.md §8, §9).
+// blending, dithering, colour mask and state validation (docs/pipeline.md §10, §11).
 #include "raster/fragment_ops.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Texture units (raster/texture.h): the §5.3 list of pipeline-semantics.md, every format's
+// Texture units (raster/texture.h): the cases of docs/pipeline.md §5, every format's
 // decode and base-format expansion, state validation, and a random-differential test of
 // trilinear filtering against an independent long-double model with the same weight
 // quantisation, plus the RGBA8 trilinear fast path against the generic routine.

@@ -1,4 +1,4 @@
-// Analytic scalar fields for generated meshes (design.md §9): constant, linear, sphere,
+// Analytic scalar fields for generated meshes (docs/scene-format.md): constant, linear, sphere,
 // gaussians, orbital. Evaluated in binary64 on the host (data generation, not emulation).
 #pragma once
 

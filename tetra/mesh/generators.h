@@ -1,4 +1,4 @@
-// Mesh generators (design.md §9): structured grids carrying the analytic fields
+// Mesh generators (docs/scene-format.md): structured grids carrying the analytic fields
 // of tetra/mesh/fields.h, and TetGen tetrahedralizations of closed surfaces — read from
 // .off/.ply/.stl (tetra/mesh/surface_io.h) or built in: torus, hollow_sphere (two boundary
 // shells), gear (helical, i.e. slanted, teeth: a classic source of visibility cycles) and

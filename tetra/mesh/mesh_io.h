@@ -1,4 +1,4 @@
-// Mesh readers and writers (design.md §6) and load-time validation.
+// Mesh readers and writers (docs/scene-format.md) and load-time validation.
 // Every reader reports errors as InputError with file and line (text) or element / byte
 // offset (binary), the bad value and what was expected. Repairs are counted in LoadReport,
 // or are errors with `strict`.

@@ -1,5 +1,5 @@
 !!ARBfp1.0
-# Weiler, Kraus & Ertl 2002 §8, the per-fragment form (vicp/fragment; docs papers.md §1):
+# Weiler, Kraus & Ertl 2002 §8, the per-fragment form (vicp/fragment; docs/algorithms.md §5.2):
 # one fragment of a front face, with the inputs of vicp_fragment.vp (perspective-correct):
 #   fragment.texcoord[0] = (r_0, r_1, r_2, s_f)  plane ratios of the three other faces, the
 #                                                front scalar's table coordinate

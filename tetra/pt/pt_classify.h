@@ -1,5 +1,6 @@
 // Shirley & Tuchman 1990 projected-tetrahedron classification, done on the CPU as the
-// papers did (design.md §1; Kraus, Qiao & Ebert 2004 §2.2 for the perspective thick vertex).
+// papers did (docs/algorithms.md §4; Kraus, Qiao & Ebert 2004 §2.2 for the perspective thick
+// vertex).
 //
 // The four vertices are projected with the camera's view-projection matrix. Class 1: one
 // vertex projects inside (or on the border of) the triangle of the other three → 3

@@ -1,5 +1,5 @@
 // Pre-integration tables (Röttger, Kraus & Ertl 2000; Kraus, Qiao & Ebert 2004 §3, eq. 1;
-// convexification paper §8): the segment integral of design.md §3 for a ray segment whose
+// convexification paper §8): the segment integral of docs/algorithms.md §1 for a ray segment whose
 // scalar runs linearly from s_front to s_back over a length l, tabulated over
 // (s_front, s_back, l) — or over (s_front, s_back) for models that need no length axis.
 //

@@ -1,5 +1,5 @@
-// View-independent vertex data of Weiler, Kraus & Ertl 2002 (§4.2, §4.3, §6; papers.md §1):
-// built once per mesh, reused for every view, transfer function and table.
+// View-independent vertex data of Weiler, Kraus & Ertl 2002 (§4.2, §4.3, §6;
+// docs/algorithms.md §5): built once per mesh, reused for every view, transfer function and table.
 //
 // 12 vertices per tet, one triangle per face, no sharing. Vertex k (k = 0, 1, 2) of the
 // triangle of face f_j (opposite v_j, counter-clockwise seen from outside, tet_mesh.h

@@ -1,5 +1,5 @@
 // The vertex program of Weiler, Kraus & Ertl 2002 (tetra/programs/vicp_gf3.vp) and the
-// program parameters a draw binds (papers.md §1, §4.2–4.3). The data it reads is
+// program parameters a draw binds (docs/algorithms.md §5.1; their §4.2–4.3). The data it reads is
 // tetra/vicp/vicp_data.h; the texture-shader stages it feeds are pipeline::weilerFigure8Setup with
 // stages 1 and 2 producing s_f and s_b (the order of our tables' axes: front, back, length).
 #pragma once
