@@ -291,7 +291,9 @@ raster::SamplerState minimumTextureSampler();
 
 // The Figure 8 setup: stage 0 TEXTURE_3D (minimum texture, coordinates (t1, t2, t3, w));
 // stage 1 DOT_PRODUCT (w·g_d, 0, s_f) → s_b = g_d·l + s_f; stage 2 DOT_PRODUCT (0, 0, s_f) →
-// s_f; stage 3 DOT_PRODUCT_TEXTURE_3D (w, 0, 0) → l, and the 3D lookup at (s_b, s_f, l).
+// s_f; stage 3 DOT_PRODUCT_TEXTURE_3D (w, 0, 0) → l, and the 3D lookup at (s_b, s_f, l) —
+// the paper's order; the stages only take dot products, so the caller's coordinates decide
+// (vicp_gf3.vp feeds s_f to stage 1 and s_b to stage 2: the (front, back, length) table axes).
 // The constant s_f rides in r (the paper puts it in q, which NV_texture_shader's 3-component
 // dot product does not read). La8 sets FORCE_BLUE_TO_ONE on stages 1–2 (needs ts.version 3);
 // Rgba8BlueOne uses UNSIGNED_IDENTITY (any version ≥ 2).

@@ -18,7 +18,7 @@ enum class MinimumTextureLayout : uint8_t;
 
 namespace tetrast::tetra {
 
-// Every algorithm: which cells are drawn and in which order (tetra/render.cpp prepareCells).
+// Every algorithm: which cells are drawn and in which order (tetra/frame.cpp prepareCells).
 struct CellKnobs {
     bool cull = true;           // cull: skip cells whose scalar range the TF maps to nothing
     std::string sort = "auto";  // sort: auto | none | centroid | mpvo | mpvonc | convexify
