@@ -1,4 +1,4 @@
-// NV_texture_shader / NV_texture_shader2 / NV_texture_shader3 stages (pipeline-semantics.md §6):
+// NV_texture_shader / NV_texture_shader2 / NV_texture_shader3 stages (docs/pipeline.md §7):
 // the GL state as a plain struct (TextureShaderSetup), compiled once per draw into a
 // TextureShaderProgram that runs 2×2 quads. Its output per unit is the texture unit RGBA result
 // — what the register combiners read as TEXTUREi — plus the typed shader result, a kill mask
@@ -267,7 +267,7 @@ class TextureShaderProgram {
 TextureShaderSetup parseTextureShaderText(std::string_view source, const std::string& file = "",
                                           int maxStages = 4);
 
-// ---- Weiler, Kraus & Ertl 2002 minimum texture (§4.1, Fig. 8; papers.md §1) -------------------
+// ---- Weiler, Kraus & Ertl 2002 minimum texture (§4.1, Fig. 8; docs/pipeline.md §12) ----------
 
 // Layout of the minimum texture's texel.
 enum class MinimumTextureLayout : uint8_t {
@@ -291,7 +291,9 @@ raster::SamplerState minimumTextureSampler();
 
 // The Figure 8 setup: stage 0 TEXTURE_3D (minimum texture, coordinates (t1, t2, t3, w));
 // stage 1 DOT_PRODUCT (w·g_d, 0, s_f) → s_b = g_d·l + s_f; stage 2 DOT_PRODUCT (0, 0, s_f) →
-// s_f; stage 3 DOT_PRODUCT_TEXTURE_3D (w, 0, 0) → l, and the 3D lookup at (s_b, s_f, l).
+// s_f; stage 3 DOT_PRODUCT_TEXTURE_3D (w, 0, 0) → l, and the 3D lookup at (s_b, s_f, l) —
+// the paper's order; the stages only take dot products, so the caller's coordinates decide
+// (vicp_gf3.vp feeds s_f to stage 1 and s_b to stage 2: the (front, back, length) table axes).
 // The constant s_f rides in r (the paper puts it in q, which NV_texture_shader's 3-component
 // dot product does not read). La8 sets FORCE_BLUE_TO_ONE on stages 1–2 (needs ts.version 3);
 // Rgba8BlueOne uses UNSIGNED_IDENTITY (any version ≥ 2).
