@@ -1,4 +1,4 @@
-# tetrast_warnings: the warning set of style.md §10; errors with TETRAST_WERROR=ON.
+# tetrast_warnings: the project's warning set; errors with TETRAST_WERROR=ON.
 # Numerics: contraction off everywhere, never fast-math (docs/pipeline.md conventions).
 add_library(tetrast_warnings INTERFACE)
 target_compile_options(tetrast_warnings INTERFACE

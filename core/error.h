@@ -1,4 +1,4 @@
-// Errors and checks shared by every module (style.md §6).
+// Errors and checks shared by every module.
 // InputError: the user gave something wrong (file, line or element, the bad value, what was
 // expected). UnsupportedError: a hardware feature or option we do not emulate; raised when
 // state is derived, never approximated. CHECK macros are always on and print both values.

@@ -1,4 +1,4 @@
-// core::TetMesh — the tetrahedral mesh every module shares (style.md §3): SoA positions,
+// core::TetMesh — the tetrahedral mesh every module shares: SoA positions,
 // tets as four vertex indices, named point scalars. Topology (face adjacency, boundary,
 // components, convexity) is derived once by buildTopology() and kept beside the mesh.
 #pragma once

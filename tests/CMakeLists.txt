@@ -1,4 +1,4 @@
-# One GoogleTest binary per module folder (style.md §7); tests are discovered before running.
+# One GoogleTest binary per module folder; tests are discovered before running.
 include(GoogleTest)
 function(tetrast_test_suite module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)

@@ -1,7 +1,7 @@
 // A strict JSON parser (RFC 8259) that remembers where every value came from.
-// nlohmann's parser keeps no positions, but scene-file errors must name FILE:LINE
-// (style.md §6, §9), so we parse ourselves into nlohmann::json and record, for every JSON
-// pointer, the line and column of the value (for object members: of the member's key).
+// nlohmann's parser keeps no positions, but scene-file errors must name FILE:LINE, so we
+// parse ourselves into nlohmann::json and record, for every JSON pointer, the line and
+// column of the value (for object members: of the member's key).
 // Strict means: no comments, no trailing commas, no NaN/Infinity, no leading zeros, no
 // control characters in strings, valid UTF-8, and duplicate keys are errors.
 #pragma once

@@ -1,5 +1,5 @@
 // Subcommands of the `tetrast` CLI. Each unit adds its subcommand(s) to the app; main.cpp
-// stays thin (style.md §9).
+// stays thin.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,4 +1,4 @@
-// The Device's bound state and its derivation (device.h, style.md §2): the setters record
+// The Device's bound state and its derivation (device.h): the setters record
 // what the application set in PipelineState and mark the parts they change dirty; derive()
 // rebuilds those parts once, at the next draw — the raster state, the vertex and fragment
 // stages, the fragment key, the routine the key selects (through the routine cache), and the
