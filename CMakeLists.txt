@@ -29,15 +29,12 @@ include(TetrastDependencies)
 include(TetrastModule)
 include(TetrastResources)
 
-# Where the real data sets live (tests skip what needs them when it is absent).
-set(TETRAST_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
 set(TETRAST_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
-# The two paths reach only the tests and benchmarks that use them (an interface target), so
-# the libraries' compile lines do not depend on where the checkout is and ccache shares their
-# objects between checkouts.
+# The source folder reaches only the tests and benchmarks that use it (an interface target),
+# so the libraries' compile lines do not depend on where the checkout is and ccache shares
+# their objects between checkouts.
 add_library(tetrast_paths INTERFACE)
-target_compile_definitions(tetrast_paths INTERFACE
-  TETRAST_DATA_DEFAULT="${TETRAST_DATA_DEFAULT}" TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}")
+target_compile_definitions(tetrast_paths INTERFACE TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}")
 
 # Modules: dependencies run one way (design.md §2).
 tetrast_module(core      PUBLIC_DEPS glm::glm TBB::tbb OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json fmt::fmt)
@@ -50,6 +47,10 @@ tetrast_module(reference PUBLIC_DEPS tetrast::core PRIVATE_DEPS embree)
 
 # The scene / experiment loader is an apps/ library reused by tests and benchmarks.
 tetrast_module(scene DIR apps/scene PUBLIC_DEPS tetrast::tetra tetrast::reference)
+# The data root's default, the repository's data/ (apps/scene/data_root.h: scene paths
+# "data:REL"; $TETRAST_DATA overrides it at run time). Defined for that one file only.
+set_source_files_properties(apps/scene/data_root.cpp PROPERTIES
+  COMPILE_DEFINITIONS "TETRAST_REPO_DATA=\"${CMAKE_CURRENT_SOURCE_DIR}/data\"")
 
 file(GLOB TETRAST_CLI_SOURCES CONFIGURE_DEPENDS apps/tetrast/*.cpp)
 add_executable(tetrast ${TETRAST_CLI_SOURCES})

@@ -2,9 +2,9 @@
 // and the validation steps alone. Results in bench/RESULTS.md ("Mesh I/O").
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <filesystem>
 
+#include "apps/scene/data_root.h"
 #include "bench_main.h"
 #include "tetra/mesh/mesh_io.h"
 #include "tetra/mesh/validate.h"
@@ -14,16 +14,14 @@ namespace {
 using namespace tetrast;
 
 std::filesystem::path data(const char* rel) {
-    const char* env = std::getenv("TETRAST_DATA");
-    const std::filesystem::path p =
-        std::filesystem::path(env && *env ? env : TETRAST_DATA_DEFAULT) / rel;
+    const std::filesystem::path p = scene::dataRoot().dir / rel;
     return std::filesystem::exists(p) ? p : std::filesystem::path{};
 }
 
 template <typename Load>
 void run(benchmark::State& state, const std::filesystem::path& f, Load load) {
     if (f.empty()) {
-        state.SkipWithError("data set not found (set TETRAST_DATA)");
+        state.SkipWithError("data set not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     size_t tets = 0;
@@ -66,7 +64,7 @@ BENCHMARK(BM_SpxVtkAscii)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_ValidateIronProt(benchmark::State& state) {
     const auto f = data("ironprot/ironProt.vtk");
     if (f.empty()) {
-        state.SkipWithError("data set not found (set TETRAST_DATA)");
+        state.SkipWithError("data set not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     tetra::LoadOptions raw;
@@ -87,7 +85,7 @@ BENCHMARK(BM_ValidateIronProt)->Unit(benchmark::kMillisecond);
 void BM_DuplicateMapIronProt(benchmark::State& state) {
     const auto f = data("ironprot/ironProt.vtk");
     if (f.empty()) {
-        state.SkipWithError("data set not found (set TETRAST_DATA)");
+        state.SkipWithError("data set not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     tetra::LoadOptions raw;

@@ -63,7 +63,7 @@ void timeFrames(benchmark::State& st, const tetra::RenderRequest& rq, bool tetsP
 void BM_BluntFin(benchmark::State& st, const char* method) {
     const LoadedScene* l = bluntFin();
     if (!l) {
-        st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
+        st.SkipWithError("Blunt Fin data not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     setThreadCount(static_cast<int>(st.range(0)));
@@ -96,7 +96,7 @@ struct KrausRow {
 void BM_BluntFinKraus(benchmark::State& st, KrausRow row) {
     const LoadedScene* l = bluntFin();
     if (!l) {
-        st.SkipWithError("Blunt Fin data not found (set TETRAST_DATA / ../shared/data)");
+        st.SkipWithError("Blunt Fin data not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     setThreadCount(static_cast<int>(st.range(0)));

@@ -2,17 +2,18 @@
 // 32³ grid split 5 (148,955 tets), a 60³ grid split 5 (1,026,895 tets), Blunt Fin (PLOT3D,
 // split 5) and SPX. One thread (the seed's 2.1 M tets/s MPVO was single-threaded); the
 // view-independent preprocessing is reported as a counter, not timed per frame.
-// Run: build/<dir>/bench/sort_bench [--benchmark_filter=...]; TETRAST_DATA locates the data.
+// Run: build/<dir>/bench/sort_bench [--benchmark_filter=...]; the data root (data/ or
+// $TETRAST_DATA) holds the data.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <glm/geometric.hpp>
 #include <map>
 #include <memory>
 #include <string>
 
+#include "apps/scene/data_root.h"
 #include "bench_main.h"
 #include "core/camera.h"
 #include "core/parallel.h"
@@ -24,10 +25,7 @@ namespace {
 
 using namespace tetrast;
 
-std::filesystem::path dataDir() {
-    if (const char* env = std::getenv("TETRAST_DATA"); env && *env) return env;
-    return std::filesystem::path(TETRAST_SOURCE_DIR) / ".." / "shared" / "data";
-}
+std::filesystem::path dataDir() { return scene::dataRoot().dir; }
 
 struct Case {
     TetMesh mesh;

@@ -44,7 +44,7 @@ const LoadedScene* dataset(int which) {
 void BM_Vicp(benchmark::State& st, int which, const char* layout, const char* method) {
     const LoadedScene* l = dataset(which);
     if (!l) {
-        st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
+        st.SkipWithError("data set not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     setThreadCount(static_cast<int>(st.range(0)));
@@ -91,7 +91,7 @@ VICP_ROW(orbital_fragment_short, 1, "short", "fragment");
 void BM_VicpVertexProgram(benchmark::State& st, tetra::VicpForm form) {
     const LoadedScene* l = dataset(0);
     if (!l) {
-        st.SkipWithError("data set not found (set TETRAST_DATA / ../shared/data)");
+        st.SkipWithError("data set not found (the data root: data/ or $TETRAST_DATA)");
         return;
     }
     const auto data = std::make_shared<const tetra::VicpVertexData>(

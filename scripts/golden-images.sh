@@ -5,7 +5,8 @@
 #   scripts/golden-images.sh [--tetrast BIN] [--record] [--keep DIR]
 #   --record  write tests/golden/hashes.txt from this binary instead of checking
 #   --keep    leave the images in DIR
-# Exit 0 all identical (or recorded), 1 a difference, 77 when the data sets are absent.
+# Exit 0 all identical (or recorded), 1 a difference or a render that failed. The scenes read
+# the data sets through the data root (data/, or $TETRAST_DATA; docs/scene-format.md).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 bin="$here/build/release/tetrast" record=0 keep=""
@@ -22,10 +23,6 @@ out=${keep:-$(mktemp -d)}
 mkdir -p "$out"
 [ -n "$keep" ] || trap 'rm -rf "$out"' EXIT
 cd "$here"
-if ! "$bin" mesh info scenes/bluntfin.json >/dev/null 2>&1; then
-  echo "golden-images: the data sets are not reachable (scenes/bluntfin.json): skipped"
-  exit 77
-fi
 fail=0 n=0 new=""
 while IFS='|' read -r name args; do
   name=${name//[[:space:]]/}

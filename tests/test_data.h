@@ -1,21 +1,21 @@
-// Test helpers: where the real data sets live ($TETRAST_DATA, default ../shared/data
-// relative to the repository root). Tests that need them skip with a message when absent.
+// Test helpers: where the real data sets live. The data root is the scene loader's
+// (apps/scene/data_root.h: $TETRAST_DATA when set, else the repository's data/), so a test
+// and the scene it loads always read the same files. The data sets ship with the repository:
+// a test that needs one fails, saying where it looked, when it is missing.
 #pragma once
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
+#include "apps/scene/data_root.h"
+
 namespace tetrast::test {
 
-inline std::filesystem::path dataDir() {
-    if (const char* env = std::getenv("TETRAST_DATA"); env && *env) return env;
-    return TETRAST_DATA_DEFAULT;
-}
+inline std::filesystem::path dataDir() { return scene::dataRoot().dir; }
 
-// Full path of a data file, or an empty path when the data folder is absent.
+// Full path of a data file, or an empty path when it is missing.
 inline std::filesystem::path dataFile(const std::string& rel) {
     const auto p = dataDir() / rel;
     return std::filesystem::exists(p) ? p : std::filesystem::path{};
@@ -25,9 +25,10 @@ inline std::filesystem::path sourceDir() { return TETRAST_SOURCE_DIR; }
 
 }  // namespace tetrast::test
 
-// Skips the current test when the data file is missing, saying so.
-#define TETRAST_REQUIRE_DATA(var, rel)                                 \
-    const std::filesystem::path var = ::tetrast::test::dataFile(rel);  \
-    if (var.empty())                                                   \
-    GTEST_SKIP() << "real data set '" << (rel) << "' not found under " \
-                 << ::tetrast::test::dataDir() << " (set TETRAST_DATA); skipping"
+// Fails the current test when the data file is missing, naming the data root and its origin.
+#define TETRAST_REQUIRE_DATA(var, rel)                                                        \
+    const std::filesystem::path var = ::tetrast::test::dataFile(rel);                         \
+    if (var.empty())                                                                          \
+    GTEST_FAIL() << "real data set '" << (rel) << "' not found in the data root "             \
+                 << ::tetrast::test::dataDir() << " (" << ::tetrast::scene::dataRoot().origin \
+                 << "); the repository ships it in data/"

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/scene/data_root.h"
 #include "apps/scene/json_lines.h"
 #include "core/error.h"
 
@@ -197,12 +198,26 @@ class Val {
         if (!(l > 0.0) || !std::isfinite(l)) fail("expected a non-zero direction vector");
         return v / l;
     }
+    // A path of the scene: "data:REL" is REL under the data root (data_root.h) and must
+    // exist; any other relative path is relative to `baseDir` (the scene file's folder).
     std::string path(const fs::path& baseDir) const {
         const std::string s = nonEmptyStr();
+        if (s.starts_with(kDataPrefix)) return dataPath(s.substr(kDataPrefix.size()));
         fs::path p(s);
         // Absolute, so that the kept mesh object means the same from any working directory.
         if (p.is_relative()) p = fs::absolute(baseDir / p);
         return p.lexically_normal().string();
+    }
+    std::string dataPath(const std::string& rel) const {
+        if (rel.empty() || fs::path(rel).is_absolute())
+            fail(fmt::format("expected a path relative to the data root after '{}', got '{}'",
+                             kDataPrefix, rel));
+        const DataRoot root = dataRoot();
+        const fs::path p = fs::absolute(root.dir / rel).lexically_normal();
+        if (!fs::exists(p))
+            fail(fmt::format("data file '{}' not found in the data root {} ({})", rel,
+                             root.dir.string(), root.origin));
+        return p.string();
     }
     Obj object() const;
 

@@ -352,14 +352,7 @@ TEST(Scene, ShippedScenesLoad) {
         }
         const Scene s = loadScene(e.path());
         ++n;
-        // Meshes of real data load only when the data is there.
-        bool dataOk = true;
-        for (const char* k : {"file", "surface"})
-            if (s.mesh.contains(k)) dataOk = fs::exists(s.mesh[k].get<std::string>());
-        if (s.mesh.contains("plot3d"))
-            dataOk = fs::exists(s.mesh["plot3d"]["xyz"].get<std::string>());
-        if (s.mesh.contains("raw")) dataOk = fs::exists(s.mesh["raw"]["file"].get<std::string>());
-        if (!dataOk) continue;
+        // Every mesh loads: the data sets the scenes name ship in data/.
         if (e.path().filename() == "ironprot.json") continue;  // 1.5 M tets: too slow here
         const TetMesh m = loadSceneMesh(s);
         EXPECT_GT(m.tetCount(), 0u);
@@ -370,9 +363,10 @@ TEST(Scene, ShippedScenesLoad) {
 
 TEST(Scene, RealDataScenesMatchThePapers) {
     const Scene s = loadScene(test::sourceDir() / "scenes" / "bluntfin.json");
-    // The shipped scene points at ../../shared/data beside the repository.
-    if (!fs::exists(s.mesh["plot3d"]["xyz"].get<std::string>()))
-        GTEST_SKIP() << "real data set " << s.mesh["plot3d"]["xyz"] << " not found; skipping";
+    // The shipped scene names its data "data:bluntfin/...", resolved under the data root.
+    EXPECT_EQ(
+        s.mesh["plot3d"]["xyz"].get<std::string>(),
+        fs::absolute(test::dataDir() / "bluntfin" / "bluntfinxyz.bin").lexically_normal().string());
     tetra::LoadReport rep;
     const TetMesh m = loadSceneMesh(s, &rep);
     EXPECT_EQ(rep.tetsRead, 187395u);
