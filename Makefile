@@ -4,7 +4,7 @@ BUILD_DIR ?= build/release
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: demo test build deps configure
+.PHONY: demo test build build-demo deps configure
 
 deps:
 	@bash scripts/install-deps.sh
@@ -15,10 +15,15 @@ GENERATOR := $(if $(wildcard $(BUILD_DIR)/CMakeCache.txt),,-G Ninja)
 configure: deps
 	@cmake -S . -B $(BUILD_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
 
+# Everything: the CLI, the test suites and the benchmarks.
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-demo: build
+# Only what the demo runs: the tetrast CLI and the libraries it links.
+build-demo: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target tetrast
+
+demo: build-demo
 	@bash scripts/demo.sh $(BUILD_DIR)
 
 test: build
