@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Opens a `tetrast report` page in headless Chromium and checks that every <img> loaded
 # (naturalWidth > 0): the page's own script writes the count into #image-check, which we
-# read back from --dump-dom. Installs the Debian package `chromium` if it is missing.
+# read back from --dump-dom. Runs scripts/install-deps.sh (which installs Debian's `chromium`)
+# if chromium is missing.
 #
 #   scripts/browser-test.sh [--tetrast BIN] [INDEX.html]
 #
@@ -21,12 +22,8 @@ done
 
 browser=$(command -v chromium || command -v chromium-browser || true)
 if [ -z "$browser" ]; then
-  echo "browser-test: installing chromium"
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends chromium >/dev/null
+  # chromium is one of the packages of scripts/install-deps.sh.
+  bash "$here/scripts/install-deps.sh"
   browser=$(command -v chromium)
 fi
 

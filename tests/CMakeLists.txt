@@ -48,3 +48,12 @@ if(NOT TETRAST_CHROMIUM)
   set_tests_properties(report_browser PROPERTIES DISABLED TRUE)
 endif()
 
+# Every file the configure uses (dependency package configs, the files they reference, the
+# tools in the cache) comes from a package scripts/install-deps.sh installs: label `deps`.
+# The second test shows the check fails on the script before openimageio-tools was added.
+add_test(NAME deps_check
+  COMMAND bash ${TETRAST_SOURCE_DIR}/scripts/check-deps.sh ${TETRAST_SOURCE_DIR}/scripts/install-deps.sh)
+add_test(NAME deps_check_catches_a_missing_package
+  COMMAND bash -c "out=$(bash \"$0\" \"$1\" 2>&1); rc=$?; printf '%s\\n' \"$out\"; [ $rc = 1 ] && printf '%s\\n' \"$out\" | grep -q '/usr/bin/iconvert: from openimageio-tools,'"
+    ${TETRAST_SOURCE_DIR}/scripts/check-deps.sh ${CMAKE_CURRENT_SOURCE_DIR}/deps/install-deps-215c55d.sh)
+set_tests_properties(deps_check deps_check_catches_a_missing_package PROPERTIES LABELS deps TIMEOUT 300)
