@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The fresh-machine test: bootstraps a minimal Debian 12 (bookworm) into a scratch folder,
 # clones this repository's committed HEAD into it (no ../shared, no build tree, no packages
-# but the base system), and runs `make demo` there in a chroot: scripts/install-deps.sh must
-# install everything, the configure must succeed, the demo must render. With --test it then
+# but the base system), installs make, and runs `make demo` there in a chroot:
+# scripts/install-deps.sh must install everything else, the configure must succeed, the demo
+# must render. With --test it then
 # runs `make test` too. Needs root and debootstrap (`scripts/install-deps.sh --dev`), a few GB
 # of disk and the Debian archive.
 #
@@ -91,7 +92,13 @@ in_chroot() {
   env -i HOME=/root PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
     DEBIAN_FRONTEND=noninteractive TERM=dumb "$@"
 }
-phase "make deps (scripts/install-deps.sh, apt-get in the chroot)"
+# A minimal Debian has no make: the one package a user installs by hand before `make demo`
+# (README). Everything else comes from scripts/install-deps.sh.
+phase "apt-get install make"
+in_chroot chroot "$root" bash -c 'apt-get update -qq && apt-get install -y -qq --no-install-recommends make >/dev/null'
+took "install make"
+
+phase "make deps (scripts/install-deps.sh in the chroot)"
 in_chroot chroot "$root" bash -c 'cd /home/tetrast && make deps'
 took "make deps"
 
