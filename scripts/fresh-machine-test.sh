@@ -66,9 +66,12 @@ if [ ! -x "$root/bin/bash" ]; then
     { tail -20 "$root.debootstrap.log" >&2; exit 1; }
 fi
 rm -f "$root.debootstrap.log"
-for f in /etc/apt/sources.list.d/debian.sources /etc/apt/sources.list; do
-  if [ -f "$f" ]; then cp "$f" "$root$f"; fi
-done
+if [ -f /etc/apt/sources.list.d/debian.sources ]; then
+  cp /etc/apt/sources.list.d/debian.sources "$root/etc/apt/sources.list.d/"
+  rm -f "$root/etc/apt/sources.list"  # debootstrap's one-line copy of the same archive
+elif [ -f /etc/apt/sources.list ]; then
+  cp /etc/apt/sources.list "$root/etc/apt/sources.list"
+fi
 cp /etc/resolv.conf "$root/etc/resolv.conf"
 took "debootstrap"
 
