@@ -7,8 +7,9 @@
 # runs `make test` too. Needs root and debootstrap (`scripts/install-deps.sh --dev`), a few GB
 # of disk and the Debian archive.
 #
-#   scripts/fresh-machine-test.sh [--test] [--keep DIR] [--jobs N] [--wrap CMD]
+#   scripts/fresh-machine-test.sh [--test] [--source REPO] [--keep DIR] [--jobs N] [--wrap CMD]
 #   --test      also run `make test` (builds the test suites and benchmarks, runs ctest)
+#   --source    the repository whose HEAD is cloned (default: the one this script is in)
 #   --keep DIR  bootstrap into DIR and leave it there (default: a temporary folder, removed)
 #   --jobs N    build jobs inside the chroot (default: nproc)
 #   --wrap CMD  run the build steps (make demo, make test) as `CMD chroot ...`, e.g. a job
@@ -20,11 +21,12 @@ run_test=0 keep="" jobs=$(nproc) wrap=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --test) run_test=1; shift ;;
+    --source) here=$(cd "$2" && pwd); shift 2 ;;
     --keep) keep=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
     --wrap) wrap=$2; shift 2 ;;
-    -h | --help) sed -n 2,15p "$0"; exit 0 ;;
-    *) echo "usage: $0 [--test] [--keep DIR] [--jobs N] [--wrap CMD]" >&2; exit 2 ;;
+    -h | --help) sed -n 2,17p "$0"; exit 0 ;;
+    *) echo "usage: $0 [--test] [--source REPO] [--keep DIR] [--jobs N] [--wrap CMD]" >&2; exit 2 ;;
   esac
 done
 [ "$(id -u)" = 0 ] || { echo "fresh-machine-test: needs root (debootstrap, chroot)" >&2; exit 2; }
