@@ -120,7 +120,7 @@ if [ "$run_test" = 1 ]; then
   # shellcheck disable=SC2086
   in_chroot $wrap chroot "$root" bash -c "cd /home/tetrast && make test JOBS=$jobs" |
     tee "$root/make-test.log"
-  skipped=$(grep -c 'Skipped\|\*\*\*Not Run' "$root/make-test.log" || true)
+  skipped=$(grep -cE '\*\*\*(Skipped|Not Run)' "$root/make-test.log" || true)
   echo "   tests skipped or not run: $skipped"
   took "make test"
 fi
