@@ -14,8 +14,8 @@ inline constexpr std::string_view kDataPrefix = "data:";
 
 struct DataRoot {
     std::filesystem::path dir;
-    std::string
-        origin;  // how it was chosen, for messages: "$TETRAST_DATA" or "the repository's data/"
+    // How it was chosen, for messages: "$TETRAST_DATA" or "the repository's data/".
+    std::string origin;
 };
 
 DataRoot dataRoot();
