@@ -34,6 +34,7 @@ command -v debootstrap >/dev/null || { echo "fresh-machine-test: needs debootstr
 
 root=${keep:-$(mktemp -d "${TMPDIR:-/var/tmp}/tetrast-fresh-XXXXXX")}
 mkdir -p "$root"
+chmod 755 "$root"  # mktemp's 0700 keeps apt's _apt user out of the chroot's cache
 mounts=()
 cleanup() {
   local i
