@@ -40,7 +40,19 @@ target_compile_definitions(tetrast_paths INTERFACE
   TETRAST_DATA_DEFAULT="${TETRAST_DATA_DEFAULT}" TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}")
 
 # Modules: dependencies run one way (design.md §2).
-tetrast_module(core      PUBLIC_DEPS glm::glm TBB::tbb OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json fmt::fmt)
+tetrast_module(core      EXCLUDE imageio PUBLIC_DEPS glm::glm TBB::tbb nlohmann_json::nlohmann_json fmt::fmt ${CMAKE_DL_LIBS})
+# Image codecs: OpenImageIO (and the ~250 shared libraries it pulls in) sit behind a small
+# shared module that core/image.cpp loads with dlopen on the first image read or write, so
+# commands that touch no image start without loading them (core/imageio/image_io_module.h).
+# It is built next to the tetrast binary, where image.cpp looks first; every program linking
+# core also gets that folder in its run path (the test binaries live one folder down).
+add_library(tetrast_imageio MODULE core/imageio/oiio_module.cpp)
+target_include_directories(tetrast_imageio PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(tetrast_imageio PRIVATE OpenImageIO::OpenImageIO tetrast_warnings)
+set_target_properties(tetrast_imageio PROPERTIES PREFIX "lib" OUTPUT_NAME tetrast_imageio
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+add_dependencies(tetrast_core tetrast_imageio)
+target_link_options(tetrast_core INTERFACE "LINKER:-rpath,${CMAKE_BINARY_DIR}")
 tetrast_module(raster    PUBLIC_DEPS tetrast::core)
 tetrast_module(pipeline  PUBLIC_DEPS tetrast::raster)
 tetrast_module(sort      PUBLIC_DEPS tetrast::core)

@@ -34,7 +34,6 @@ BluntFin& bluntFin() {
         b->mesh = scene::loadSceneMesh(b->sc);
         b->cam = scene::sceneCamera(b->sc, b->mesh);
         reference::RenderOptions ro;
-        ro.progress = false;
         b->renderer = std::make_unique<reference::Renderer>(b->mesh, b->sc.tf, b->sc.optics, ro);
         return b;
     }();
@@ -74,7 +73,6 @@ void BM_ReferenceSetupBluntFin(benchmark::State& state) {
     BluntFin& bf = bluntFin();
     for (auto _ : state) {
         reference::RenderOptions ro;
-        ro.progress = false;
         reference::Renderer r(bf.mesh, bf.sc.tf, bf.sc.optics, ro);
         benchmark::DoNotOptimize(&r);
     }

@@ -1,12 +1,16 @@
-# tetrast_module(NAME [DIR dir] [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# tetrast_module(NAME [DIR dir] [EXCLUDE subdir] [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # One static library per module folder; sources are globbed (sub-folders included, e.g.
-# raster/texture/) so each unit is just a file.
+# raster/texture/) so each unit is just a file. EXCLUDE names a sub-folder built otherwise
+# (e.g. core/imageio, a separately loaded shared module).
 function(tetrast_module name)
-  cmake_parse_arguments(M "" "DIR" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(M "" "DIR;EXCLUDE" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   if(NOT M_DIR)
     set(M_DIR ${name})
   endif()
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${M_DIR}/*.cpp)
+  if(M_EXCLUDE)
+    list(FILTER srcs EXCLUDE REGEX "^${CMAKE_SOURCE_DIR}/${M_DIR}/${M_EXCLUDE}/")
+  endif()
   if(NOT srcs)
     # A module with headers only so far.
     add_library(tetrast_${name} INTERFACE)

@@ -1,6 +1,9 @@
-// core::Image — float RGBA, linear, premultiplied alpha (design.md §3 image conventions).
-// PNG holds the framebuffer value itself (no gamma, no alpha un-premultiplication), so an
-// 8-bit framebuffer value k/255 round-trips bit-exactly; EXR keeps the binary32 floats.
+// core::Image — float RGBA, linear, premultiplied (associated) alpha.
+// Files follow their format's alpha convention (docs/output-formats.md): EXR stores the
+// premultiplied floats as they are; PNG stores straight (unassociated) alpha, so writing
+// un-premultiplies and reading premultiplies again. An image with light where alpha does not
+// cover it (emission: colour > alpha) has no straight-alpha form; its PNG is written opaque
+// RGB, the premultiplied colour composited over black.
 #pragma once
 
 #include <array>
@@ -45,17 +48,34 @@ class Image {
 // Float → 8-bit as GL final colour conversion: clamp to [0,1], k = floor(c·255 + 0.5).
 uint8_t floatToUnorm8(float c);
 
+// How an 8/16-bit file with alpha (PNG, TGA) stores an image.
+enum class AlphaStorage {
+    Standard,  // straight alpha when every pixel has colour <= alpha, else opaque RGB
+    Stored,    // the Image's values as they are, one to one (texture tables, not pictures)
+};
+
+// True when every pixel's colour channels lie within [0, alpha], so that un-premultiplying
+// gives straight colours in [0, 1] (NaN counts as not representable).
+bool straightAlphaRepresentable(const Image& img);
+
+// The straight-alpha pixel (c/a, a) of a premultiplied one; colour 0 where alpha is 0.
+Rgba unpremultiply(const Rgba& premultiplied);
+
 // Writes by extension: .png (8-bit, values quantised as floatToUnorm8, or 16-bit with
-// bits16), .exr (half or float per `exrHalf`), .tif/.pfm where OpenImageIO supports it.
+// png16), .exr (half or float per `exrHalf`), .tif/.pfm where OpenImageIO supports it.
+// Throws InputError naming the file when the file cannot be written completely.
 struct ImageWriteOptions {
     bool png16 = false;
     bool exrHalf = false;
+    AlphaStorage alpha = AlphaStorage::Standard;
 };
 void writeImage(const std::filesystem::path& path, const Image& img,
                 const ImageWriteOptions& opt = {});
 
 // Reads any format OpenImageIO knows; 1–4 channels expand to RGBA (L→LLL1, LA→LLLA,
-// RGB→RGB1). Throws InputError naming the file on failure.
-Image readImage(const std::filesystem::path& path);
+// RGB→RGB1). Standard: straight-alpha files (PNG) are premultiplied on the way in, as every
+// standard reader does; Stored: the file's values as they are (texture tables). Throws
+// InputError naming the file on failure.
+Image readImage(const std::filesystem::path& path, AlphaStorage alpha = AlphaStorage::Standard);
 
 }  // namespace tetrast

@@ -77,41 +77,4 @@ void parallelForDynamic(size_t n, const std::function<void(size_t)>& fn) {
         tbb::simple_partitioner());
 }
 
-struct Progress::Impl {
-    const char* label;
-    size_t total;
-    std::atomic<size_t> done{0};
-    bool tty;
-    std::mutex m;
-    std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
-    int lastPercent = -1;
-};
-
-Progress::Progress(const char* label, size_t total) : impl_(std::make_unique<Impl>()) {
-    impl_->label = label;
-    impl_->total = total;
-    impl_->tty = isatty(STDERR_FILENO) != 0;
-}
-
-Progress::~Progress() {
-    if (impl_->tty && impl_->lastPercent >= 0) std::fprintf(stderr, "\r%s: 100%%\n", impl_->label);
-}
-
-void Progress::add(size_t n) {
-    const size_t d = impl_->done += n;
-    if (!impl_->tty || impl_->total == 0) return;
-    const int pct =
-        static_cast<int>(100.0 * static_cast<double>(d) / static_cast<double>(impl_->total));
-    if (pct == impl_->lastPercent) return;
-    std::lock_guard lock(impl_->m);
-    auto now = std::chrono::steady_clock::now();
-    if (now - impl_->last < std::chrono::milliseconds(100) && pct < 100) return;
-    impl_->last = now;
-    impl_->lastPercent = pct;
-    const int bars = pct / 5;
-    std::fprintf(stderr, "\r%s: [%.*s%*s] %3d%%", impl_->label, bars, "####################",
-                 20 - bars, "", pct);
-    std::fflush(stderr);
-}
-
 }  // namespace tetrast

@@ -6,6 +6,8 @@
 #include <functional>
 #include <memory>
 
+#include "core/progress.h"  // Progress (was declared here)
+
 namespace tetrast {
 
 // Sets the number of worker threads for the whole process (0 = all cores). Keeps a
@@ -25,19 +27,5 @@ void parallelFor(size_t n, size_t grain, const std::function<void(size_t, size_t
 // order as they become free (list scheduling). Given heaviest first, the longest item is
 // started first instead of perhaps last. fn's outputs must be disjoint per item.
 void parallelForDynamic(size_t n, const std::function<void(size_t)>& fn);
-
-// Prints a progress bar to stderr when it is a terminal; silent otherwise.
-class Progress {
-  public:
-    Progress(const char* label, size_t total);
-    ~Progress();
-    void add(size_t n);  // thread safe
-    Progress(const Progress&) = delete;
-    Progress& operator=(const Progress&) = delete;
-
-  private:
-    struct Impl;
-    std::unique_ptr<Impl> impl_;
-};
 
 }  // namespace tetrast

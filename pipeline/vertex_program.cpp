@@ -943,7 +943,23 @@ void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKn
 
 template <class T>
 T toT(double d) {
-    return static_cast<T>(d);  // binary32: round to nearest (exact for binary32 data)
+    // binary32: round to nearest (exact for binary32 data); a NaN keeps its bits (a
+    // signalling NaN stays signalling, as a register load does not convert).
+    if constexpr (std::is_same_v<T, float>) {
+        return narrowF64(d);
+    } else {
+        return d;
+    }
+}
+
+// The register value as the binary64 the routine reports (NaN bits kept, see toT).
+template <class T>
+double fromT(T v) {
+    if constexpr (std::is_same_v<T, float>) {
+        return widenF32(v);
+    } else {
+        return v;
+    }
 }
 
 // Runs a whole batch with one ALU.
@@ -1004,8 +1020,7 @@ void runAll(const DecodedVertexProgram& prog, const std::array<VpVec4, kVpParams
                         std::fill_n(d + base, n, c == 3 ? 1.0 : 0.0);
                         continue;
                     }
-                    for (int l = 0; l < n; ++l)
-                        d[base + size_t(l)] = static_cast<double>(r.out[o][c][l]);
+                    for (int l = 0; l < n; ++l) d[base + size_t(l)] = fromT<T>(r.out[o][c][l]);
                 }
         }
     };
@@ -1030,7 +1045,7 @@ std::array<VpVec4, kVpParams> runState(const DecodedVertexProgram& prog,
     execute<T, A>(prog, p, k, r, 1);
     std::array<VpVec4, kVpParams> res{};
     for (size_t i = 0; i < size_t(kVpParams); ++i)
-        for (size_t c = 0; c < 4; ++c) res[i][c] = static_cast<double>(p.params[i][c]);
+        for (size_t c = 0; c < 4; ++c) res[i][c] = fromT<T>(p.params[i][c]);
     return res;
 }
 

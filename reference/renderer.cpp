@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <glm/geometric.hpp>
 
@@ -56,7 +57,7 @@ RenderOutput Renderer::render(const Camera& camera, const Rgba& bg) const {
         RenderStats s;
     };
     std::vector<TileStats> tileStats(tiles);
-    Progress progress(opt_.progress ? "reference" : "", opt_.progress ? tiles : 0);
+    std::atomic<size_t> tilesDone{0};
     const double inv = 1.0 / (n * n);
     parallelFor(tiles, 1, [&](size_t begin, size_t end) {
         std::vector<Segment> segs;
@@ -93,7 +94,7 @@ RenderOutput Renderer::render(const Camera& camera, const Rgba& bg) const {
                                      {static_cast<float>(nseg * inv), static_cast<float>(bound),
                                       static_cast<float>(nent * inv), 1.0f});
                 }
-            if (opt_.progress) progress.add(1);
+            if (opt_.onProgress) opt_.onProgress(++tilesDone, tiles);
         }
     });
     RenderStats& s = out.stats;

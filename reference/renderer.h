@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/optical_model.h"
+#include "core/progress.h"
 #include "core/tet_mesh.h"
 #include "core/transfer_function.h"
 #include "reference/integrator.h"
@@ -22,7 +23,8 @@ struct RenderOptions {
     int spp = 1;  // N: N×N stratified samples per pixel (sample centres (i + (a + ½)/N, ...))
     IntegratorOptions integrator;
     int tileSize = 16;
-    bool progress = true;  // progress bar on a terminal
+    // Called with the tiles done and the tile count as tiles finish (from worker threads).
+    ProgressCallback onProgress;
 };
 
 struct RenderStats {

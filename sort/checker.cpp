@@ -280,6 +280,7 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
     CheckResult total;
     total.raysCast = grid.rays();
     std::mutex m;
+    size_t raysDone = 0;  // under m
     parallelFor(grid.rays(), 64, [&](size_t begin, size_t end) {
         CheckResult part;
         RayScratch scratch;
@@ -301,6 +302,8 @@ CheckResult checkOrder(const TetMesh& mesh, const Camera& camera, std::span<cons
         }
         std::lock_guard lock(m);
         addCounts(total, part);
+        raysDone += end - begin;
+        if (opt.onProgress) opt.onProgress(raysDone, grid.rays());
     });
     total.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return total;

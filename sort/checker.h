@@ -13,6 +13,7 @@
 #include <span>
 
 #include "core/camera.h"
+#include "core/progress.h"
 #include "core/tet_mesh.h"
 
 namespace tetrast::sort {
@@ -26,6 +27,8 @@ struct CheckOptions {
     // (Sorter::cycleTetMask). Pairs of two tets outside it are counted separately: a graph
     // order without missing links inverts none of them (see CheckResult).
     std::span<const uint8_t> cycleTets{};
+    // Called with the rays checked so far and the ray count, as chunks finish (any thread).
+    ProgressCallback onProgress;
 };
 
 struct CheckResult {

@@ -732,6 +732,25 @@ TetMesh loadSceneMesh(const Scene& s, tetra::LoadReport* report, bool strict) {
     return buildMesh(m, ctx, report, strict);
 }
 
+TetMesh loadSceneFileMesh(const fs::path& file, tetra::LoadReport* report, bool strict) {
+    // Only the mesh object is read and validated: the rest of the scene (transfer function,
+    // camera, variant) is what a render needs, not what inspecting the mesh needs.
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw InputError(FileLoc(file.string()), "cannot open scene file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw InputError(FileLoc(file.string()), "read error");
+    const JsonDoc doc = parseJsonWithPositions(ss.str(), file.string());
+    std::map<std::string, int64_t> lines;
+    for (const auto& [ptr, p] : doc.pos) lines[ptr] = p.line;
+    const Ctx ctx(file.string(), &lines);
+    const Val rootVal(ctx, doc.value, "", "");
+    if (!doc.value.is_object()) rootVal.expected("a scene object at the top level");
+    const fs::path baseDir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+    const MeshSpec m = parseMeshSpec(rootVal.object().req("mesh"), baseDir);
+    return buildMesh(m, ctx, report, strict);
+}
+
 TetMesh loadMeshObject(const json& meshObject, const fs::path& baseDir, const std::string& name,
                        tetra::LoadReport* report, bool strict) {
     const Ctx ctx(name, nullptr);

@@ -60,6 +60,11 @@ Scene parseSceneDoc(const JsonDoc& doc, const std::filesystem::path& name);
 // `strict` (or the mesh object's "strict") makes every repair an error.
 TetMesh loadSceneMesh(const Scene& s, tetra::LoadReport* report = nullptr, bool strict = false);
 
+// Builds the mesh of the scene file `file` from its "mesh" object alone (no transfer
+// function or other render settings needed), e.g. for `tetrast mesh info SCENE`.
+TetMesh loadSceneFileMesh(const std::filesystem::path& file, tetra::LoadReport* report = nullptr,
+                          bool strict = false);
+
 // The camera to render with: applies `fit` framing against the mesh bounds.
 Camera sceneCamera(const Scene& s, const TetMesh& mesh);
 

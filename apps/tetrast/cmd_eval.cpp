@@ -23,6 +23,7 @@
 
 #include "apps/tetrast/commands.h"
 #include "apps/tetrast/eval_args.h"
+#include "apps/tetrast/eval_batch.h"
 #include "core/error.h"
 #include "pipeline/profile.h"
 #include "pipeline/vertex_program.h"
@@ -255,7 +256,10 @@ void addEvalCommands(CLI::App& app) {
     vp->add_option("--projection", o->projection, "projection matrix, 16 values row-major");
     vp->add_flag("--json", o->json, "print one JSON object");
     vp->add_flag("--disasm", o->disasm, "print the decoded program as text and exit");
-    vp->callback([o] { runEvalVp(*o); });
+    const auto batch = addBatchOptions(vp);
+    vp->callback([o, vp, batch] {
+        if (!runBatchIfRequested(vp, "vp", *batch)) runEvalVp(*o);
+    });
     addEvalTexShaderCommand(*eval);
     addEvalFpCommand(*eval);
     addEvalCombinersCommand(*eval);

@@ -18,6 +18,7 @@
 
 #include "apps/tetrast/commands.h"
 #include "apps/tetrast/eval_args.h"
+#include "apps/tetrast/eval_batch.h"
 #include "core/error.h"
 #include "pipeline/combiners.h"
 #include "pipeline/profile.h"
@@ -205,7 +206,10 @@ void addEvalCombinersCommand(CLI::App& eval) {
     c->add_option("--reg", o->regs,
                   "register input NAME=r,g,b,a (tex0..tex3, col0, col1, fog, const0, const1)");
     c->add_flag("--json", o->json, "print one JSON object");
-    c->callback([o] { runEvalCombiners(*o); });
+    const auto batch = addBatchOptions(c);
+    c->callback([o, c, batch] {
+        if (!runBatchIfRequested(c, "combiners", *batch)) runEvalCombiners(*o);
+    });
 }
 
 }  // namespace tetrast::cli

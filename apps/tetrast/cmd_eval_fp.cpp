@@ -21,6 +21,7 @@
 
 #include "apps/tetrast/commands.h"
 #include "apps/tetrast/eval_args.h"
+#include "apps/tetrast/eval_batch.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "pipeline/fragment_program.h"
@@ -83,7 +84,8 @@ std::string formatBits(double v, FpArith a) {
 
 std::shared_ptr<raster::Texture> loadTexture(const std::string& path,
                                              const raster::TextureKnobs& knobs, bool& isFloat) {
-    const Image img = readImage(path);
+    // A texture holds the file's values as they are (as glTexImage2D uploads them).
+    const Image img = readImage(path, AlphaStorage::Stored);
     const std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
     isFloat = ext == ".exr" || ext == ".pfm" || ext == ".hdr";
     auto tex = std::make_shared<raster::Texture>(
@@ -191,7 +193,10 @@ void addEvalFpCommand(CLI::App& eval) {
     fp->add_option("--texture", o->textures,
                    "UNIT=IMAGE: 2D texture on a unit (.exr RGBA32F NEAREST, else RGBA8 LINEAR)");
     fp->add_flag("--json", o->json, "print one JSON object");
-    fp->callback([o] { runEvalFp(*o); });
+    const auto batch = addBatchOptions(fp);
+    fp->callback([o, fp, batch] {
+        if (!runBatchIfRequested(fp, "fp", *batch)) runEvalFp(*o);
+    });
 }
 
 }  // namespace tetrast::cli

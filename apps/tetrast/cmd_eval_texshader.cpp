@@ -24,6 +24,7 @@
 
 #include "apps/tetrast/commands.h"
 #include "apps/tetrast/eval_args.h"
+#include "apps/tetrast/eval_batch.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "pipeline/profile.h"
@@ -120,7 +121,8 @@ BoundTexture loadTexture(const std::string& specIn, const pipeline::Profile& pro
             pipeline::makeMinimumTexture(*n, layout, profile.tex));
         return b;
     }
-    const Image img = readImage(spec);
+    // A texture holds the file's values as they are (as glTexImage2D uploads them).
+    const Image img = readImage(spec, AlphaStorage::Stored);
     b.tex = std::make_shared<raster::Texture>(raster::TexTarget::Tex2D, raster::TexFormat::RGBA8,
                                               img.width(), img.height());
     std::vector<float> v;
@@ -264,7 +266,10 @@ void addEvalTexShaderCommand(CLI::App& eval) {
                    "N=generated:dsdt-mag-vib:DS,DT,MAG,VIB; optional @nearest");
     ts->add_option("--coord", o->coords, "texture coordinates of unit N: N=s,t,r,q");
     ts->add_flag("--json", o->json, "print one JSON object");
-    ts->callback([o] { runEvalTexShader(*o); });
+    const auto batch = addBatchOptions(ts);
+    ts->callback([o, ts, batch] {
+        if (!runBatchIfRequested(ts, "texshader", *batch)) runEvalTexShader(*o);
+    });
 }
 
 }  // namespace tetrast::cli

@@ -72,8 +72,7 @@ TetMesh loadInput(const InputOptions& o, tetra::LoadReport& rep) {
         reject(o.splitOpt, "a scene (set \"split\" in its mesh object)");
         reject(o.scalarOpt, "a scene (set \"scalar\" in its mesh object)");
         reject(o.tetgenOpt, "a scene (set \"tetgen\" in its mesh object)");
-        const scene::Scene s = scene::loadScene(in);
-        return scene::loadSceneMesh(s, &rep, o.strict);
+        return scene::loadSceneFileMesh(in, &rep, o.strict);
     }
     if (tetra::isSurfaceFile(in)) {
         reject(o.splitOpt, "a surface (TetGen makes the tets)");
@@ -257,7 +256,9 @@ void runGenerate(const GenerateOptions& g) {
     }
 }
 
-void writeAny(const fs::path& out, const TetMesh& mesh) {
+// Writes the mesh, or its boundary surface for a surface format, and returns the summary
+// of what the file holds: "N triangles, V vertices" or "V vertices, T tets".
+std::string writeAny(const fs::path& out, const TetMesh& mesh) {
     if (tetra::isSurfaceFile(out)) {
         // The boundary surface of the mesh.
         const MeshTopology topo = buildTopology(mesh);
@@ -275,9 +276,13 @@ void writeAny(const fs::path& out, const TetMesh& mesh) {
             s.faces.push_back(face);
         }
         tetra::writeSurface(out, s);
-        return;
+        size_t triangles = 0;
+        for (const auto& f : s.faces) triangles += f.size() - 2;
+        return fmt::format("{} triangles, {} vertices (the boundary of {} tets)", triangles,
+                           s.points.size(), mesh.tetCount());
     }
     tetra::writeMesh(out, mesh);
+    return fmt::format("{} vertices, {} tets", mesh.vertexCount(), mesh.tetCount());
 }
 
 }  // namespace
@@ -315,9 +320,8 @@ void addMeshCommands(CLI::App& app) {
     conv->callback([convOpt, convOut] {
         tetra::LoadReport rep;
         const TetMesh m = loadInput(*convOpt, rep);
-        writeAny(*convOut, m);
-        std::printf("wrote %s: %zu vertices, %zu tets\n", convOut->c_str(), m.vertexCount(),
-                    m.tetCount());
+        const std::string what = writeAny(*convOut, m);
+        std::printf("wrote %s: %s\n", convOut->c_str(), what.c_str());
     });
 
     auto gen = std::make_shared<GenerateOptions>();

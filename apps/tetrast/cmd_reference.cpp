@@ -52,9 +52,11 @@ void runReference(const ReferenceOptions& o) {
                                            : reference::IntegrationMode::Quadrature;
     ro.integrator.epsilon = o.epsilon;
     ro.integrator.quadratureTolerance = o.tolerance;
-    ro.progress = !o.json;
+    auto bar = std::make_unique<Progress>("reference", 0, progressWanted(o.json));
+    if (bar->enabled()) ro.onProgress = bar->callback();
     const reference::Renderer r(mesh, sc.tf, sc.optics, ro);
     const reference::RenderOutput out = r.render(cam, sc.background);
+    bar.reset();  // the finished bar line comes before the summary
     writeImage(o.output, out.image, ImageWriteOptions{false, false});
     if (!o.segments.empty()) writeImage(o.segments, out.segments, ImageWriteOptions{false, false});
     const reference::RenderStats& s = out.stats;

@@ -13,6 +13,7 @@
 #include "apps/tetrast/commands.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/progress.h"
 #include "pipeline/profile.h"
 #include "tetra/render.h"
 #include "tetra/variant.h"
@@ -49,9 +50,13 @@ void runRender(const RenderArgs& a) {
     if (a.scene.empty()) throw UsageError("render: a SCENE file is required (or --list)");
     if (a.output.empty()) throw UsageError("render: -o OUT.png|OUT.exr is required");
     const scene::Scene sc = scene::loadScene(a.scene);
+    // The steps of a render: mesh, topology, frame, image file (no step splits further).
+    auto bar = std::make_unique<Progress>("render", 4, progressWanted(a.json));
     tetra::LoadReport report;
     const TetMesh mesh = scene::loadSceneMesh(sc, &report);
+    bar->add(1);
     const MeshTopology topo = buildTopology(mesh);
+    bar->add(1);
 
     tetra::RenderRequest rq;
     rq.mesh = &mesh;
@@ -75,7 +80,10 @@ void runRender(const RenderArgs& a) {
 
     tetra::RenderStats st;
     const Image img = tetra::render(rq, &st);
+    bar->add(1);
     writeImage(a.output, img);
+    bar->add(1);
+    bar.reset();  // the finished bar line comes before the summary
     if (a.json) {
         nlohmann::json j = st.toJson();
         j["output"] = a.output;

@@ -22,6 +22,7 @@
 #include "apps/tetrast/commands.h"
 #include "apps/tetrast/report.h"
 #include "core/error.h"
+#include "core/file_output.h"
 #include "core/image.h"
 #include "core/parallel.h"
 #include "reference/metrics.h"
@@ -84,7 +85,6 @@ Image referenceImage(const scene::Experiment& e, const scene::ExperimentScene& e
     ro.integrator.mode = e.reference.mode;
     ro.integrator.epsilon = e.reference.epsilon;
     ro.integrator.quadratureTolerance = e.reference.tolerance;
-    ro.progress = false;
     const reference::Renderer r(mesh, es.scene.tf, es.scene.optics, ro);
     reference::RenderOutput out = r.render(cam, es.scene.background);
     sr.referenceSeconds = out.stats.seconds;
@@ -269,7 +269,7 @@ void runReport(const ReportArgs& a) {
     for (const auto& s : e.scenes)
         units += (1 + s.variants.size()) * static_cast<size_t>(warmup + frames);
     {
-        Progress progress(a.bench ? "bench" : "report", units);
+        Progress progress(a.bench ? "bench" : "report", units, progressWanted(a.json));
         for (const auto& s : e.scenes) {
             r.scenes.push_back(runScene(e, s, a, outDir, cacheDir, warmup, frames, progress));
             if (!a.json) printScene(r.scenes.back(), a.bench);
@@ -277,7 +277,7 @@ void runReport(const ReportArgs& a) {
     }
     const nlohmann::json j = report::toJson(r);
     if (!a.bench) {
-        std::ofstream(outDir / "results.json") << j.dump(2) << "\n";
+        writeFileAtomically(outDir / "results.json", j.dump(2) + "\n");
         report::writeCsv(r, outDir / "results.csv");
         report::writeHtml(r, outDir / "index.html");
     }

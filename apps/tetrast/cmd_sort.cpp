@@ -20,7 +20,9 @@
 #include "apps/scene/scene.h"
 #include "apps/tetrast/commands.h"
 #include "core/error.h"
+#include "core/file_output.h"
 #include "core/parallel.h"
+#include "core/progress.h"
 #include "sort/checker.h"
 #include "sort/sorter.h"
 
@@ -106,10 +108,9 @@ struct SortRun {
 };
 
 void writeOrder(const std::string& file, const std::vector<uint32_t>& order) {
-    std::ofstream out(file);
-    if (!out) throw InputError(fmt::format("{}: cannot open for writing", file));
-    for (uint32_t t : order) out << t << '\n';
-    if (!out) throw InputError(fmt::format("{}: write failed", file));
+    std::string text;
+    for (uint32_t t : order) text.append(std::to_string(t)).push_back('\n');
+    writeFileAtomically(file, text);
 }
 
 const char* projectionName(const Camera& cam) {
@@ -253,6 +254,8 @@ void runSort(const SortCliOptions& o) {
         sort::CheckOptions co;
         co.rays = o.rays;
         co.cycleTets = sorter->cycleTetMask();
+        Progress bar("verify", 0, progressWanted(o.json));
+        if (bar.enabled()) co.onProgress = bar.callback();
         run.check = sort::checkOrder(mesh, cam, order, co);
     }
     if (!o.orderFile.empty()) writeOrder(o.orderFile, order);

@@ -47,7 +47,7 @@ double parseComponent(const std::string& text, const std::string& option) {
                 fmt::format("{}: '{}' is not a binary32 bit pattern (0x followed "
                             "by up to 8 hex digits)",
                             option, t));
-        return static_cast<double>(raster::f32FromBits(bits));
+        return raster::widenF32(raster::f32FromBits(bits));  // a NaN keeps its exact bits
     }
     double v = 0;
     auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
@@ -103,7 +103,7 @@ std::string readFile(const std::string& path, const char* what) {
 
 std::string hexBits(double v, bool f64) {
     return f64 ? fmt::format("0x{:016x}", raster::f64Bits(v))
-               : fmt::format("0x{:08x}", raster::f32Bits(static_cast<float>(v)));
+               : fmt::format("0x{:08x}", raster::f32Bits(raster::narrowF64(v)));
 }
 
 nlohmann::json jsonNumber(double v) {

@@ -7,15 +7,29 @@
 #include "apps/tetrast/commands.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/progress.h"
 
 int main(int argc, char** argv) {
     tetrast::tuneAllocator();
     CLI::App app{"tetrast: tetrahedral volume rendering on an emulated GeForce3-era pipeline"};
     app.require_subcommand(1);
+    // Global options (--threads, --progress) are accepted after the subcommand too: an option a
+    // subcommand does not know falls through to its parents (inherited by every subcommand).
+    app.fallthrough(true);
     int threads = 0;
     app.add_option("--threads", threads, "worker threads (default: all cores)")
         ->check(CLI::NonNegativeNumber);
-    app.parse_complete_callback([&] { tetrast::setThreadCount(threads); });
+    bool progress = false, noProgress = false;
+    app.add_flag("--progress", progress, "always show progress bars on stderr");
+    app.add_flag("--no-progress", noProgress,
+                 "never show progress bars (default: on a terminal, without --json)");
+    app.parse_complete_callback([&] {
+        tetrast::setThreadCount(threads);
+        if (progress && noProgress)
+            throw tetrast::UsageError("--progress and --no-progress exclude each other");
+        if (progress) tetrast::setProgressMode(tetrast::ProgressMode::Always);
+        if (noProgress) tetrast::setProgressMode(tetrast::ProgressMode::Never);
+    });
     tetrast::cli::addMeshCommands(app);
     tetrast::cli::addReferenceCommands(app);
     tetrast::cli::addSortCommands(app);

@@ -9,6 +9,7 @@
 
 #include "apps/tetrast/report.h"
 #include "core/error.h"
+#include "core/file_output.h"
 
 namespace tetrast::cli::report {
 
@@ -76,11 +77,7 @@ std::string variantText(const VariantResult& v) {
     return s;
 }
 
-void writeFile(const fs::path& file, const std::string& text) {
-    std::ofstream out(file, std::ios::binary);
-    out << text;
-    if (!out) throw Error(fmt::format("cannot write {}", file.string()));
-}
+void writeFile(const fs::path& file, const std::string& text) { writeFileAtomically(file, text); }
 
 std::string ms(double seconds) { return fmt::format("{:.2f}", 1e3 * seconds); }
 

@@ -69,7 +69,7 @@ TEST(EvalFpCli, TextureFromAnImageFile) {
     Image img(2, 2, {0.f, 0.f, 0.f, 1.f});
     img.set(1, 0, {1.f, 0.5f, 0.f, 1.f});
     const fs::path png = tmpDir() / "tex.png";
-    writeImage(png, img);
+    writeImage(png, img, ImageWriteOptions{false, false, AlphaStorage::Stored});
     const fs::path fp = tmpDir() / "tex.fp";
     writeText(fp, "!!ARBfp1.0\nTEX result.color, fragment.texcoord[0], texture[2], 2D;\nEND\n");
     // Texel (1, 0) (file row 0 at t = 0) sampled at its centre: exact under LINEAR.

@@ -24,7 +24,7 @@ TEST(EvalTexShaderCli, MinimumTextureAndDependentTableLookup) {
         for (int x = 0; x < 8; ++x)
             table.set(x, y, {float(30 * x) / 255.f, float(30 * y) / 255.f, 7.f / 255.f, 1.f});
     const fs::path png = tmpDir() / "table.png";
-    writeImage(png, table);
+    writeImage(png, table, ImageWriteOptions{false, false, AlphaStorage::Stored});
     const fs::path ts = script("fig8_2d.ts", R"(!!TS1.0
 texture_3d();                // minimum texture, q = w divides
 dot_product_2d_1of2(tex0);   // s_b = g_d*l + s_f
@@ -96,7 +96,7 @@ TEST(EvalTexShaderCli, Offset2DScaleWithAGeneratedDsdtMagTexel) {
         for (int x = 0; x < 8; ++x)
             table.set(x, y, {float(30 * x) / 255.f, float(30 * y) / 255.f, 7.f / 255.f, 1.f});
     const fs::path png = tmpDir() / "scale_table.png";
-    writeImage(png, table);
+    writeImage(png, table, ImageWriteOptions{false, false, AlphaStorage::Stored});
     const fs::path ts =
         script("scale.ts", "!!TS1.0\ntexture_2d();\noffset_2d_scale(tex0, 1, 0, 0, 1, 2, 0.5);\n");
     const std::string base = "eval texshader " + quote(ts.string()) + " --tex " +

@@ -27,7 +27,6 @@ TEST(KrausBluntFin, AllRemediesAreWithinOneStepOfTheReference) {
     const MeshTopology topo = buildTopology(mesh);
     const Camera cam = scene::sceneCamera(sc, mesh);
     reference::RenderOptions ro;
-    ro.progress = false;
     const Image ref =
         reference::Renderer(mesh, sc.tf, sc.optics, ro).render(cam, sc.background).image;
     for (const auto& [profile, fb] : {std::pair{"nv40", "rgba16f"}, {"exact", "rgba32f"}}) {

@@ -424,7 +424,6 @@ TEST(Robustness, VertexAlignedRaysMatchShiftedCamera) {
     const TransferFunction tf({{0.0, 0.2, 0.5, 1.0, 0.5}, {1.0, 1.0, 0.3, 0.1, 3.0}});
     RenderOptions ro;
     ro.integrator.epsilon = 0;
-    ro.progress = false;
     Renderer r(mesh, tf, {}, ro);
     // Orthographic, 9×9 pixel centres on x, y = k/8: every ray runs along a vertical edge
     // column through 9 vertices.
@@ -564,7 +563,6 @@ TEST(Render, SupersampleIsMeanOfStratifiedRaysAndBackgroundUnder) {
     const TransferFunction tf({{0.0, 0.9, 0.6, 0.3, 0.4}, {1.0, 0.1, 0.2, 0.8, 2.0}});
     RenderOptions ro;
     ro.spp = 3;
-    ro.progress = false;
     ro.integrator.epsilon = 0;
     Renderer r(mesh, tf, {}, ro);
     Camera cam;
@@ -599,7 +597,6 @@ TEST(Render, BitIdenticalForAnyThreadCount) {
         {{0.0, 0.2, 0.5, 1.0, 0.5}, {0.6, 1.0, 0.3, 0.1, 3.0}, {1.0, 0, 1, 0, 1}});
     RenderOptions ro;
     ro.spp = 2;
-    ro.progress = false;
     ro.tileSize = 8;
     Renderer r(mesh, tf, {}, ro);
     Camera cam;

@@ -292,7 +292,6 @@ Image renderKrausCase(const Case& c, Variant v, const char* profile, RenderStats
 
 Image referenceOf(const Case& c) {
     reference::RenderOptions opt;
-    opt.progress = false;
     reference::Renderer r(c.mesh, c.tf, OpticalParams{}, opt);
     return r.render(c.camera, {0, 0, 0, 0}).image;
 }
@@ -384,7 +383,6 @@ TEST(RenderKraus, AlphaDitheringKeepsFaintAttenuationOnAnEightBitBuffer) {
     optics.model = OpticalModel::Absorption;
     const Rgba white{1, 1, 1, 1};
     reference::RenderOptions opt;
-    opt.progress = false;
     reference::Renderer ref(c.mesh, c.tf, optics, opt);
     const Image refImg = ref.render(c.camera, white).image;
     auto err = [&](const char* dither) {

@@ -52,7 +52,6 @@ std::pair<int, int> coverageMismatch(const TetMesh& mesh, const Camera& cam, con
     rq.profile = pipeline::Profile::preset(profile);
     const Image img = render(rq);
     reference::RenderOptions ro;
-    ro.progress = false;
     const Image ref =
         reference::Renderer(mesh, tf, OpticalParams{}, ro).render(cam, {0, 0, 0, 0}).image;
     // Thin silhouette slivers give opacities below half an 8-bit step, which an RGBA8

@@ -73,7 +73,6 @@ Image renderCase(const Case& c, const std::string& method, std::vector<std::stri
 
 Image referenceOf(const Case& c) {
     reference::RenderOptions opt;
-    opt.progress = false;
     reference::Renderer r(c.mesh, c.tf, OpticalParams{}, opt);
     return r.render(c.camera, {0, 0, 0, 0}).image;
 }

@@ -67,7 +67,6 @@ inline Image renderVicpCase(const Case& c, const pipeline::Profile& prof,
 
 inline Image referenceOf(const Case& c) {
     reference::RenderOptions opt;
-    opt.progress = false;
     reference::Renderer r(c.mesh, c.tf, c.optics, opt);
     return r.render(c.camera, {0, 0, 0, 0}).image;
 }

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "core/file_output.h"
 #include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
@@ -31,13 +32,7 @@ std::string readFileBytes(const std::filesystem::path& file) {
 }
 
 void writeFileBytes(const std::filesystem::path& file, std::string_view bytes) {
-    std::FILE* f = std::fopen(file.c_str(), "wb");
-    if (!f)
-        throw InputError(FileLoc(file.string()),
-                         std::string("cannot write file: ") + std::strerror(errno));
-    const size_t n = std::fwrite(bytes.data(), 1, bytes.size(), f);
-    const bool bad = n != bytes.size() || std::fclose(f) != 0;
-    if (bad) throw InputError(FileLoc(file.string()), "write error (disk full?)");
+    writeFileAtomically(file, bytes);  // checked, and never a half-written file
 }
 
 bool iequals(std::string_view a, std::string_view b) {

@@ -580,8 +580,7 @@ SurfaceMesh readStl(const fs::path& file) {
 
 void writeSurface(const fs::path& file, const SurfaceMesh& s) {
     const std::string e = lower(file.extension().string());
-    std::ofstream out(file, std::ios::binary);
-    if (!out) throw InputError(FileLoc(file.string()), "cannot write file");
+    std::ostringstream out(std::ios::binary);  // written to the file whole, at the end
     if (e == ".off" || e == ".ply") {
         if (e == ".off") {
             out << "OFF\n" << s.points.size() << ' ' << s.faces.size() << " 0\n";
@@ -622,7 +621,7 @@ void writeSurface(const fs::path& file, const SurfaceMesh& s) {
             FileLoc(file.string()),
             fmt::format("unknown surface format '{}' (expected .off, .ply or .stl)", e));
     }
-    if (!out) throw InputError(FileLoc(file.string()), "write error");
+    detail::writeFileBytes(file, out.view());
 }
 
 }  // namespace tetrast::tetra
