@@ -40,20 +40,34 @@ int syncFile(int fd) {
     return (errno == EINVAL || errno == ENOTSUP || errno == EROFS) ? 0 : errno;
 }
 
-void writeInPlace(const std::filesystem::path& path, std::string_view bytes) {
-    const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
-    if (fd < 0) fail(path, "open", errno);
+// The steps after open: write everything, fsync, optionally chmod, close. Returns 0, or the
+// errno of the first step that failed with its name in `what`.
+int finishFile(int fd, std::string_view bytes, bool setCreateMode, const char*& what) {
     int err = writeAll(fd, bytes);
-    const char* what = "write";
+    what = "write";
     if (err == 0) {
         err = syncFile(fd);
         what = "fsync";
+    }
+    if (err == 0 && setCreateMode) {
+        // mkostemp creates 0600; give the file the mode a plain create would (0666 & ~umask).
+        const mode_t mask = ::umask(0);
+        ::umask(mask);
+        if (::fchmod(fd, 0666 & ~mask) != 0) err = errno;
+        what = "chmod";
     }
     if (::close(fd) != 0 && err == 0) {
         err = errno;
         what = "close";
     }
-    if (err != 0) fail(path, what, err);
+    return err;
+}
+
+void writeInPlace(const std::filesystem::path& path, std::string_view bytes) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (fd < 0) fail(path, "open", errno);
+    const char* what = "";
+    if (const int err = finishFile(fd, bytes, false, what); err != 0) fail(path, what, err);
 }
 
 void writeViaTemporary(const std::filesystem::path& path, std::string_view bytes) {
@@ -63,25 +77,8 @@ void writeViaTemporary(const std::filesystem::path& path, std::string_view bytes
     std::string tmp = (dir / name).string();
     const int fd = ::mkostemp(tmp.data(), O_CLOEXEC);
     if (fd < 0) fail(path, "creating a temporary file in its folder", errno);
-    int err = writeAll(fd, bytes);
-    const char* what = "write";
-    if (err == 0) {
-        err = syncFile(fd);
-        what = "fsync";
-    }
-    if (err == 0) {
-        // mkostemp creates 0600; give the file the mode a plain create would (0666 & ~umask).
-        const mode_t mask = ::umask(0);
-        ::umask(mask);
-        if (::fchmod(fd, 0666 & ~mask) != 0) {
-            err = errno;
-            what = "chmod";
-        }
-    }
-    if (::close(fd) != 0 && err == 0) {
-        err = errno;
-        what = "close";
-    }
+    const char* what = "";
+    int err = finishFile(fd, bytes, true, what);
     if (err == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) {
         err = errno;
         what = "rename";
