@@ -24,7 +24,7 @@ struct RenderOptions {
     IntegratorOptions integrator;
     int tileSize = 16;
     // Called with the tiles done and the tile count as tiles finish (from worker threads).
-    ProgressCallback onProgress;
+    ProgressCallback onProgress{};
 };
 
 struct RenderStats {

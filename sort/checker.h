@@ -28,7 +28,7 @@ struct CheckOptions {
     // order without missing links inverts none of them (see CheckResult).
     std::span<const uint8_t> cycleTets{};
     // Called with the rays checked so far and the ray count, as chunks finish (any thread).
-    ProgressCallback onProgress;
+    ProgressCallback onProgress{};
 };
 
 struct CheckResult {

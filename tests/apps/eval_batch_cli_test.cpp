@@ -147,5 +147,27 @@ TEST(EvalBatch, EveryEvalCommandHasABatchMode) {
     EXPECT_EQ(to[1]["stages"][0]["tex"][0].get<double>(), 0.75);
 }
 
+TEST(StartUp, CommandsWithoutImagesDoNotLoadTheImageCodecs) {
+    // The dynamic loader names every object it maps (LD_DEBUG=files): OpenImageIO must come in
+    // only with the image module, at the first image read or write.
+    const fs::path vp = file("start.vp", "!!VP1.0\nMOV o[HPOS], v[OPOS];\nEND\n");
+    // run() starts the binary once; the second, traced call is the one whose stderr is kept.
+    const std::string traced = "; LD_DEBUG=files " + quote(tetrastBin().string());
+    const CliRun r =
+        run("--help >/dev/null" + traced + " eval vp " + quote(vp.string()) + " --json");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.err.find("libtbb"), std::string::npos) << "LD_DEBUG gave no file list";
+    EXPECT_EQ(r.err.find("libOpenImageIO"), std::string::npos);
+    EXPECT_EQ(r.err.find("libtetrast_imageio"), std::string::npos);
+    const fs::path png = tmpDir() / "start.png";
+    const fs::path scene = file("start.json", R"({"mesh": {"generate": "grid", "n": 3,
+        "field": {"type": "sphere"}}, "transfer_function": {"preset": "hot"},
+        "image": {"width": 8, "height": 8}})");
+    const CliRun w = run("--help >/dev/null" + traced + " render " + quote(scene.string()) +
+                         " -o " + quote(png.string()));
+    ASSERT_EQ(w.rc, 0) << w.err.substr(0, 2000);
+    EXPECT_NE(w.err.find("libtetrast_imageio"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace tetrast::test

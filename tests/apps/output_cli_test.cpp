@@ -72,6 +72,10 @@ TEST(OutputCli, PngReadByOpenImageIoMatchesTheExrWithinOneStep) {
     EXPECT_GT(maxAlpha, 0.2);  // the volume covers part of the image
     // Straight colour and alpha each within half a step; their product within one step.
     EXPECT_LE(maxErr, 1.0 / 255.0 + 1e-6);
+    // `tetrast compare` reads the PNG the same standard way: it agrees with the EXR too.
+    const CliRun c = run("compare " + quote(png.string()) + " " + quote(exr.string()) + " --json");
+    ASSERT_EQ(c.rc, 0) << c.err;
+    EXPECT_LE(nlohmann::json::parse(c.out)["max_abs"].get<double>(), 1.0 / 255.0 + 1e-6);
 }
 
 TEST(OutputCli, EmissionOnlyPngIsOpaqueAndVisible) {
