@@ -15,6 +15,7 @@
 #include "core/parallel.h"
 #include "pipeline/fixed_function.h"
 #include "raster/fp32.h"
+#include "raster/fp32_nan.h"
 
 namespace tetrast::pipeline {
 

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "raster/fp32.h"
+#include "raster/fp32_nan.h"
 
 namespace tetrast::cli {
 
