@@ -16,7 +16,7 @@ namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& path, const char* what, int err) {
     throw InputError(FileLoc{path.string()},
-                     std::string("cannot write the file: ") + what + ": " + std::strerror(err));
+                     std::string("cannot write file: ") + what + ": " + std::strerror(err));
 }
 
 // Writes all bytes to fd; returns 0 or the errno of the failing call.
@@ -103,7 +103,7 @@ void writeFileAtomically(const std::filesystem::path& given, std::string_view by
     if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
         if (S_ISDIR(st.st_mode))
             throw InputError(FileLoc{path.string()},
-                             "cannot write the file: it is a directory (expected a file name)");
+                             "cannot write file: it is a directory (expected a file name)");
         writeInPlace(path, bytes);
         return;
     }
