@@ -1,4 +1,4 @@
-// The mesh readers on the real data sets of ../shared/data (README.md there): counts,
+// The mesh readers on the real data sets of data/ (data/README.md): counts,
 // ranges and topology the papers and the data notes quote. Skipped when the data is absent.
 #include <gtest/gtest.h>
 
