@@ -99,4 +99,21 @@ VicpKnobs VicpKnobs::from(const Variant& v) {
     return k;
 }
 
+SlicingKnobs SlicingKnobs::from(const Variant& v) {
+    SlicingKnobs k;
+    k.slices = v.getInt("slices");
+    k.sliceSpacing = v.getNumber("slice_spacing");
+    k.every = v.getInt("slices_every");
+    k.classify = v.get("classify") == "pre" ? SliceClassify::Pre : SliceClassify::Post;
+    k.opacityCorrection = v.get("opacity_correction") == "on";
+    const std::string& f = v.get("volume_format");
+    k.format = f == "a8"       ? slicing::VolumeFormat::A8
+               : f == "hilo16" ? slicing::VolumeFormat::Hilo16
+                               : slicing::VolumeFormat::L8;
+    k.tableFloat = v.get("tf_table") == "rgba32f";
+    k.tableSize = v.getInt("tf_size");
+    k.cull = v.get("cull") == "on";
+    return k;
+}
+
 }  // namespace tetrast::tetra

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "raster/framebuffer.h"
+#include "tetra/slicing/volume.h"
 #include "tetra/tables/preint.h"
 #include "tetra/variant.h"
 #include "tetra/vicp/vicp_data.h"
@@ -81,6 +82,22 @@ struct VicpKnobs {
     // The minimum texture's texel layout on a profile with this texture-shader version.
     pipeline::MinimumTextureLayout minimumLayout(int tsVersion) const;
     static VicpKnobs from(const Variant& v);
+};
+
+enum class SliceClassify { Post, Pre };
+
+// slicing/tex3d.
+struct SlicingKnobs {
+    int slices = 0;           // slices (0: from sliceSpacing)
+    double sliceSpacing = 0;  // slice_spacing, world units (0: the smallest sample spacing)
+    int every = 1;            // slices_every
+    SliceClassify classify = SliceClassify::Post;
+    bool opacityCorrection = true;                             // opacity_correction
+    slicing::VolumeFormat format = slicing::VolumeFormat::L8;  // volume_format
+    bool tableFloat = false;                                   // tf_table = rgba32f
+    int tableSize = 256;                                       // tf_size
+    bool cull = true;
+    static SlicingKnobs from(const Variant& v);
 };
 
 }  // namespace tetrast::tetra

@@ -35,6 +35,9 @@ nlohmann::json RenderStats::toJson() const {
             {"class2", class2},
             {"sort", sortMethod},
             {"cells_in_cycles", cellsInCycles},
+            {"slices", slices},
+            {"slice_polygons", slicePolygons},
+            {"slice_spacing", sliceSpacing},
             {"triangles", draw.triangles},
             {"fragments", draw.fragments},
             {"tiles_touched", draw.tilesTouched},
@@ -54,6 +57,8 @@ Image render(const RenderRequest& rq, RenderStats* statsOut, RenderContext* cont
         img = rq.variant.method() == "kraus" ? detail::renderKraus(frame) : detail::renderPt(frame);
     else if (algorithm == "vicp")
         img = detail::renderVicp(frame);
+    else if (algorithm == "slicing")
+        img = detail::renderSlicing(frame);
     else
         throw InputError(fmt::format("algorithm '{}' is not implemented yet", algorithm));
     if (statsOut) *statsOut = st;

@@ -19,6 +19,11 @@
 
 namespace tetrast::tetra {
 
+namespace slicing {
+struct Volume;
+struct Carrier;
+}  // namespace slicing
+
 struct RenderRequest {
     const TetMesh* mesh = nullptr;       // validated, positively oriented, scalar active
     const MeshTopology* topo = nullptr;  // buildTopology(*mesh)
@@ -28,6 +33,10 @@ struct RenderRequest {
     Rgba background{0, 0, 0, 0};
     Variant variant;
     pipeline::Profile profile = pipeline::Profile::gf3();
+    // algorithm=slicing: the volume D and its carrier (tetra/slicing/volume.h); both must
+    // outlive the render. Unused by the other algorithms.
+    const slicing::Volume* volume = nullptr;
+    const slicing::Carrier* carrier = nullptr;
 };
 
 struct RenderStats {
@@ -45,6 +54,8 @@ struct RenderStats {
     size_t class1 = 0, class2 = 0;
     std::string sortMethod;  // "none" when the model is order independent
     size_t cellsInCycles = 0;
+    size_t slices = 0, slicePolygons = 0;  // slicing: planes drawn, plane-tet polygons
+    double sliceSpacing = 0;               // slicing: δ between drawn planes (world units)
     pipeline::DrawStats draw;
     double totalSeconds() const {
         return prepareSeconds + sortSeconds + tablesSeconds + drawSeconds;

@@ -678,6 +678,7 @@ Scene parseDoc(const JsonDoc& doc, const fs::path& name) {
                 kv.expected("a string, number or boolean knob value");
         }
     }
+    parseVolumeKeys(root, s.volume);
     root.finish();
     return s;
 }

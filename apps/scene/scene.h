@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/scene/volume_scene.h"
 #include "core/camera.h"
 #include "core/error.h"
 #include "core/image.h"
@@ -40,6 +41,7 @@ struct Scene {
     nlohmann::json variant = nlohmann::json::object();
     std::string profile = "gf3";
     std::map<std::string, std::string> set;  // knob overrides
+    VolumeSpec volume;                       // volume, carrier, morph (algorithm=slicing)
     // Line of every value of the scene file, by JSON pointer ("/variant/lut", "/set/x"),
     // so later stages can locate their errors too (see sceneError).
     std::map<std::string, int64_t> lines;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,12 @@ void runRender(const RenderArgs& a) {
         throw scene::sceneError(sc, a.profile.empty() ? "/profile" : "/set", e.message());
     }
     for (const auto& s : a.sets) rq.profile.setKnobAssignment(s);
+    std::optional<scene::SceneVolume> volume;  // algorithm=slicing: the grid as a volume
+    if (rq.variant.algorithm() == "slicing") {
+        volume = scene::loadSceneVolume(sc, mesh);
+        rq.volume = &volume->volume;
+        rq.carrier = &volume->carrier;
+    }
 
     tetra::RenderStats st;
     const Image img = tetra::render(rq, &st);

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -158,6 +159,7 @@ SceneResult runScene(const scene::Experiment& e, const scene::ExperimentScene& e
     progress.add(static_cast<size_t>(warmup + frames));  // the reference's share
 
     std::vector<Image> images;
+    std::optional<scene::SceneVolume> volume;  // built on the first slicing variant
     for (size_t k : es.variants) {
         const scene::ExperimentVariant& ev = e.variants[k];
         VariantResult vr;
@@ -184,6 +186,11 @@ SceneResult runScene(const scene::Experiment& e, const scene::ExperimentScene& e
             rq.background = es.scene.background;
             rq.variant = std::move(rv.variant);
             rq.profile = std::move(rv.profile);
+            if (rq.variant.algorithm() == "slicing") {
+                if (!volume) volume = scene::loadSceneVolume(es.scene, mesh);
+                rq.volume = &volume->volume;
+                rq.carrier = &volume->carrier;
+            }
             img = runVariant(rq, warmup, frames, progress, vr);
             vr.ok = true;
         } catch (const UnsupportedError& err) {
