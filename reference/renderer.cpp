@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "reference/volume_integrator.h"
 
 namespace tetrast::reference {
 
@@ -38,6 +39,7 @@ RayResult Renderer::traceRay(const Ray& ray, const Camera& camera, std::vector<S
     rayRange(camera, ray, tMin, tMax);
     segs.clear();
     tracer_.trace(ray.origin, ray.dir, tMin, tMax, segs, stats);
+    if (opt_.volume) return opt_.volume->integrate(segs, ray.origin, ray.dir);
     const glm::dvec3 f = camera.viewDir();
     RayInfo info{ray.dir, glm::dot(ray.origin - camera.eye, f), glm::dot(ray.dir, f)};
     return integrator_.integrate(segs, info, tracer_);

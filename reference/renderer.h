@@ -18,11 +18,17 @@
 
 namespace tetrast::reference {
 
+class VolumeIntegrator;  // reference/volume_integrator.h
+
 struct RenderOptions {
     int spp = 1;  // N: N×N stratified samples per pixel (sample centres (i + (a + ½)/N, ...))
     IntegratorOptions integrator;
     int tileSize = 16;
     bool progress = true;  // progress bar on a terminal
+    // When set, every ray's segments are integrated by this trilinear-volume integrator
+    // (the traced mesh is its carrier) instead of the mesh's piecewise-linear field. It must
+    // outlive the renderer.
+    const VolumeIntegrator* volume = nullptr;
 };
 
 struct RenderStats {

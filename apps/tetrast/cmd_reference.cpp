@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "apps/scene/scene.h"
 #include "apps/tetrast/commands.h"
@@ -17,6 +18,9 @@
 #include "core/parallel.h"
 #include "reference/metrics.h"
 #include "reference/renderer.h"
+#include "reference/volume_integrator.h"
+#include "tetra/slicing/volume.h"
+#include "tetra/variant.h"
 
 namespace tetrast::cli {
 
@@ -35,6 +39,32 @@ struct ReferenceOptions {
     std::string segments;
     bool json = false;
     bool strict = false;
+    std::vector<std::string> variants;  // --variant k=v: algorithm=slicing integrates the volume
+};
+
+// The scene's variant with the --variant assignments: the algorithm tells the reference
+// which field to integrate (slicing: the trilinear volume on its carrier).
+bool wantsVolume(const scene::Scene& sc, const std::vector<std::string>& assignments) {
+    tetra::Variant v =
+        tetra::Variant::fromJson(sc.variant, [&](const std::string& key, const std::string& msg) {
+            return scene::sceneError(sc, "/variant/" + key, msg);
+        });
+    for (const auto& a : assignments) v.setAssignment(a);
+    return v.algorithm() == "slicing";
+}
+
+// The trilinear-volume reference: the carrier traced, its texture field integrated.
+struct VolumeReference {
+    scene::SceneVolume volume;
+    TetMesh carrier;
+    std::unique_ptr<reference::VolumeIntegrator> integrator;
+    VolumeReference(const scene::Scene& sc, const TetMesh& mesh, const reference::RenderOptions& ro)
+        : volume(scene::loadSceneVolume(sc, mesh)),
+          carrier(tetra::slicing::carrierMesh(volume.carrier)),
+          integrator(std::make_unique<reference::VolumeIntegrator>(
+              sc.tf, sc.optics,
+              reference::TrilinearVolume{volume.volume.dims, volume.volume.values}, carrier,
+              volume.carrier.index, ro.integrator)) {}
 };
 
 json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -53,7 +83,12 @@ void runReference(const ReferenceOptions& o) {
     ro.integrator.epsilon = o.epsilon;
     ro.integrator.quadratureTolerance = o.tolerance;
     ro.progress = !o.json;
-    const reference::Renderer r(mesh, sc.tf, sc.optics, ro);
+    std::unique_ptr<VolumeReference> vol;
+    if (wantsVolume(sc, o.variants)) {
+        vol = std::make_unique<VolumeReference>(sc, mesh, ro);
+        ro.volume = vol->integrator.get();
+    }
+    const reference::Renderer r(vol ? vol->carrier : mesh, sc.tf, sc.optics, ro);
     const reference::RenderOutput out = r.render(cam, sc.background);
     writeImage(o.output, out.image, ImageWriteOptions{false, false});
     if (!o.segments.empty()) writeImage(o.segments, out.segments, ImageWriteOptions{false, false});
@@ -72,7 +107,11 @@ void runReference(const ReferenceOptions& o) {
                   {"mode", o.mode},
                   {"epsilon", o.epsilon},
                   {"model", std::string(toString(sc.optics.model))},
-                  {"tets", mesh.tetCount()},
+                  {"field", vol ? "trilinear volume (exact optical depth, adaptive G7/K15 "
+                                  "emission; max_error_bound per pixel)"
+                                : "piecewise linear"},
+                  {"quadrature_tolerance", o.tolerance},
+                  {"tets", vol ? vol->carrier.tetCount() : mesh.tetCount()},
                   {"boundary_faces", r.tracer().boundaryFaceCount()},
                   {"threads", threadCount()},
                   {"rays", s.rays},
@@ -197,6 +236,9 @@ void addReferenceCommands(CLI::App& app) {
                     "also write a per-pixel image: R segments/ray, G error bound, B entries/ray");
     ref->add_flag("--json", ro->json, "print statistics as JSON (no progress bar)");
     ref->add_flag("--strict", ro->strict, "make every mesh repair an error");
+    ref->add_option("--variant", ro->variants,
+                    "variant knob k=v (repeatable): algorithm=slicing integrates the trilinear "
+                    "volume of a grid scene on its carrier");
     ref->callback([ro] { runReference(*ro); });
 
     auto co = std::make_shared<CompareOptions>();

@@ -198,4 +198,14 @@ Carrier makeCarrier(const Volume& vol, int block, int split, const Morph& morph)
     return c;
 }
 
+TetMesh carrierMesh(const Carrier& c) {
+    TetMesh m;
+    for (const SliceVertex& v : c.vertices) m.addVertex(v.X);
+    m.tets = c.tets;
+    for (size_t t = 0; t < m.tets.size(); ++t)
+        if (m.signedVolume(t) < 0.0) std::swap(m.tets[t][2], m.tets[t][3]);
+    m.fields.push_back({"carrier", std::vector<double>(m.vertexCount(), 0.0)});
+    return m;
+}
+
 }  // namespace tetrast::tetra::slicing

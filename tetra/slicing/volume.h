@@ -88,4 +88,8 @@ struct Carrier {
 // InputError when block < 1, split ∉ {5, 6}, or an affine morph folds the tets (det ≤ 0).
 Carrier makeCarrier(const Volume& vol, int block, int split, const Morph& morph);
 
+// The carrier as a TetMesh at the display positions (tets positively oriented, a zero field
+// "carrier" so mesh consumers that need a scalar accept it): what the reference traces.
+TetMesh carrierMesh(const Carrier& c);
+
 }  // namespace tetrast::tetra::slicing
