@@ -17,7 +17,8 @@ namespace tetrast::tetra::detail {
 Image renderPt(const Frame& f);     // tetra/pt/pt_render.cpp: pt/classic, pt/stein, pt/preint
 Image renderKraus(const Frame& f);  // tetra/pt/kraus_render.cpp: pt/kraus
 Image renderVicp(const Frame& f);   // tetra/vicp/vicp_render.cpp: vicp/gf3, vicp/fragment
-Image renderSlicing(const Frame& f);  // tetra/slicing/slicing_render.cpp: slicing/tex3d
+// tetra/slicing/slicing_render.cpp: slicing/tex3d
+Image renderSlicing(const Frame& f);
 
 // The program texts pt/kraus assembles for a variant (kraus.vp / kraus.fp cut by
 // selectProgramText), exposed for tests and `tetrast eval`.

@@ -57,6 +57,64 @@ void appendVicpKnobs(std::vector<VariantKnobInfo>& knobs) {
     knobs.push_back({"lut_length", {}, "16", "texels on the length axis (3D tables)", 2, 256});
 }
 
+// slicing/tex3d (tetra/slicing/slicing_render.cpp).
+MethodInfo slicingMethod() {
+    MethodInfo m{
+        "slicing",
+        "tex3d",
+        "Venkataraman & Poston 1997: the volume as one 3D texture, its tetrahedral carrier "
+        "(texture coordinates x, display positions X = F(x)) cut by view-aligned planes back "
+        "to front; each plane-tet polygon (triangle or quadrilateral) drawn with x "
+        "interpolated, D sampled trilinearly, the TF applied after (post) or before (pre) "
+        "the interpolation, over-blended",
+        {}};
+    m.knobs.push_back({"slices",
+                       {},
+                       "0",
+                       "number of slices over the carrier's depth range (0: from "
+                       "slice_spacing)",
+                       0,
+                       65536});
+    m.knobs.push_back({"slice_spacing",
+                       {},
+                       "0",
+                       "distance δ between slices in world units (0: the volume's smallest "
+                       "sample spacing); ignored when slices > 0",
+                       0,
+                       1e9});
+    m.knobs.push_back({"slices_every",
+                       {},
+                       "1",
+                       "draw every k-th slice only (their interactive preview)",
+                       1,
+                       1024});
+    m.knobs.push_back({"classify",
+                       {"post", "pre"},
+                       "post",
+                       "post: D sampled, then a dependent 1D TF lookup (fragment program, or "
+                       "texture shaders without one); pre: an RGBA8 3D texture of TF(D) "
+                       "sampled directly (the 1997 way)"});
+    m.knobs.push_back({"opacity_correction",
+                       {"on", "off"},
+                       "on",
+                       "on: alpha = 1 − exp(−τ·δ) for the drawn spacing δ; off: the alpha "
+                       "of one sample spacing whatever δ is (the paper's)"});
+    m.knobs.push_back({"volume_format",
+                       {"l8", "a8", "hilo16"},
+                       "l8",
+                       "the scalar texture (classify=post): LUMINANCE8, ALPHA8 or HILO16 "
+                       "(16-bit scalar in HI)"});
+    m.knobs.push_back({"tf_table",
+                       {"rgba8", "rgba32f"},
+                       "rgba8",
+                       "the TF lookup texture (classify=post); rgba32f needs a fragment "
+                       "program"});
+    m.knobs.push_back({"tf_size", {}, "256", "texels of the TF lookup texture", 2, 4096});
+    m.knobs.push_back(
+        {"cull", {"on", "off"}, "on", "skip carrier tets whose block the TF maps to nothing"});
+    return m;
+}
+
 std::vector<MethodInfo> buildRegistry() {
     std::vector<MethodInfo> r;
     {
@@ -167,62 +225,7 @@ std::vector<MethodInfo> buildRegistry() {
         appendVicpKnobs(m.knobs);
         r.push_back(m);
     }
-    {
-        MethodInfo m{
-            "slicing",
-            "tex3d",
-            "Venkataraman & Poston 1997: the volume as one 3D texture, its tetrahedral carrier "
-            "(texture coordinates x, display positions X = F(x)) cut by view-aligned planes back "
-            "to front; each plane-tet polygon (triangle or quadrilateral) drawn with x "
-            "interpolated, D sampled trilinearly, the TF applied after (post) or before (pre) "
-            "the interpolation, over-blended",
-            {}};
-        m.knobs.push_back({"slices",
-                           {},
-                           "0",
-                           "number of slices over the carrier's depth range (0: from "
-                           "slice_spacing)",
-                           0,
-                           65536});
-        m.knobs.push_back({"slice_spacing",
-                           {},
-                           "0",
-                           "distance δ between slices in world units (0: the volume's smallest "
-                           "sample spacing); ignored when slices > 0",
-                           0,
-                           1e9});
-        m.knobs.push_back({"slices_every",
-                           {},
-                           "1",
-                           "draw every k-th slice only (their interactive preview)",
-                           1,
-                           1024});
-        m.knobs.push_back({"classify",
-                           {"post", "pre"},
-                           "post",
-                           "post: D sampled, then a dependent 1D TF lookup (fragment program, or "
-                           "texture shaders without one); pre: an RGBA8 3D texture of TF(D) "
-                           "sampled directly (the 1997 way)"});
-        m.knobs.push_back({"opacity_correction",
-                           {"on", "off"},
-                           "on",
-                           "on: alpha = 1 − exp(−τ·δ) for the drawn spacing δ; off: the alpha "
-                           "of one sample spacing whatever δ is (the paper's)"});
-        m.knobs.push_back({"volume_format",
-                           {"l8", "a8", "hilo16"},
-                           "l8",
-                           "the scalar texture (classify=post): LUMINANCE8, ALPHA8 or HILO16 "
-                           "(16-bit scalar in HI)"});
-        m.knobs.push_back({"tf_table",
-                           {"rgba8", "rgba32f"},
-                           "rgba8",
-                           "the TF lookup texture (classify=post); rgba32f needs a fragment "
-                           "program"});
-        m.knobs.push_back({"tf_size", {}, "256", "texels of the TF lookup texture", 2, 4096});
-        m.knobs.push_back(
-            {"cull", {"on", "off"}, "on", "skip carrier tets whose block the TF maps to nothing"});
-        r.push_back(m);
-    }
+    r.push_back(slicingMethod());
     return r;
 }
 

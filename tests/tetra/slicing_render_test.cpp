@@ -146,8 +146,8 @@ TEST(SlicingRender, PolygonCountIsEveryTetMeetingEveryDrawnPlane) {
 TEST(SlicingRender, SlicesEveryDrawsEveryKthPlaneAndKeepsTheOpacity) {
     auto c = slabCase(9, 2, "exact");
     c->rq.profile.setKnob("fb.color", "rgba32f");
-    for (const char* k : {"slices=16", "slices_every=4", "volume_format=hilo16",
-                          "tf_table=rgba32f", "tf_size=4096"})
+    for (const char* k : {"slices=16", "slices_every=4", "volume_format=hilo16", "tf_table=rgba32f",
+                          "tf_size=4096"})
         c->rq.variant.setAssignment(k);
     RenderStats st;
     const SlabError e = slabError(c->rq, render(c->rq, &st));
