@@ -19,12 +19,18 @@
 
 namespace tetrast::reference {
 
+class VolumeIntegrator;  // reference/volume_integrator.h
+
 struct RenderOptions {
     int spp = 1;  // N: N×N stratified samples per pixel (sample centres (i + (a + ½)/N, ...))
     IntegratorOptions integrator;
     int tileSize = 16;
     // Called with the tiles done and the tile count as tiles finish (from worker threads).
     ProgressCallback onProgress{};
+    // When set, every ray's segments are integrated by this trilinear-volume integrator
+    // (the traced mesh is its carrier) instead of the mesh's piecewise-linear field. It must
+    // outlive the renderer.
+    const VolumeIntegrator* volume = nullptr;
 };
 
 struct RenderStats {
