@@ -41,6 +41,7 @@ struct MeshSpec {
     tetra::TorusParams torus;
     tetra::HollowSphereParams hollow;
     tetra::TwoGearsParams gears;  // gears.gear for the single gear
+    tetra::HoledGridParams holed;
     std::string tetgen = tetra::kDefaultTetgenSwitches;
     std::string tetgenPtr, tetgenKey, meshPtr, meshKey;
     std::optional<tetra::AnalyticField> field;
@@ -48,8 +49,8 @@ struct MeshSpec {
     tetra::LoadOptions opt;
 };
 
-const std::vector<std::string> kGenerateKinds = {"grid", "torus", "hollow_sphere", "gear",
-                                                 "two_gears"};
+const std::vector<std::string> kGenerateKinds = {"grid", "torus",     "hollow_sphere",
+                                                 "gear", "two_gears", "holed_grid"};
 
 tetra::AnalyticField parseField(const Val& v) {
     tetra::AnalyticField f;
@@ -213,6 +214,20 @@ void parseGridGenerator(Obj& o, MeshSpec& m) {
     }
 }
 
+// generate "holed_grid": the grid keys, "hole" (box or cylinder) and "hole_size".
+void parseHoledGridGenerator(Obj& o, MeshSpec& m) {
+    m.n = m.holed.n;
+    parseGridGenerator(o, m);
+    if (auto h = o.get("hole")) {
+        const std::string kind = h->str();
+        if (kind != "box" && kind != "cylinder")
+            h->fail(fmt::format("unknown hole '{}' (expected box or cylinder)", kind));
+        m.holed.hole = kind == "box" ? tetra::HoledGridParams::Hole::Box
+                                     : tetra::HoledGridParams::Hole::Cylinder;
+    }
+    if (auto x = o.get("hole_size")) m.holed.holeSize = x->numberIn(1e-6, 0.999);
+}
+
 // The generators tetrahedralized by TetGen: torus, hollow_sphere, gear, two_gears.
 void parseTetgenGenerator(const Val& v, Obj& o, MeshSpec& m) {
     if (m.kind == "torus") {
@@ -254,6 +269,9 @@ SourceKeys parseGenerateSource(const Val& v, Obj& o, MeshSpec& m) {
     if (m.kind == "grid") {
         keys.split = true;
         parseGridGenerator(o, m);
+    } else if (m.kind == "holed_grid") {
+        keys.split = true;
+        parseHoledGridGenerator(o, m);
     } else {
         keys.tetgen = true;
         parseTetgenGenerator(v, o, m);
@@ -293,9 +311,10 @@ void parseSharedMeshKeys(Obj& o, const SourceKeys& keys, MeshSpec& m) {
         if (auto s = o.get("scalar")) m.scalar = s->nonEmptyStr();
     if (auto s = o.get("strict")) m.opt.strict = s->boolean();
     if (auto t = o.get("merge_tolerance")) m.opt.mergeTolerance = t->numberIn(0.0, 1.0);
-    o.notApplicable({"split", "tetgen", "field", "scalar", "n", "bounds", "major_radius",
-                     "minor_radius", "segments", "outer_radius", "inner_radius", "subdivisions",
-                     "teeth", "root_radius", "thickness", "twist_deg", "layers", "gap"},
+    o.notApplicable({"split",        "tetgen",       "field",        "scalar",      "n",
+                     "bounds",       "major_radius", "minor_radius", "segments",    "outer_radius",
+                     "inner_radius", "subdivisions", "teeth",        "root_radius", "thickness",
+                     "twist_deg",    "layers",       "gap",          "hole",        "hole_size"},
                     keys.context);
 }
 
@@ -363,6 +382,19 @@ TetMesh buildMesh(const MeshSpec& m, const Ctx& ctx, tetra::LoadReport* report, 
     if (m.kind == "grid")
         return tetra::generateGrid(m.n, m.lo, m.hi, opt.split,
                                    m.field.value_or(tetra::AnalyticField{}), fieldName, &rep);
+    if (m.kind == "holed_grid") {
+        tetra::HoledGridParams hp = m.holed;
+        hp.n = m.n;
+        hp.lo = m.lo;
+        hp.hi = m.hi;
+        hp.split = opt.split;
+        try {
+            return tetra::generateHoledGrid(hp, m.field.value_or(tetra::AnalyticField{}), fieldName,
+                                            &rep);
+        } catch (const InputError& e) {
+            ctx.fail(m.meshPtr, m.meshKey, e.what());
+        }
+    }
     // Shape errors are located by the caller's key; the message names the generator.
     if (m.kind == "torus") return tet(tetra::makeTorusSurface(m.torus), "torus");
     if (m.kind == "hollow_sphere")

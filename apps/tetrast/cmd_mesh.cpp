@@ -324,9 +324,11 @@ void addMeshCommands(CLI::App& app) {
     CLI::App* g = mesh->add_subcommand(
         "generate",
         "generate a mesh (options as in the scene's mesh object, docs/scene-format.md)");
-    g->add_option("kind", gen->kind, "grid, torus, hollow_sphere, gear, two_gears or surface")
+    g->add_option("kind", gen->kind,
+                  "grid, holed_grid, torus, hollow_sphere, gear, two_gears or surface")
         ->required()
-        ->check(CLI::IsMember({"grid", "torus", "hollow_sphere", "gear", "two_gears", "surface"}));
+        ->check(CLI::IsMember(
+            {"grid", "holed_grid", "torus", "hollow_sphere", "gear", "two_gears", "surface"}));
     g->add_option("-o,--output", gen->out, "output mesh file (.vtk, .node, .ele)")->required();
     g->add_option("--n", gen->n, "grid points per axis: N or NI,NJ,NK");
     g->add_option("--bounds", gen->bounds, "grid bounds: xmin,ymin,zmin,xmax,ymax,zmax");

@@ -96,4 +96,25 @@ TetMesh generateGrid(const GridDims& n, const glm::dvec3& lo, const glm::dvec3& 
                      const AnalyticField& f, const std::string& fieldName = "scalar",
                      LoadReport* report = nullptr);
 
+// A box-shaped volume over [lo, hi] with a hole through it along z (the shape of an
+// O-grid around a post), as a structured grid split into tets (5 or 6 per hexahedron):
+//   Box       the regular grid of n points per axis without the cells whose centre lies
+//             within holeSize · h of the box's axis in x and in y (h: the smaller half-
+//             extent in x, y); the hole is a box through the grid, at least one cell ring
+//             stays around it. Unused vertices are dropped.
+//   Cylinder  an O-grid: n.ni points around (a multiple of 4, >= 8: n.ni / 4 segments per
+//             side of the box), n.nj points from the circle of radius holeSize · h to the
+//             box's side along straight radial lines, n.nk points along z. Every
+//             hexahedron has planar faces; the hole is a convex prism of n.ni sides.
+// The field `f` is stored as `fieldName`; the mesh goes through validateMesh.
+struct HoledGridParams {
+    enum class Hole { Box, Cylinder } hole = Hole::Cylinder;
+    GridDims n{16, 8, 8};
+    glm::dvec3 lo{-1.0}, hi{1.0};
+    double holeSize = 0.4;  // in (0, 1)
+    int split = 5;
+};
+TetMesh generateHoledGrid(const HoledGridParams& p, const AnalyticField& f,
+                          const std::string& fieldName = "scalar", LoadReport* report = nullptr);
+
 }  // namespace tetrast::tetra
