@@ -74,10 +74,12 @@ CellGraph buildTetGraph(const TetMesh& mesh, const MeshTopology& topo) {
                 const auto& lf = kTetFace[static_cast<size_t>(f)];
                 g.boundaryTet.push_back(t);
                 g.boundaryPlane.push_back(p);
-                g.boundaryCentroid.push_back((mesh.position(v[static_cast<size_t>(lf[0])]) +
-                                              mesh.position(v[static_cast<size_t>(lf[1])]) +
-                                              mesh.position(v[static_cast<size_t>(lf[2])])) /
-                                             3.0);
+                const std::array<glm::dvec3, 3> corners = {
+                    mesh.position(v[static_cast<size_t>(lf[0])]),
+                    mesh.position(v[static_cast<size_t>(lf[1])]),
+                    mesh.position(v[static_cast<size_t>(lf[2])])};
+                g.boundaryCentroid.push_back((corners[0] + corners[1] + corners[2]) / 3.0);
+                g.boundaryCorners.push_back(corners);
             } else if (t < n) {
                 const glm::dvec4 p = outwardFacePlane(mesh, t, f);
                 g.addFace(t, n, glm::dvec3(p), p.w);
@@ -228,81 +230,135 @@ inline Scan scanBehind(SlotView v, const uint8_t* state, TraversalScratch& s, ui
     return Scan::Finished;
 }
 
-// Fall-back for a strongly connected component (the top `size` cells of the SCC stack from
-// `first`): Kahn's algorithm inside it, taking the farthest ready cell first (max-heap on
-// the centroid key, ties by lower index); when every remaining cell still waits for a
-// predecessor, the farthest remaining cell is forced out, which breaks the cycle edges into
-// it. Only cycle edges are violated.
-void breakComponent(Traversal& w, size_t first, size_t size) {
+// Kahn's algorithm over `cells` (state 3) and the edges (local indices into `cells`, "from is
+// drawn before to"), taking the farthest ready cell first (max-heap on the centroid key, ties
+// by lower index); when every remaining cell still waits for a predecessor, the farthest
+// remaining cell is forced out, which breaks the cycle edges into it. Only cycle edges are
+// violated. Emits into w.out (state 2); returns the number of forced cells.
+size_t emitFarthestFirst(Traversal& w, const std::vector<uint32_t>& cells,
+                         std::vector<std::pair<uint32_t, uint32_t>>& edges) {
     const CellGraph& g = w.g;
-    TraversalScratch& s = w.s;
     uint8_t* state = w.state;
-    const uint32_t* fa = g.faceA.data();
-    const uint32_t* fb = g.faceB.data();
-    const uint32_t* start = g.cellFaceStart.data();
-    const uint32_t* faces = g.cellFaces.data();
-    s.comp.assign(s.sccStack.begin() + static_cast<std::ptrdiff_t>(first), s.sccStack.end());
-    for (uint32_t c : s.comp) state[c] = 3;  // in this component, not yet emitted
-    s.cyclic.insert(s.cyclic.end(), s.comp.begin(), s.comp.end());
-    if (std::all_of(s.comp.begin(), s.comp.end(), [&](uint32_t c) { return c < g.tetCount; }))
-        ++w.cycles.tetOnly;
-    using Entry = std::pair<double, uint32_t>;
-    auto later = [](const Entry& a, const Entry& b) {  // heap order: farthest, lower index
-        return a.first < b.first || (a.first == b.first && a.second > b.second);
+    const size_t size = cells.size();
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    std::vector<uint32_t> start(size + 1, 0), in(size, 0);
+    for (const auto& e : edges) ++start[e.first + 1], ++in[e.second];
+    for (size_t i = 0; i < size; ++i) start[i + 1] += start[i];
+    using Entry = std::pair<double, uint32_t>;          // (key, local index)
+    auto later = [&](const Entry& a, const Entry& b) {  // heap order: farthest, lower index
+        return a.first < b.first || (a.first == b.first && cells[a.second] > cells[b.second]);
     };
     std::vector<Entry> ready, all;
     ready.reserve(size);
     all.reserve(size);
-    for (uint32_t c : s.comp) {
-        uint32_t in = 0;
-        for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
-            const uint32_t f = faces[k];
-            const int8_t sg = w.sign[f];
-            const uint32_t pred = sg > 0 && fb[f] == c   ? fa[f]
-                                  : sg < 0 && fa[f] == c ? fb[f]
-                                                         : kNoTet;
-            if (pred != kNoTet && state[pred] == 3) ++in;
-        }
-        s.indegree[c] = in;
-        const Entry e{depthKey(w.camera, g.centroid[c]), c};
+    for (uint32_t i = 0; i < size; ++i) {
+        const Entry e{depthKey(w.camera, g.centroid[cells[i]]), i};
         all.push_back(e);
-        if (in == 0) ready.push_back(e);
+        if (in[i] == 0) ready.push_back(e);
     }
     std::make_heap(ready.begin(), ready.end(), later);
     std::make_heap(all.begin(), all.end(), later);
-    ++w.cycles.components;
-    w.cycles.cells += size;
+    size_t forced = 0;
     for (size_t emitted = 0; emitted < size; ++emitted) {
-        uint32_t c = kNoTet;
-        while (!ready.empty() && c == kNoTet) {
+        uint32_t i = kNoTet;
+        while (!ready.empty() && i == kNoTet) {
             std::pop_heap(ready.begin(), ready.end(), later);
-            if (state[ready.back().second] == 3) c = ready.back().second;
+            if (state[cells[ready.back().second]] == 3) i = ready.back().second;
             ready.pop_back();
         }
-        if (c == kNoTet) {
+        if (i == kNoTet) {
             // Stalled inside the cycle: force out the farthest remaining cell.
-            while (state[all.front().second] != 3) {
+            while (state[cells[all.front().second]] != 3) {
                 std::pop_heap(all.begin(), all.end(), later);
                 all.pop_back();
             }
-            c = all.front().second;
-            ++w.cycles.forced;
+            i = all.front().second;
+            ++forced;
         }
-        state[c] = 2;
-        w.out.push_back(c);
-        if (c < g.tetCount) ++w.cycles.tets;
-        for (uint32_t k = start[c]; k < start[c + 1]; ++k) {
-            const uint32_t f = faces[k];
-            const int8_t sg = w.sign[f];
-            const uint32_t next = sg > 0 && fa[f] == c   ? fb[f]
-                                  : sg < 0 && fb[f] == c ? fa[f]
-                                                         : kNoTet;
-            if (next != kNoTet && state[next] == 3 && --s.indegree[next] == 0) {
-                ready.push_back({depthKey(w.camera, g.centroid[next]), next});
+        state[cells[i]] = 2;
+        w.out.push_back(cells[i]);
+        for (uint32_t k = start[i]; k < start[i + 1]; ++k) {
+            const uint32_t j = edges[k].second;
+            if (state[cells[j]] == 3 && --in[j] == 0) {
+                ready.push_back({depthKey(w.camera, g.centroid[cells[j]]), j});
                 std::push_heap(ready.begin(), ready.end(), later);
             }
         }
     }
+    return forced;
+}
+
+// The graph edges among `cells` (state 3) as local index pairs; `local` maps a cell to its
+// index in `cells`.
+void componentEdges(const Traversal& w, const std::vector<uint32_t>& cells,
+                    const std::vector<uint32_t>& local,
+                    std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+    const CellGraph& g = w.g;
+    const uint32_t* fa = g.faceA.data();
+    const uint32_t* fb = g.faceB.data();
+    for (uint32_t i = 0; i < cells.size(); ++i) {
+        const uint32_t c = cells[i];
+        for (uint32_t k = g.cellFaceStart[c]; k < g.cellFaceStart[c + 1]; ++k) {
+            const uint32_t f = g.cellFaces[k];
+            const int8_t sg = w.sign[f];
+            const uint32_t next = sg > 0 && fa[f] == c   ? fb[f]
+                                  : sg < 0 && fb[f] == c ? fa[f]
+                                                         : kNoTet;
+            if (next != kNoTet && w.state[next] == 3) edges.push_back({i, local[next]});
+        }
+    }
+}
+
+// Fall-back for a strongly connected component (the top `size` cells of the SCC stack from
+// `first`). Auxiliary cells are never drawn, and a cycle through them need not be one of the
+// tets: the relations through an auxiliary cell compose rays that do not exist (a large
+// convex cell is behind one tet on one ray and in front of another on a different one). So
+// when the component has auxiliary cells, they are emitted first and dropped, and its tets
+// are ordered by their shared faces plus the exterior relations between their boundary
+// faces (exteriorRelations: realised by rays), which together order every consecutive pair
+// of the component's tets along any ray. What remains cyclic (or a component of tets only)
+// is broken by emitFarthestFirst; only then are the cells reported as cyclic (s.cyclic).
+void breakComponent(Traversal& w, size_t first, size_t size) {
+    const CellGraph& g = w.g;
+    TraversalScratch& s = w.s;
+    s.comp.assign(s.sccStack.begin() + static_cast<std::ptrdiff_t>(first), s.sccStack.end());
+    for (uint32_t c : s.comp) w.state[c] = 3;  // in this component, not yet emitted
+    ++w.cycles.components;
+    w.cycles.cells += size;
+    std::vector<uint32_t> cells;
+    for (uint32_t c : s.comp)
+        if (c < g.tetCount) cells.push_back(c);
+    w.cycles.tets += cells.size();
+    const bool aux = cells.size() < size;
+    if (aux) {
+        for (uint32_t c : s.comp)
+            if (c >= g.tetCount) {
+                w.state[c] = 2;
+                w.out.push_back(c);
+            }
+    } else {
+        ++w.cycles.tetOnly;
+    }
+    s.local.resize(g.cellCount);
+    for (uint32_t i = 0; i < cells.size(); ++i) s.local[cells[i]] = i;
+    std::vector<std::pair<uint32_t, uint32_t>> edges;
+    componentEdges(w, cells, s.local, edges);
+    if (aux && !cells.empty() && !g.boundaryCorners.empty()) {
+        std::vector<uint32_t> faces;
+        for (uint32_t b = 0; b < g.boundaryTet.size(); ++b)
+            if (w.state[g.boundaryTet[b]] == 3) faces.push_back(b);
+        std::vector<std::pair<uint32_t, uint32_t>> rel;
+        exteriorRelations(g, w.camera, faces, rel);
+        for (const auto& [ta, tb] : rel) edges.push_back({s.local[ta], s.local[tb]});
+    }
+    const size_t forced = emitFarthestFirst(w, cells, edges);
+    w.cycles.forced += forced;
+    if (aux && forced == 0) {
+        ++w.cycles.resolved;
+        return;
+    }
+    s.cyclic.insert(s.cyclic.end(), cells.begin(), cells.end());
 }
 
 // Emits the component whose root (low == index) has just finished: a single cell directly,

@@ -181,6 +181,7 @@ class GraphSorter final : public Sorter {
         stats_.tetsInCycles = cycles.tets;
         stats_.tetOnlyCycles = cycles.tetOnly;
         stats_.forcedCells = cycles.forced;
+        stats_.resolvedCycles = cycles.resolved;
         stats_.sortSeconds = secondsSince(t0);
     }
 

@@ -20,13 +20,21 @@
 //              the extended graph. SortOptions::exteriorCuts: the seed's exterior-only
 //              cutting instead of the BSP of the whole container.
 // Cycles (any graph method): cells left when the traversal stalls are split into strongly
-// connected components (iterative Tarjan); the components are laid out in topological
-// order, and inside each component with more than one cell the documented fall-back (used
-// instead of the seed's MPVO-C) runs Kahn's algorithm taking the farthest ready cell first
-// and, when every remaining cell waits on a predecessor, forces out the farthest remaining
-// cell (breaking the cycle edges into it). Stats count components, cells and forced cells;
-// cycleTetMask() marks the tets placed by the fall-back, so the checker can tell the
-// inversions it causes from those of the order itself (CheckOptions::cycleTets).
+// connected components (iterative Tarjan), laid out in topological order. A component with
+// auxiliary cells (convexify) is usually no cycle of the tets: the relations through a large
+// convex auxiliary cell join rays that do not exist (it lies behind one tet on one ray and in
+// front of another on a different ray), and on SPX every view has such components. There the
+// auxiliary cells are dropped and the component's tets are ordered by their shared faces
+// plus the exterior relations of their boundary faces (exteriorRelations in
+// sort/cell_graph.h: pairs realised by rays, found by overlap of the faces' projections;
+// quadratic in the component's boundary faces at worst, a sweep over x in practice). What is
+// still cyclic, and every component of tets only, goes to the documented fall-back (used
+// instead of the seed's MPVO-C): Kahn's algorithm taking the farthest ready cell first and,
+// when every remaining cell waits on a predecessor, forcing out the farthest remaining cell
+// (breaking the cycle edges into it). Stats count components, cells, the components ordered
+// exactly and the forced cells; cycleTetMask() marks the tets of the components the fall-back
+// had to break, so the checker can tell the inversions it causes from those of the order
+// itself (CheckOptions::cycleTets).
 #pragma once
 
 #include <cstdint>
@@ -99,6 +107,8 @@ struct SortStats {
     size_t tetsInCycles = 0;         // last frame: tets among them
     size_t tetOnlyCycles = 0;        // last frame: components without auxiliary cells
     size_t forcedCells = 0;          // last frame: cells emitted with an unmet cycle edge
+    size_t resolvedCycles = 0;       // last frame: components with auxiliary cells whose tets
+                                     // the exterior relations ordered without forcing
     double preprocessSeconds = 0;    // view-independent preprocessing, once per Sorter
     double sortSeconds = 0;          // last frame
 };
@@ -112,9 +122,10 @@ class Sorter {
     // thread count. The camera must be valid (Camera::validate).
     virtual void sort(const Camera& camera, std::vector<uint32_t>& order) = 0;
     const SortStats& stats() const { return stats_; }
-    // Last frame: per tet 1 when it lies in a strongly connected component with more than
-    // one cell (its place came from the cycle fall-back), else 0; empty when the frame had
-    // no cycles (and always for centroid). Feeds CheckOptions::cycleTets.
+    // Last frame: per tet 1 when it lies in a strongly connected component the cycle
+    // fall-back had to break (a cycle of tets remained; its place came from the fall-back),
+    // else 0; empty when the frame had none (and always for centroid). Feeds
+    // CheckOptions::cycleTets.
     const std::vector<uint8_t>& cycleTetMask() const { return cycleMask_; }
 
   protected:

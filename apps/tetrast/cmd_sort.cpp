@@ -147,6 +147,7 @@ void printSortJson(const SortCliOptions& o, const SortRun& run) {
               {"tets_in_cycles", st.tetsInCycles},
               {"tet_only_cycles", st.tetOnlyCycles},
               {"forced_cells", st.forcedCells},
+              {"resolved_cycles", st.resolvedCycles},
               {"preprocess_seconds", st.preprocessSeconds},
               {"sort_seconds", run.mean},
               {"sort_seconds_best", run.best},
@@ -207,9 +208,10 @@ void printSortSummary(const SortCliOptions& o, const SortRun& run) {
     if (st.cycles > 0)
         std::printf(
             "  cycles: %zu strongly connected components with %zu cells (%zu tets; %zu "
-            "components of tets only); fall-back forced %zu cells (Kahn inside each "
-            "component, farthest first)\n",
-            st.cycles, st.cellsInCycles, st.tetsInCycles, st.tetOnlyCycles, st.forcedCells);
+            "components of tets only); %zu ordered exactly by exterior relations; fall-back "
+            "forced %zu cells (Kahn inside each component, farthest first)\n",
+            st.cycles, st.cellsInCycles, st.tetsInCycles, st.tetOnlyCycles, st.resolvedCycles,
+            st.forcedCells);
     else
         std::printf("  cycles: none\n");
     if (o.verify)

@@ -325,19 +325,19 @@ TEST(Convexify, SpxRealData) {
         static_cast<unsigned long long>(z.inverted), static_cast<unsigned long long>(m.inverted),
         static_cast<unsigned long long>(c.inverted), c.cycles);
     EXPECT_GT(m.inverted, 0u);
-    // Every inverted pair of the convexified order involves a tet of a cycle: the order
-    // itself is right, the fall-back is what costs (plain MPVO has no cycles here, so all
-    // of its inversions are outside them).
-    EXPECT_EQ(c.invertedOutsideCycles, 0u);
+    EXPECT_GT(z.inverted, 0u);
+    // The convexified graph has cycles on every view, all through auxiliary cells; the
+    // exterior relations order their tets, so the order is exact (as MPVONC's is here).
+    EXPECT_GT(c.cycles, 0u);
+    EXPECT_EQ(c.inverted, 0u);
+    EXPECT_EQ(c.rays, 0u);
     EXPECT_EQ(m.invertedOutsideCycles, m.inverted);
-    EXPECT_LT(c.inverted * 10, m.inverted);
-    EXPECT_LT(c.inverted * 10, z.inverted);
 }
 
 // SPX with the seed's exterior-only cutting: the atoms still fill the exterior exactly,
 // every candidate plane that was applied split its sub-volume, the cells are convex up to
 // slivers below the snap distance (~2e-7 of the diagonal measured; 1e-6 asserted), and the
-// graph order inverts no pair of tets outside the cycles.
+// order inverts no pair of tets.
 TEST(Convexify, SpxExteriorCutting) {
     TETRAST_REQUIRE_DATA(file, "spx/spx.vtk");
     const TetMesh mesh = tetra::readMesh(file);
@@ -372,13 +372,13 @@ TEST(Convexify, SpxExteriorCutting) {
     co.cycleTets = conv->cycleTetMask();
     const CheckResult c = checkOrder(mesh, cam, order, co);
     EXPECT_GT(c.raysChecked, 1000u);
-    EXPECT_EQ(c.raysWithViolationsOutsideCycles, 0u);
-    EXPECT_EQ(c.invertedPairsOutsideCycles, 0u);
+    EXPECT_EQ(c.raysWithViolations, 0u);
+    EXPECT_EQ(c.invertedPairs, 0u);
 }
 
 // Two interleaved gears with slanted teeth, seen along their axes: the auxiliary cells
-// between the teeth close visibility cycles (seed §4); they are found, counted and broken
-// by the fall-back, and the checker reports what the fall-back costs.
+// between the teeth close visibility cycles (seed §4); they are found and counted, and the
+// exterior relations order their tets exactly.
 TEST(Convexify, TwoGearsAlongTheAxisHaveCycles) {
     tetra::TwoGearsParams p;
     const TetMesh mesh = tetra::tetrahedralize(tetra::makeTwoGearsSurface(p), "p", "two_gears");
@@ -397,20 +397,25 @@ TEST(Convexify, TwoGearsAlongTheAxisHaveCycles) {
     const SortStats& st = conv->stats();
     EXPECT_GE(st.cycles, 1u);
     EXPECT_GT(st.cellsInCycles, 100u);
-    EXPECT_GT(st.forcedCells, 0u);
-    EXPECT_LE(st.forcedCells, st.cellsInCycles);
+    // Every cycle runs through auxiliary cells, none through tets alone: the exterior
+    // relations order the tets of each without forcing any, and the order is exact.
+    EXPECT_EQ(st.tetOnlyCycles, 0u);
+    EXPECT_EQ(st.resolvedCycles, st.cycles);
+    EXPECT_EQ(st.forcedCells, 0u);
     CheckOptions co;
     co.cycleTets = conv->cycleTetMask();
-    ASSERT_EQ(co.cycleTets.size(), mesh.tetCount());
+    EXPECT_TRUE(co.cycleTets.empty());
     const CheckResult r = checkOrder(mesh, cam, order, co);
-    // What the checker finds wrong is all inside the cycles (the fall-back's share).
+    EXPECT_EQ(r.raysWithViolations, 0u);
+    EXPECT_EQ(r.invertedPairs, 0u);
     EXPECT_EQ(r.raysWithViolationsOutsideCycles, 0u);
     EXPECT_EQ(r.invertedPairsOutsideCycles, 0u);
     std::printf(
         "two_gears along the axis: %zu tets, %zu aux cells, %zu cycles with %zu cells "
-        "(%zu forced), %zu/%zu rays with violations, %llu inverted pairs\n",
+        "(%zu forced, %zu resolved), %zu/%zu rays with violations, %llu inverted pairs\n",
         mesh.tetCount(), st.auxCells, st.cycles, st.cellsInCycles, st.forcedCells,
-        r.raysWithViolations, r.raysChecked, static_cast<unsigned long long>(r.invertedPairs));
+        st.resolvedCycles, r.raysWithViolations, r.raysChecked,
+        static_cast<unsigned long long>(r.invertedPairs));
     EXPECT_GT(r.raysChecked, 1000u);
 }
 
