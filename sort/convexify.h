@@ -12,7 +12,8 @@
 // sub-volume only), neighbouring exterior leaves whose union is convex are merged again
 // afterwards (exact test: each cell's vertices inside the other's face planes). The cells
 // join the cell graph (faces to the tets' boundary faces they touch and to each other), are
-// never drawn, and plain MPVO orders the extended graph.
+// never drawn, and plain MPVO orders the extended graph; its cycles through auxiliary cells
+// are ordered by the tets' exterior relations (sort/sorter.h, "Cycles").
 //
 // With SortOptions::exteriorCuts the BSP leaves outside the mesh are only atoms of the
 // exterior, and the seed's own loop (§6.1) runs on them (sort/convexify_exterior.cpp): one
