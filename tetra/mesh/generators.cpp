@@ -560,11 +560,11 @@ TetMesh tetrahedralize(const SurfaceMesh& s, const std::string& switches, const 
     return mesh;
 }
 
-TetMesh generateGrid(const GridDims& n, const glm::dvec3& lo, const glm::dvec3& hi, int split,
-                     const AnalyticField& f, const std::string& fieldName, LoadReport* report) {
-    if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
-        throw InputError("grid: bounds need min < max on every axis");
-    TetMesh mesh = makeGrid(n, lo, hi, split);
+namespace {
+
+// A generated structured mesh with the field `f` stored as `fieldName`, validated.
+TetMesh withFieldValidated(TetMesh mesh, int split, const AnalyticField& f,
+                           const std::string& fieldName, LoadReport* report, const char* name) {
     applyField(mesh, f, fieldName);
     LoadReport local;
     LoadReport& rep = report ? *report : local;
@@ -572,8 +572,22 @@ TetMesh generateGrid(const GridDims& n, const glm::dvec3& lo, const glm::dvec3& 
     rep.tetsRead = mesh.tetCount();
     LoadOptions opt;
     opt.split = split;
-    validateMesh(mesh, opt, rep, "grid");
+    validateMesh(mesh, opt, rep, name);
     return mesh;
+}
+
+}  // namespace
+
+TetMesh generateGrid(const GridDims& n, const glm::dvec3& lo, const glm::dvec3& hi, int split,
+                     const AnalyticField& f, const std::string& fieldName, LoadReport* report) {
+    if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
+        throw InputError("grid: bounds need min < max on every axis");
+    return withFieldValidated(makeGrid(n, lo, hi, split), split, f, fieldName, report, "grid");
+}
+
+TetMesh generateHoledGrid(const HoledGridParams& p, const AnalyticField& f,
+                          const std::string& fieldName, LoadReport* report) {
+    return withFieldValidated(makeHoledGrid(p), p.split, f, fieldName, report, "holed_grid");
 }
 
 }  // namespace tetrast::tetra

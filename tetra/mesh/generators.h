@@ -114,6 +114,8 @@ struct HoledGridParams {
     double holeSize = 0.4;  // in (0, 1)
     int split = 5;
 };
+// The holed grid's points and tets only (no field, not validated).
+TetMesh makeHoledGrid(const HoledGridParams& p);
 TetMesh generateHoledGrid(const HoledGridParams& p, const AnalyticField& f,
                           const std::string& fieldName = "scalar", LoadReport* report = nullptr);
 

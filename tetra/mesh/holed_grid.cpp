@@ -1,5 +1,5 @@
-// The holed-grid generator (tetra/mesh/generators.h): a box-shaped volume with a box or
-// cylindrical hole through it along z, as a structured grid split into tets.
+// The holed grid's geometry (tetra/mesh/generators.h: makeHoledGrid): a box-shaped volume with
+// a box or cylindrical hole through it along z, as a structured grid split into tets.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -10,7 +10,6 @@
 
 #include "core/error.h"
 #include "tetra/mesh/generators.h"
-#include "tetra/mesh/mesh_io.h"
 
 namespace tetrast::tetra {
 
@@ -122,8 +121,7 @@ TetMesh cylinderHoleGrid(const HoledGridParams& p) {
 
 }  // namespace
 
-TetMesh generateHoledGrid(const HoledGridParams& p, const AnalyticField& f,
-                          const std::string& fieldName, LoadReport* report) {
+TetMesh makeHoledGrid(const HoledGridParams& p) {
     if (!(p.lo.x < p.hi.x && p.lo.y < p.hi.y && p.lo.z < p.hi.z))
         throw InputError("holed_grid: bounds need min < max on every axis");
     if (!(p.holeSize > 0.0 && p.holeSize < 1.0))
@@ -133,16 +131,7 @@ TetMesh generateHoledGrid(const HoledGridParams& p, const AnalyticField& f,
         throw InputError("holed_grid: needs at least 2 points per axis");
     if (p.split != 5 && p.split != 6)
         throw InputError(fmt::format("holed_grid: split must be 5 or 6, got {}", p.split));
-    TetMesh mesh = p.hole == HoledGridParams::Hole::Box ? boxHoleGrid(p) : cylinderHoleGrid(p);
-    applyField(mesh, f, fieldName);
-    LoadReport local;
-    LoadReport& rep = report ? *report : local;
-    rep = {};
-    rep.tetsRead = mesh.tetCount();
-    LoadOptions opt;
-    opt.split = p.split;
-    validateMesh(mesh, opt, rep, "holed_grid");
-    return mesh;
+    return p.hole == HoledGridParams::Hole::Box ? boxHoleGrid(p) : cylinderHoleGrid(p);
 }
 
 }  // namespace tetrast::tetra
