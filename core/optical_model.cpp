@@ -4,30 +4,10 @@
 
 namespace tetrast {
 
-namespace {
-constexpr std::array<std::pair<OpticalModel, std::string_view>, 5> kNames = {{
-    {OpticalModel::EmissionAbsorption, "emission_absorption"},
-    {OpticalModel::Emission, "emission"},
-    {OpticalModel::Absorption, "absorption"},
-    {OpticalModel::Mip, "mip"},
-    {OpticalModel::Isosurface, "isosurface"},
-}};
-}
-
-std::string_view toString(OpticalModel m) {
-    for (const auto& [k, n] : kNames)
-        if (k == m) return n;
-    TETRAST_UNREACHABLE();
-}
-
 OpticalModel parseOpticalModel(std::string_view name) {
-    std::string all;
-    for (const auto& [k, n] : kNames) {
-        if (n == name) return k;
-        all += (all.empty() ? "" : ", ") + std::string(n);
-    }
-    throw InputError("unknown optical model '" + std::string(name) + "' (expected one of: " + all +
-                     ")");
+    if (const auto m = kOpticalModelNames.parse(name)) return *m;
+    throw InputError("unknown optical model '" + std::string(name) +
+                     "' (expected one of: " + kOpticalModelNames.list() + ")");
 }
 
 bool isOrderIndependent(OpticalModel m) {

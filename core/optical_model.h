@@ -8,11 +8,15 @@
 #include <string_view>
 #include <vector>
 
+#include "core/enum_names.h"
+
 namespace tetrast {
 
 enum class OpticalModel { EmissionAbsorption, Emission, Absorption, Mip, Isosurface };
 
-std::string_view toString(OpticalModel m);
+inline constexpr auto kOpticalModelNames =
+    enumNames<OpticalModel>({"emission_absorption", "emission", "absorption", "mip", "isosurface"});
+inline std::string_view toString(OpticalModel m) { return kOpticalModelNames.name(m); }
 // Throws InputError listing the valid names.
 OpticalModel parseOpticalModel(std::string_view name);
 // Order independent models need no visibility sort (design.md §8).

@@ -13,76 +13,6 @@
 
 namespace tetrast::pipeline {
 
-const char* toString(CombReg r) {
-    switch (r) {
-        case CombReg::Zero:
-            return "ZERO";
-        case CombReg::Constant0:
-            return "CONSTANT_COLOR0";
-        case CombReg::Constant1:
-            return "CONSTANT_COLOR1";
-        case CombReg::Fog:
-            return "FOG";
-        case CombReg::Primary:
-            return "PRIMARY_COLOR";
-        case CombReg::Secondary:
-            return "SECONDARY_COLOR";
-        case CombReg::Spare0:
-            return "SPARE0";
-        case CombReg::Spare1:
-            return "SPARE1";
-        case CombReg::Texture0:
-            return "TEXTURE0";
-        case CombReg::Texture1:
-            return "TEXTURE1";
-        case CombReg::Texture2:
-            return "TEXTURE2";
-        case CombReg::Texture3:
-            return "TEXTURE3";
-        case CombReg::EfProduct:
-            return "E_TIMES_F";
-        case CombReg::Spare0PlusSecondary:
-            return "SPARE0_PLUS_SECONDARY_COLOR";
-        case CombReg::Discard:
-            return "DISCARD";
-    }
-    return "?";
-}
-
-const char* toString(CombMapping m) {
-    switch (m) {
-        case CombMapping::UnsignedIdentity:
-            return "UNSIGNED_IDENTITY";
-        case CombMapping::UnsignedInvert:
-            return "UNSIGNED_INVERT";
-        case CombMapping::ExpandNormal:
-            return "EXPAND_NORMAL";
-        case CombMapping::ExpandNegate:
-            return "EXPAND_NEGATE";
-        case CombMapping::HalfBiasNormal:
-            return "HALF_BIAS_NORMAL";
-        case CombMapping::HalfBiasNegate:
-            return "HALF_BIAS_NEGATE";
-        case CombMapping::SignedIdentity:
-            return "SIGNED_IDENTITY";
-        case CombMapping::SignedNegate:
-            return "SIGNED_NEGATE";
-    }
-    return "?";
-}
-
-const char* toString(CombUsage u) {
-    switch (u) {
-        case CombUsage::Rgb:
-            return "RGB";
-        case CombUsage::Alpha:
-            return "ALPHA";
-        case CombUsage::Blue:
-            return "BLUE";
-    }
-    return "?";
-}
-
 CombinerSetup::CombinerSetup() {
     for (GeneralCombiner& g : general) {
         for (CombPortion* p : {&g.rgb, &g.alpha}) {
@@ -105,21 +35,8 @@ namespace {
 
 constexpr int idx(CombReg r) { return static_cast<int>(r); }
 bool inRegFile(CombReg r) { return idx(r) < kCombRegs; }
-bool writable(CombReg r) {
-    switch (r) {
-        case CombReg::Primary:
-        case CombReg::Secondary:
-        case CombReg::Spare0:
-        case CombReg::Spare1:
-        case CombReg::Texture0:
-        case CombReg::Texture1:
-        case CombReg::Texture2:
-        case CombReg::Texture3:
-            return true;
-        default:
-            return false;
-    }
-}
+// The writable registers are PRIMARY_COLOR .. TEXTURE3, contiguous in CombReg.
+bool writable(CombReg r) { return r >= CombReg::Primary && r <= CombReg::Texture3; }
 
 // ---- validation (the spec's INVALID_ENUM / INVALID_OPERATION cases, §7.6 item 8) ----------
 

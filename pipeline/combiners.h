@@ -39,6 +39,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "pipeline/knobs.h"
 #include "raster/texture.h"
 
@@ -73,7 +74,16 @@ inline constexpr int kCombRegs = 12;
 inline constexpr CombReg combTexture(int unit) {
     return static_cast<CombReg>(static_cast<int>(CombReg::Texture0) + unit);
 }
-const char* toString(CombReg r);  // GL spelling without the suffix: "SPARE0", "TEXTURE1", ...
+inline constexpr auto kCombRegNames =
+    enumNames<CombReg>({"ZERO", "CONSTANT_COLOR0", "CONSTANT_COLOR1", "FOG", "PRIMARY_COLOR",
+                        "SECONDARY_COLOR", "SPARE0", "SPARE1", "TEXTURE0", "TEXTURE1", "TEXTURE2",
+                        "TEXTURE3", "E_TIMES_F", "SPARE0_PLUS_SECONDARY_COLOR", "DISCARD"});
+// GL spelling without the suffix: "SPARE0", "TEXTURE1", ...
+inline const char* toString(CombReg r) { return kCombRegNames.name(r); }
+// nvparse `!!RC1.0` spelling (fog, col0, tex1, ...; `one` is a pseudo-register of the parser).
+inline constexpr auto kCombRegNvparseNames =
+    enumNames<CombReg>({"zero", "const0", "const1", "fog", "col0", "col1", "spare0", "spare1",
+                        "tex0", "tex1", "tex2", "tex3", "final_product", "color_sum", "discard"});
 
 enum class CombMapping : uint8_t {
     UnsignedIdentity,
@@ -86,12 +96,16 @@ enum class CombMapping : uint8_t {
     SignedNegate,
 };
 inline constexpr int kCombMappings = 8;
-const char* toString(CombMapping m);
+inline constexpr auto kCombMappingNames = enumNames<CombMapping>(
+    {"UNSIGNED_IDENTITY", "UNSIGNED_INVERT", "EXPAND_NORMAL", "EXPAND_NEGATE", "HALF_BIAS_NORMAL",
+     "HALF_BIAS_NEGATE", "SIGNED_IDENTITY", "SIGNED_NEGATE"});
+inline const char* toString(CombMapping m) { return kCombMappingNames.name(m); }
 
 enum class CombUsage : uint8_t { Rgb, Alpha, Blue };  // COMPONENT_USAGE: RGB, ALPHA, BLUE
 enum class CombScale : uint8_t { One, Two, Four, Half };
 enum class CombBias : uint8_t { None, MinusHalf };  // NONE, BIAS_BY_NEGATIVE_ONE_HALF_NV
-const char* toString(CombUsage u);
+inline constexpr auto kCombUsageNames = enumNames<CombUsage>({"RGB", "ALPHA", "BLUE"});
+inline const char* toString(CombUsage u) { return kCombUsageNames.name(u); }
 
 struct CombInput {
     CombReg reg = CombReg::Zero;

@@ -4,20 +4,6 @@
 
 namespace tetrast::pipeline {
 
-const char* toString(TexEnvMode m) {
-    switch (m) {
-        case TexEnvMode::Modulate:
-            return "MODULATE";
-        case TexEnvMode::Replace:
-            return "REPLACE";
-        case TexEnvMode::Decal:
-            return "DECAL";
-        case TexEnvMode::Add:
-            return "ADD";
-    }
-    return "?";
-}
-
 FixedFunctionVertexStage::FixedFunctionVertexStage(const glm::dmat4& mvp, Precision precision)
     : precision_(precision) {
     for (int r = 0; r < 4; ++r)

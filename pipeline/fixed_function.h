@@ -15,13 +15,16 @@
 #include <cstdint>
 #include <glm/mat4x4.hpp>
 
+#include "core/enum_names.h"
 #include "pipeline/profile.h"
 #include "pipeline/stages.h"
 
 namespace tetrast::pipeline {
 
 enum class TexEnvMode : uint8_t { Modulate, Replace, Decal, Add };
-const char* toString(TexEnvMode m);
+inline constexpr auto kTexEnvModeNames =
+    enumNames<TexEnvMode>({"MODULATE", "REPLACE", "DECAL", "ADD"});
+inline const char* toString(TexEnvMode m) { return kTexEnvModeNames.name(m); }
 
 class FixedFunctionVertexStage final : public VertexStage {
   public:

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "core/enum_names.h"
+
 namespace tetrast::pipeline {
 
 // Arithmetic of a vertex program's ALU.
@@ -36,6 +38,8 @@ enum class CombArith : uint8_t {
 // only (products and sums exact), or also after every product / dot product; nearest (half
 // up) or truncating (floor, two's complement bits dropped).
 enum class CombRound : uint8_t { WriteNearest, WriteTruncate, ProductNearest, ProductTruncate };
+inline constexpr auto kCombRoundNames = enumNames<CombRound>(
+    {"write_nearest", "write_truncate", "product_nearest", "product_truncate"});
 inline constexpr bool combRoundTruncates(CombRound r) {
     return r == CombRound::WriteTruncate || r == CombRound::ProductTruncate;
 }
@@ -78,19 +82,9 @@ enum class FpArith {
 };
 
 // The knob spelling of a register format (fp.arith): "binary32", "fp24", "binary16", "binary64".
-constexpr const char* fpArithName(FpArith a) {
-    switch (a) {
-        case FpArith::Binary32:
-            return "binary32";
-        case FpArith::Fp24:
-            return "fp24";
-        case FpArith::Binary16:
-            return "binary16";
-        case FpArith::Binary64:
-            return "binary64";
-    }
-    return "?";
-}
+inline constexpr auto kFpArithNames =
+    enumNames<FpArith>({"binary32", "fp24", "binary16", "binary64"});
+constexpr const char* fpArithName(FpArith a) { return kFpArithNames.name(a); }
 
 // Resource limits of ARB_fragment_program (MAX_PROGRAM_*_ARB).  Defaults are the spec's
 // minimums (ARB_fragment_program.txt, Issues section, item 14); a profile may raise them.

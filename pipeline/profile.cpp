@@ -103,6 +103,14 @@ struct Knob {
 template <class E>
 using Choices = std::vector<std::pair<const char*, E>>;
 
+// The choices of a knob spelt like the enum's names (EnumNames order).
+template <class E, size_t N>
+Choices<E> choicesOf(const EnumNames<E, N>& names) {
+    Choices<E> c;
+    for (size_t i = 0; i < N; ++i) c.emplace_back(names.name(names.value(i)), names.value(i));
+    return c;
+}
+
 template <class E>
 std::string choiceList(const Choices<E>& c) {
     std::string s;
@@ -163,14 +171,8 @@ const Choices<Precision> kPrecision = {{"binary32", Precision::Binary32},
                                        {"binary64", Precision::Binary64}};
 const Choices<VpArith> kVpArith = {
     {"rtz", VpArith::Binary32Rtz}, {"rne", VpArith::Binary32Rne}, {"binary64", VpArith::Binary64}};
-const Choices<FpArith> kFpArith = {{"binary32", FpArith::Binary32},
-                                   {"fp24", FpArith::Fp24},
-                                   {"binary16", FpArith::Binary16},
-                                   {"binary64", FpArith::Binary64}};
-const Choices<raster::FixRound> kFixRound = {{"half_up", raster::FixRound::NearestHalfUp},
-                                             {"even", raster::FixRound::NearestEven},
-                                             {"floor", raster::FixRound::Floor},
-                                             {"toward_zero", raster::FixRound::TowardZero}};
+const Choices<FpArith> kFpArith = choicesOf(kFpArithNames);
+const Choices<raster::FixRound> kFixRound = choicesOf(raster::kFixRoundNames);
 
 // vp.*: the vertex-program ALU.
 void addVertexProgramKnobs(std::vector<Knob>& k) {
@@ -286,15 +288,11 @@ void addOutputKnobs(std::vector<Knob>& k) {
         "blend.arith8", "RGBA8 blender: exactly rounded or fixed-point hardware model",
         {{"exact", BlendArith8::Exact}, {"hw", BlendArith8::HwApprox}},
         [](Profile& p) -> BlendArith8& { return p.blend.arith8; }));
-    k.push_back(enumKnob<FloatBlend>(
-        "blend.float", "float colour buffers that may blend",
-        {{"none", FloatBlend::None}, {"half", FloatBlend::Half}, {"all", FloatBlend::All}},
-        [](Profile& p) -> FloatBlend& { return p.blend.floatBlend; }));
+    k.push_back(enumKnob<FloatBlend>("blend.float", "float colour buffers that may blend",
+                                     choicesOf(raster::kFloatBlendNames),
+                                     [](Profile& p) -> FloatBlend& { return p.blend.floatBlend; }));
     k.push_back(enumKnob<ColorFormat>("fb.color", "colour buffer format",
-                                      {{"rgba8", ColorFormat::RGBA8},
-                                       {"rgba16f", ColorFormat::RGBA16F},
-                                       {"rgba32f", ColorFormat::RGBA32F},
-                                       {"rgba64f", ColorFormat::RGBA64F}},
+                                      choicesOf(raster::kColorFormatNames),
                                       [](Profile& p) -> ColorFormat& { return p.fb.color; }));
     k.push_back(enumKnob<DepthFormat>(
         "fb.depth", "depth buffer format",
@@ -332,11 +330,7 @@ void addCombinerKnobs(std::vector<Knob>& k) {
         "combiner.round",
         "combiner rounding: on register writes only or also after each product; nearest "
         "(half up) or truncate (floor)",
-        {{"write_nearest", CombRound::WriteNearest},
-         {"write_truncate", CombRound::WriteTruncate},
-         {"product_nearest", CombRound::ProductNearest},
-         {"product_truncate", CombRound::ProductTruncate}},
-        [](Profile& p) -> CombRound& { return p.combiner.round; }));
+        choicesOf(kCombRoundNames), [](Profile& p) -> CombRound& { return p.combiner.round; }));
     k.push_back(enumKnob<CombArith>("combiner.arith",
                                     "combiner arithmetic: fixed point grid or binary64 (float)",
                                     {{"fixed", CombArith::Fixed}, {"float", CombArith::Float}},

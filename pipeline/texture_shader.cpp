@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -111,12 +112,12 @@ constexpr OpInfo kOps[kTsOpCount] = {
 
 const OpInfo& info(TsOp op) { return kOps[static_cast<int>(op)]; }
 
-bool isDepthReplace(TsOp op) {
+constexpr bool isDepthReplace(TsOp op) {
     return op == TsOp::DotProductDepthReplace || op == TsOp::DotProductAffineDepthReplace;
 }
 bool computesDot(TsOp op) { return info(op).prev == Prev::AnyDot; }
-bool isOffsetScale(TsOp op) { return info(op).prev == Prev::DsdtMag; }
-bool isProjectiveOffset(TsOp op) {
+constexpr bool isOffsetScale(TsOp op) { return kOps[static_cast<int>(op)].prev == Prev::DsdtMag; }
+constexpr bool isProjectiveOffset(TsOp op) {
     return op == TsOp::OffsetProjectiveTexture2D || op == TsOp::OffsetProjectiveTexture2DScale ||
            op == TsOp::OffsetProjectiveTextureRectangle ||
            op == TsOp::OffsetProjectiveTextureRectangleScale ||
@@ -143,31 +144,20 @@ bool targetMatches(Tgt t, TexTarget target) {
 
 // Result type of a texel fetch, Invalid for formats without a shader result type.
 TsResultType fetchType(raster::TexFormat f) {
-    using raster::TexFormat;
-    switch (f) {
-        case TexFormat::RGBA8:
-        case TexFormat::LA8:
-        case TexFormat::L8:
-        case TexFormat::A8:
-        case TexFormat::I8:
-            return TsResultType::UnsignedRgba;
-        case TexFormat::SIGNED_RGBA8:
-            return TsResultType::SignedRgba;
-        case TexFormat::HILO16:
-            return TsResultType::UnsignedHilo;
-        case TexFormat::SIGNED_HILO16:
-            return TsResultType::SignedHilo;
-        case TexFormat::DSDT8:
-            return TsResultType::Dsdt;
-        case TexFormat::DSDT8_MAG8:
+    using raster::BaseFormat;
+    if (raster::isFloatFormat(f)) return TsResultType::Invalid;
+    const bool sgn = raster::isSignedFormat(f);
+    switch (raster::baseFormat(f)) {
+        case BaseFormat::DsdtMag:
             return TsResultType::DsdtMag;
-        case TexFormat::DSDT8_MAG8_INTENSITY8:
+        case BaseFormat::DsdtMagIntensity:
             return TsResultType::DsdtMagVib;
-        case TexFormat::RGBA16F:
-        case TexFormat::RGBA32F:
-            return TsResultType::Invalid;
+        case BaseFormat::Hilo:  // HILO16, SIGNED_HILO16 and DSDT8 (two signed components)
+            if (f == raster::TexFormat::DSDT8) return TsResultType::Dsdt;
+            return sgn ? TsResultType::SignedHilo : TsResultType::UnsignedHilo;
+        default:  // the colour base formats
+            return sgn ? TsResultType::SignedRgba : TsResultType::UnsignedRgba;
     }
-    return TsResultType::Invalid;
 }
 
 bool prevAccepts(Prev p, TsResultType t) {
@@ -225,42 +215,6 @@ std::optional<TsOp> tsOpFromName(std::string_view name) {
 }
 
 int tsOpVersion(TsOp op) { return info(op).version; }
-
-const char* toString(TsDotMapping m) {
-    switch (m) {
-        case TsDotMapping::UnsignedIdentity:
-            return "UNSIGNED_IDENTITY_NV";
-        case TsDotMapping::ExpandNormal:
-            return "EXPAND_NORMAL_NV";
-        case TsDotMapping::ForceBlueToOne:
-            return "FORCE_BLUE_TO_ONE_NV";
-    }
-    return "?";
-}
-
-const char* toString(TsResultType t) {
-    switch (t) {
-        case TsResultType::Invalid:
-            return "invalid";
-        case TsResultType::UnsignedRgba:
-            return "unsigned_rgba";
-        case TsResultType::SignedRgba:
-            return "signed_rgba";
-        case TsResultType::UnsignedHilo:
-            return "unsigned_hilo";
-        case TsResultType::SignedHilo:
-            return "signed_hilo";
-        case TsResultType::Float:
-            return "float";
-        case TsResultType::Dsdt:
-            return "dsdt";
-        case TsResultType::DsdtMag:
-            return "dsdt_mag";
-        case TsResultType::DsdtMagVib:
-            return "dsdt_mag_vib";
-    }
-    return "?";
-}
 
 // ---- compile ----------------------------------------------------------------------------------
 
@@ -609,73 +563,61 @@ void opDepthReplace(Q<Real, M>& q, int i) {
     }
 }
 
+// The routine of op kOp: its family's template, instantiated for kOp where the family's
+// ops differ only in a compile-time branch. NONE and the ops compile() refuses get opNone.
+template <class Real, class M, TsOp kOp>
+constexpr TsStageFn<Real, M> routineOf() {
+    using enum TsOp;
+    constexpr auto in = [](std::initializer_list<TsOp> ops) {
+        return std::find(ops.begin(), ops.end(), kOp) != ops.end();
+    };
+    if constexpr (in({Texture1D, Texture2D, TextureRectangle, Texture3D}))
+        return &opTexture<Real, M>;
+    else if constexpr (kOp == TextureCubeMap)
+        return &opTextureCubeMap<Real, M>;
+    else if constexpr (kOp == PassThrough)
+        return &opPassThrough<Real, M>;
+    else if constexpr (kOp == CullFragment)
+        return &opCullFragment<Real, M>;
+    else if constexpr (in({OffsetTexture2D, OffsetTexture2DScale, OffsetTextureRectangle,
+                           OffsetTextureRectangleScale, OffsetProjectiveTexture2D,
+                           OffsetProjectiveTexture2DScale, OffsetProjectiveTextureRectangle,
+                           OffsetProjectiveTextureRectangleScale, OffsetHiloTexture2D,
+                           OffsetHiloTextureRectangle, OffsetHiloProjectiveTexture2D,
+                           OffsetHiloProjectiveTextureRectangle}))
+        return &opOffset<Real, M, isProjectiveOffset(kOp), isOffsetScale(kOp)>;
+    else if constexpr (kOp == DependentRgbTextureCubeMap)
+        return &opDependentRgbCubeMap<Real, M>;
+    else if constexpr (in({DotProductTextureCubeMap, DotProductReflectCubeMap,
+                           DotProductConstEyeReflectCubeMap}))
+        return &opDotCubeMap<Real, M, kOp>;
+    else if constexpr (in({DependentArTexture2D, DependentGbTexture2D, DependentHiloTexture2D,
+                           DependentRgbTexture3D}))
+        return &opDependent<Real, M, kOp>;
+    else if constexpr (kOp == DotProduct)
+        return &opDotProduct<Real, M>;
+    else if constexpr (kOp == DotProductPassThrough)
+        return &opDotProductPassThrough<Real, M>;
+    else if constexpr (in({DotProductTexture1D, DotProductTexture2D, DotProductTextureRectangle,
+                           DotProductTexture3D}))
+        return &opDotTexture<Real, M, kOp>;
+    else if constexpr (isDepthReplace(kOp))
+        return &opDepthReplace<Real, M, kOp == DotProductAffineDepthReplace>;
+    else
+        return &opNone<Real, M>;
+}
+
+template <class Real, class M, size_t... I>
+constexpr std::array<TsStageFn<Real, M>, kTsOpCount> routineTable(std::index_sequence<I...>) {
+    return {routineOf<Real, M, static_cast<TsOp>(I)>()...};
+}
+
 // The routine of an op (resolve() stores one per consistent stage).
 template <class Real, class M>
 TsStageFn<Real, M> stageRoutine(TsOp op) {
-    switch (op) {
-        case TsOp::Texture1D:
-        case TsOp::Texture2D:
-        case TsOp::TextureRectangle:
-        case TsOp::Texture3D:
-            return &opTexture<Real, M>;
-        case TsOp::TextureCubeMap:
-            return &opTextureCubeMap<Real, M>;
-        case TsOp::PassThrough:
-            return &opPassThrough<Real, M>;
-        case TsOp::CullFragment:
-            return &opCullFragment<Real, M>;
-        case TsOp::OffsetTexture2D:
-        case TsOp::OffsetTexture2DScale:
-        case TsOp::OffsetTextureRectangle:
-        case TsOp::OffsetTextureRectangleScale:
-        case TsOp::OffsetProjectiveTexture2D:
-        case TsOp::OffsetProjectiveTexture2DScale:
-        case TsOp::OffsetProjectiveTextureRectangle:
-        case TsOp::OffsetProjectiveTextureRectangleScale:
-        case TsOp::OffsetHiloTexture2D:
-        case TsOp::OffsetHiloTextureRectangle:
-        case TsOp::OffsetHiloProjectiveTexture2D:
-        case TsOp::OffsetHiloProjectiveTextureRectangle:
-            if (isProjectiveOffset(op))
-                return isOffsetScale(op) ? &opOffset<Real, M, true, true>
-                                         : &opOffset<Real, M, true, false>;
-            return isOffsetScale(op) ? &opOffset<Real, M, false, true>
-                                     : &opOffset<Real, M, false, false>;
-        case TsOp::DependentRgbTextureCubeMap:
-            return &opDependentRgbCubeMap<Real, M>;
-        case TsOp::DotProductTextureCubeMap:
-            return &opDotCubeMap<Real, M, TsOp::DotProductTextureCubeMap>;
-        case TsOp::DotProductReflectCubeMap:
-            return &opDotCubeMap<Real, M, TsOp::DotProductReflectCubeMap>;
-        case TsOp::DotProductConstEyeReflectCubeMap:
-            return &opDotCubeMap<Real, M, TsOp::DotProductConstEyeReflectCubeMap>;
-        case TsOp::DependentArTexture2D:
-            return &opDependent<Real, M, TsOp::DependentArTexture2D>;
-        case TsOp::DependentGbTexture2D:
-            return &opDependent<Real, M, TsOp::DependentGbTexture2D>;
-        case TsOp::DependentHiloTexture2D:
-            return &opDependent<Real, M, TsOp::DependentHiloTexture2D>;
-        case TsOp::DependentRgbTexture3D:
-            return &opDependent<Real, M, TsOp::DependentRgbTexture3D>;
-        case TsOp::DotProduct:
-            return &opDotProduct<Real, M>;
-        case TsOp::DotProductPassThrough:
-            return &opDotProductPassThrough<Real, M>;
-        case TsOp::DotProductTexture1D:
-            return &opDotTexture<Real, M, TsOp::DotProductTexture1D>;
-        case TsOp::DotProductTexture2D:
-            return &opDotTexture<Real, M, TsOp::DotProductTexture2D>;
-        case TsOp::DotProductTextureRectangle:
-            return &opDotTexture<Real, M, TsOp::DotProductTextureRectangle>;
-        case TsOp::DotProductTexture3D:
-            return &opDotTexture<Real, M, TsOp::DotProductTexture3D>;
-        case TsOp::DotProductDepthReplace:
-            return &opDepthReplace<Real, M, false>;
-        case TsOp::DotProductAffineDepthReplace:
-            return &opDepthReplace<Real, M, true>;
-        default:  // NONE, and the ops compile() refuses
-            return &opNone<Real, M>;
-    }
+    static constexpr auto kRoutines =
+        routineTable<Real, M>(std::make_index_sequence<size_t{kTsOpCount}>());
+    return kRoutines[static_cast<size_t>(op)];
 }
 
 // Stage i's shader result (the typed result, from val) and texture unit RGBA result (the

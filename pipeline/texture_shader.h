@@ -58,6 +58,7 @@
 #include <optional>
 #include <string_view>
 
+#include "core/enum_names.h"
 #include "pipeline/front/program_lexer.h"
 #include "pipeline/profile.h"
 #include "pipeline/stages.h"
@@ -122,7 +123,9 @@ enum class TsDotMapping : uint8_t {            // RGBA_UNSIGNED_DOT_PRODUCT_MAPP
     ExpandNormal,
     ForceBlueToOne,  // NV_texture_shader3
 };
-const char* toString(TsDotMapping m);
+inline constexpr auto kTsDotMappingNames =
+    enumNames<TsDotMapping>({"UNSIGNED_IDENTITY_NV", "EXPAND_NORMAL_NV", "FORCE_BLUE_TO_ONE_NV"});
+inline const char* toString(TsDotMapping m) { return kTsDotMappingNames.name(m); }
 
 // TexEnv(TEXTURE_SHADER_NV, ...) state of one texture unit; defaults are the GL defaults.
 struct TextureShaderStage {
@@ -155,7 +158,10 @@ enum class TsResultType : uint8_t {
     DsdtMagVib,  // DS/DT/MAG/VIB group (DSDT8_MAG8_INTENSITY8): (ds, dt, mag, vib); the
                  // combiners get (0,0,0,vib) (Table 3.E)
 };
-const char* toString(TsResultType t);
+inline constexpr auto kTsResultTypeNames =
+    enumNames<TsResultType>({"invalid", "unsigned_rgba", "signed_rgba", "unsigned_hilo",
+                             "signed_hilo", "float", "dsdt", "dsdt_mag", "dsdt_mag_vib"});
+inline const char* toString(TsResultType t) { return kTsResultTypeNames.name(t); }
 
 // Per-quad output. Units ≥ stages() are (0,0,0,0), Invalid.
 template <class Real>

@@ -8,19 +8,6 @@
 
 namespace tetrast::raster {
 
-const char* toString(FixRound r) {
-    switch (r) {
-        case FixRound::NearestHalfUp:
-            return "half_up";
-        case FixRound::NearestEven:
-            return "even";
-        case FixRound::Floor:
-            return "floor";
-        case FixRound::TowardZero:
-            return "toward_zero";
-    }
-    return "?";
-}
 const char* toString(SignedDecode d) { return d == SignedDecode::Nvidia ? "nvidia" : "gl"; }
 const char* toString(Comb9Round r) { return r == Comb9Round::Nearest ? "nearest" : "truncate"; }
 const char* toString(HalfRound r) { return r == HalfRound::NearestEven ? "even" : "toward_zero"; }

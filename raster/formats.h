@@ -12,6 +12,8 @@
 
 #include <cstdint>
 
+#include "core/enum_names.h"
+
 namespace tetrast::raster {
 
 // 128-bit integer for exact rational rounding (GCC/Clang extension).
@@ -26,7 +28,9 @@ enum class FixRound : uint8_t {
     Floor,          // toward −∞ (dropping the low bits of a two's-complement value)
     TowardZero,     // truncation of the magnitude
 };
-const char* toString(FixRound r);
+inline constexpr auto kFixRoundNames =
+    enumNames<FixRound>({"half_up", "even", "floor", "toward_zero"});
+inline const char* toString(FixRound r) { return kFixRoundNames.name(r); }
 
 // Float colour → fixed point conversion knob (final colour conversion, texture upload, alpha
 // reference, blend constant). Only the tie rule is free in GL (§1 [F]).

@@ -28,6 +28,7 @@
 #include <array>
 #include <cstdint>
 
+#include "core/enum_names.h"
 #include "raster/formats.h"
 #include "raster/framebuffer.h"
 #include "raster/texture.h"
@@ -35,7 +36,9 @@
 namespace tetrast::raster {
 
 enum class CompareFunc : uint8_t { Never, Less, Equal, LEqual, Greater, NotEqual, GEqual, Always };
-const char* toString(CompareFunc f);
+inline constexpr auto kCompareFuncNames = enumNames<CompareFunc>(
+    {"NEVER", "LESS", "EQUAL", "LEQUAL", "GREATER", "NOTEQUAL", "GEQUAL", "ALWAYS"});
+inline const char* toString(CompareFunc f) { return kCompareFuncNames.name(f); }
 // "a FUNC b" on any ordered type (IEEE compares for floats: NaN fails all but NotEqual/Always).
 template <typename T>
 constexpr bool compare(CompareFunc f, T a, T b) noexcept {
@@ -122,8 +125,15 @@ enum class BlendFactor : uint8_t {
     OneMinusConstantAlpha,
     SrcAlphaSaturate,  // source factor only
 };
-const char* toString(BlendEquation e);
-const char* toString(BlendFactor f);
+inline constexpr auto kBlendEquationNames =
+    enumNames<BlendEquation>({"FUNC_ADD", "FUNC_SUBTRACT", "FUNC_REVERSE_SUBTRACT", "MIN", "MAX"});
+inline const char* toString(BlendEquation e) { return kBlendEquationNames.name(e); }
+inline constexpr auto kBlendFactorNames =
+    enumNames<BlendFactor>({"ZERO", "ONE", "SRC_COLOR", "ONE_MINUS_SRC_COLOR", "DST_COLOR",
+                            "ONE_MINUS_DST_COLOR", "SRC_ALPHA", "ONE_MINUS_SRC_ALPHA", "DST_ALPHA",
+                            "ONE_MINUS_DST_ALPHA", "CONSTANT_COLOR", "ONE_MINUS_CONSTANT_COLOR",
+                            "CONSTANT_ALPHA", "ONE_MINUS_CONSTANT_ALPHA", "SRC_ALPHA_SATURATE"});
+inline const char* toString(BlendFactor f) { return kBlendFactorNames.name(f); }
 
 struct BlendState {
     bool enabled = false;
@@ -140,7 +150,8 @@ enum class BlendArith8 : uint8_t { Exact, HwApprox };
 // Which float colour buffers may blend: nv3x None (NV_float_buffer), nv40 Half, exact All.
 enum class FloatBlend : uint8_t { None, Half, All };
 const char* toString(BlendArith8 a);
-const char* toString(FloatBlend f);
+inline constexpr auto kFloatBlendNames = enumNames<FloatBlend>({"none", "half", "all"});
+inline const char* toString(FloatBlend f) { return kFloatBlendNames.name(f); }
 
 struct BlendKnobs {
     BlendArith8 arith8 = BlendArith8::Exact;  // blend.arith8 = exact | hw

@@ -7,19 +7,6 @@
 
 namespace tetrast::raster {
 
-const char* toString(ColorFormat f) {
-    switch (f) {
-        case ColorFormat::RGBA8:
-            return "rgba8";
-        case ColorFormat::RGBA16F:
-            return "rgba16f";
-        case ColorFormat::RGBA32F:
-            return "rgba32f";
-        case ColorFormat::RGBA64F:
-            return "rgba64f";
-    }
-    return "?";
-}
 const char* toString(DepthFormat f) { return f == DepthFormat::Fixed24 ? "depth24" : "depth64f"; }
 
 Framebuffer::Framebuffer(int width, int height, ColorFormat color, DepthFormat depth)

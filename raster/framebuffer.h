@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/image.h"
 #include "raster/formats.h"
 
@@ -18,7 +19,9 @@ namespace tetrast::raster {
 
 enum class ColorFormat : uint8_t { RGBA8, RGBA16F, RGBA32F, RGBA64F };
 enum class DepthFormat : uint8_t { Fixed24, Float64 };
-const char* toString(ColorFormat f);
+inline constexpr auto kColorFormatNames =
+    enumNames<ColorFormat>({"rgba8", "rgba16f", "rgba32f", "rgba64f"});
+inline const char* toString(ColorFormat f) { return kColorFormatNames.name(f); }
 const char* toString(DepthFormat f);
 inline bool isFloatBuffer(ColorFormat f) { return f != ColorFormat::RGBA8; }
 

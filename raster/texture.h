@@ -27,6 +27,7 @@
 #include <span>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "raster/formats.h"
 
 namespace tetrast::raster {
@@ -82,9 +83,17 @@ enum class TexFilter : uint8_t {
 // HILO expansion of NV_texture_shader's dot products (hi, lo, 1); signed HILO gets the same).
 enum class TexConsumer : uint8_t { Combiner, TextureShader, FragmentProgram };
 
-const char* toString(TexFormat f);
-const char* toString(WrapMode w);
-const char* toString(TexFilter f);
+inline constexpr auto kTexFormatNames = enumNames<TexFormat>(
+    {"RGBA8", "LUMINANCE8_ALPHA8", "LUMINANCE8", "ALPHA8", "INTENSITY8", "HILO16", "SIGNED_HILO16",
+     "SIGNED_RGBA8", "RGBA16F", "RGBA32F", "DSDT8", "DSDT8_MAG8", "DSDT8_MAG8_INTENSITY8"});
+inline const char* toString(TexFormat f) { return kTexFormatNames.name(f); }
+inline constexpr auto kWrapModeNames =
+    enumNames<WrapMode>({"REPEAT", "CLAMP", "CLAMP_TO_EDGE", "CLAMP_TO_BORDER", "MIRRORED_REPEAT"});
+inline const char* toString(WrapMode w) { return kWrapModeNames.name(w); }
+inline constexpr auto kTexFilterNames =
+    enumNames<TexFilter>({"NEAREST", "LINEAR", "NEAREST_MIPMAP_NEAREST", "LINEAR_MIPMAP_NEAREST",
+                          "NEAREST_MIPMAP_LINEAR", "LINEAR_MIPMAP_LINEAR"});
+inline const char* toString(TexFilter f) { return kTexFilterNames.name(f); }
 // The component layout of each format, inline: the samplers ask per texel.
 //   componentCount: stored components per texel (RGBA8 4, LA8 2, ...)
 //   isSignedFormat: any stored component signed
@@ -279,7 +288,10 @@ SamplerParams deriveSampler(const Texture& tex, const SamplerState& state,
 // The fastest quad routine that gives the specification's bits for p (p.quadPath ignored):
 // depends on the target, format, filters, weight and result bits, wraps and width only.
 QuadPath quadPathFor(const SamplerParams& p) noexcept;
-const char* toString(QuadPath q);
+inline constexpr auto kQuadPathNames =
+    enumNames<QuadPath>({"specification", "rgba8-trilinear", "hilo16-edge", "linear-fixed",
+                         "switch:hilo16-edge", "switch:linear-fixed"});
+inline const char* toString(QuadPath q) { return kQuadPathNames.name(q); }
 
 // A 2×2 quad of coordinates / colours in SoA. Lane order: 0 = (x, y), 1 = (x+1, y),
 // 2 = (x, y+1), 3 = (x+1, y+1) in window coordinates.

@@ -38,49 +38,10 @@ struct EvalCombinersOptions {
 
 // nvparse register names, in register-file order.
 const char* regName(CombReg r) {
-    switch (r) {
-        case CombReg::Zero:
-            return "zero";
-        case CombReg::Constant0:
-            return "const0";
-        case CombReg::Constant1:
-            return "const1";
-        case CombReg::Fog:
-            return "fog";
-        case CombReg::Primary:
-            return "col0";
-        case CombReg::Secondary:
-            return "col1";
-        case CombReg::Spare0:
-            return "spare0";
-        case CombReg::Spare1:
-            return "spare1";
-        case CombReg::Texture0:
-            return "tex0";
-        case CombReg::Texture1:
-            return "tex1";
-        case CombReg::Texture2:
-            return "tex2";
-        case CombReg::Texture3:
-            return "tex3";
-        default:
-            return "?";
-    }
+    return static_cast<int>(r) < pipeline::kCombRegs ? pipeline::kCombRegNvparseNames.name(r) : "?";
 }
 
-const char* roundName(pipeline::CombRound r) {
-    switch (r) {
-        case pipeline::CombRound::WriteNearest:
-            return "write_nearest";
-        case pipeline::CombRound::WriteTruncate:
-            return "write_truncate";
-        case pipeline::CombRound::ProductNearest:
-            return "product_nearest";
-        case pipeline::CombRound::ProductTruncate:
-            return "product_truncate";
-    }
-    return "?";
-}
+const char* roundName(pipeline::CombRound r) { return pipeline::kCombRoundNames.name(r); }
 
 void runEvalCombiners(const EvalCombinersOptions& o) {
     pipeline::Profile profile = pipeline::Profile::preset(o.profile);

@@ -174,34 +174,14 @@ class RcParser {
         if (r.at.kind != TokenKind::Identifier) lex_.fail(r.at, fmt::format("expected {}", what));
         lex_.next();
         r.name = std::string(r.at.text);
-        static const std::pair<const char*, CombReg> kRegs[] = {
-            {"fog", CombReg::Fog},
-            {"col0", CombReg::Primary},
-            {"col1", CombReg::Secondary},
-            {"spare0", CombReg::Spare0},
-            {"spare1", CombReg::Spare1},
-            {"tex0", CombReg::Texture0},
-            {"tex1", CombReg::Texture1},
-            {"tex2", CombReg::Texture2},
-            {"tex3", CombReg::Texture3},
-            {"const0", CombReg::Constant0},
-            {"const1", CombReg::Constant1},
-            {"zero", CombReg::Zero},
-            {"one", CombReg::Zero},
-            {"discard", CombReg::Discard},
-            {"final_product", CombReg::EfProduct},
-            {"color_sum", CombReg::Spare0PlusSecondary}};
-        bool found = false;
-        for (const auto& [n, reg] : kRegs)
-            if (r.name == n) {
-                r.reg = reg;
-                r.one = r.name == "one";
-                found = true;
-            }
-        if (!found)
+        r.one = r.name == "one";  // ZERO read through a mapping that yields 1 (mappingOfOne)
+        const std::optional<CombReg> named =
+            r.one ? std::optional(CombReg::Zero) : kCombRegNvparseNames.parse(r.name);
+        if (!named)
             lex_.fail(r.at, fmt::format("unknown register (expected {}: fog, col0, col1, spare0, "
                                         "spare1, tex0..tex3, const0, const1, zero, one, discard)",
                                         what));
+        r.reg = *named;
         // A component suffix is written without spaces: `tex0.a` (`tex0 . a` is a dot product).
         const Token dot = lex_.peek();
         if (dot.is('.') && ProgramLexer::adjacent(r.at, dot) && r.reg != CombReg::EfProduct &&

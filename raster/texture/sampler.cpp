@@ -169,24 +169,6 @@ QuadPath quadPathFor(const SamplerParams& p) noexcept {
     return QuadPath::Specification;
 }
 
-const char* toString(QuadPath q) {
-    switch (q) {
-        case QuadPath::Specification:
-            return "specification";
-        case QuadPath::Rgba8Trilinear:
-            return "rgba8-trilinear";
-        case QuadPath::Hilo16Edge:
-            return "hilo16-edge";
-        case QuadPath::LinearFixed:
-            return "linear-fixed";
-        case QuadPath::SwitchHilo16Edge:
-            return "switch:hilo16-edge";
-        case QuadPath::SwitchLinearFixed:
-            return "switch:linear-fixed";
-    }
-    return "?";
-}
-
 }  // namespace tetrast::raster
 
 namespace tetrast::raster::texture_detail {
