@@ -1,6 +1,8 @@
 // Fragment ALU transcendentals (see fp_math.h).
 #include "pipeline/fp_math.h"
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "raster/fp32.h"
@@ -26,36 +28,47 @@ constexpr double kPio2C = 0x1.3198a2ep-69;
 constexpr double kPio2D = 0x1.b839a252049c1p-104;
 constexpr double kTwoOverPi = 0x1.45f306dc9c883p-1;
 
+// c[0]·z^(N−1) + c[1]·z^(N−2) + ... + c[N−1] in Horner form, one rounding per step.
+template <std::size_t N>
+double horner(double z, const std::array<double, N>& c) {
+    double p = c[0];
+    for (std::size_t i = 1; i < N; ++i) p = p * z + c[i];
+    return p;
+}
+
+// ±1/(lowest + 2i)! for i = N−1 .. 0 (highest power of z = r² first), the signs alternating,
+// lowest's sign `lowestSign`. Every k! with k ≤ 22 is exact in binary64, so each coefficient is
+// the correctly rounded 1/k! (as the literal 1.0 / 121645100408832000.0 is for 19!).
+template <std::size_t N>
+constexpr std::array<double, N> alternatingInverseFactorials(int lowest, double lowestSign) {
+    std::array<double, N> c{};
+    double sign = lowestSign;
+    for (std::size_t i = 0; i < N; ++i) {
+        double f = 1.0;
+        for (int k = 2; k <= lowest + 2 * static_cast<int>(i); ++k) f *= k;
+        c[N - 1 - i] = sign / f;
+        sign = -sign;
+    }
+    return c;
+}
+
+// (r − sin r)/r³ = 1/3! − z/5! + ... + z^8/19!;  (cos r − 1)/r² = −1/2! + z/4! − ... + z^9/20!.
+constexpr auto kSinTaylor = alternatingInverseFactorials<9>(3, 1.0);
+constexpr auto kCosTaylor = alternatingInverseFactorials<10>(2, -1.0);
+static_assert(kSinTaylor[0] == 1.0 / 121645100408832000.0 && kSinTaylor[8] == 1.0 / 6.0);
+static_assert(kCosTaylor[0] == 1.0 / 2432902008176640000.0 && kCosTaylor[9] == -0.5);
+
 // sin(r), cos(r) for |r| ≤ π/4 + ε: Taylor polynomials in Horner form (the first omitted
 // terms r^21/21! and r^22/22! are below 2^-72 there).
 double sinPoly(double r) {
     if (r == 0.0) return r;  // keeps the sign of zero
     const double z = r * r;
-    double p = 1.0 / 121645100408832000.0;  // 1/19!
-    p = p * z - 1.0 / 355687428096000.0;    // 1/17!
-    p = p * z + 1.0 / 1307674368000.0;      // 1/15!
-    p = p * z - 1.0 / 6227020800.0;         // 1/13!
-    p = p * z + 1.0 / 39916800.0;           // 1/11!
-    p = p * z - 1.0 / 362880.0;             // 1/9!
-    p = p * z + 1.0 / 5040.0;               // 1/7!
-    p = p * z - 1.0 / 120.0;                // 1/5!
-    p = p * z + 1.0 / 6.0;                  // 1/3!
-    return r - (r * z) * p;
+    return r - (r * z) * horner(z, kSinTaylor);
 }
 
 double cosPoly(double r) {
     const double z = r * r;
-    double p = 1.0 / 2432902008176640000.0;  // 1/20!
-    p = p * z - 1.0 / 6402373705728000.0;    // 1/18!
-    p = p * z + 1.0 / 20922789888000.0;      // 1/16!
-    p = p * z - 1.0 / 87178291200.0;         // 1/14!
-    p = p * z + 1.0 / 479001600.0;           // 1/12!
-    p = p * z - 1.0 / 3628800.0;             // 1/10!
-    p = p * z + 1.0 / 40320.0;               // 1/8!
-    p = p * z - 1.0 / 720.0;                 // 1/6!
-    p = p * z + 1.0 / 24.0;                  // 1/4!
-    p = p * z - 0.5;                         // 1/2!
-    return 1.0 + z * p;
+    return 1.0 + z * horner(z, kCosTaylor);
 }
 
 // 2/π = 0.b1 b2 b3 … in binary: b1 is the top bit of kTwoOverPiBits[0] (1280 bits, computed
