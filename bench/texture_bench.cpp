@@ -69,33 +69,28 @@ tr::SamplerParams trilinearParams(const tr::Texture& tex, int weightBits) {
     return tr::deriveSampler(tex, st, k);
 }
 
-void BM_Trilinear3DRgba8_FastPath(benchmark::State& state) {
+// sampleQuad over `coords` in turn (a power-of-two count), on a volume of range(0)³ texels.
+void sampleQuadLoop(benchmark::State& state, const std::vector<tr::QuadCoords<float>>& coords) {
     const tr::Texture tex = makeVolume(static_cast<int>(state.range(0)));
     const auto p = trilinearParams(tex, 8);
-    const auto coords = makeCoords(4096);
+    const size_t mask = coords.size() - 1;
     tr::QuadColor<float> out{};
     size_t i = 0;
     for (auto _ : state) {
         tr::sampleQuad(p, tex, coords[i], out);
         benchmark::DoNotOptimize(out);
-        i = (i + 1) & 4095;
+        i = (i + 1) & mask;
     }
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
+}
+
+void BM_Trilinear3DRgba8_FastPath(benchmark::State& state) {
+    sampleQuadLoop(state, makeCoords(4096));
 }
 BENCHMARK(BM_Trilinear3DRgba8_FastPath)->Arg(32)->Arg(128);
 
 void BM_Trilinear3DRgba8_FastPath_Slice(benchmark::State& state) {
-    const tr::Texture tex = makeVolume(static_cast<int>(state.range(0)));
-    const auto p = trilinearParams(tex, 8);
-    const auto coords = makeSliceCoords();
-    tr::QuadColor<float> out{};
-    size_t i = 0;
-    for (auto _ : state) {
-        tr::sampleQuad(p, tex, coords[i], out);
-        benchmark::DoNotOptimize(out);
-        i = (i + 1) & 1023;
-    }
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
+    sampleQuadLoop(state, makeSliceCoords());
 }
 BENCHMARK(BM_Trilinear3DRgba8_FastPath_Slice)->Arg(32)->Arg(128);
 

@@ -117,18 +117,42 @@ class Parser {
                         show()));
     }
 
-    nlohmann::json object(const std::string& ptr, int depth) {
-        nlohmann::json obj = nlohmann::json::object();
-        advance();  // '{'
+    // The members of an object or the elements of an array: `open` consumed, then items
+    // separated by ',' until `close`; item() parses one (after the white space before it).
+    // `what` names the container in messages ("an object", "an array").
+    template <class Item>
+    void members(char close, const char* what, Item item) {
+        advance();  // '{' or '['
         skipWs();
-        if (i_ < s_.size() && s_[i_] == '}') {
+        if (i_ < s_.size() && s_[i_] == close) {
             advance();
-            return obj;
+            return;
         }
+        auto eof = [&] {
+            fail(fmt::format("unexpected end of file inside {} (missing '{}')", what, close));
+        };
         while (true) {
             skipWs();
-            if (i_ >= s_.size()) fail("unexpected end of file inside an object (missing '}')");
-            if (s_[i_] == '}') fail("trailing comma before '}'");
+            if (i_ >= s_.size()) eof();
+            if (s_[i_] == close) fail(fmt::format("trailing comma before '{}'", close));
+            item();
+            skipWs();
+            if (i_ >= s_.size()) eof();
+            if (s_[i_] == ',') {
+                advance();
+                continue;
+            }
+            if (s_[i_] == close) {
+                advance();
+                return;
+            }
+            fail(fmt::format("expected ',' or '{}' in {}, got {}", close, what, show()));
+        }
+    }
+
+    nlohmann::json object(const std::string& ptr, int depth) {
+        nlohmann::json obj = nlohmann::json::object();
+        members('}', "an object", [&] {
             if (s_[i_] != '"') fail(fmt::format("expected a double-quoted key, got {}", show()));
             const JsonPos keyPos{line_, col_};
             std::string key = string().get<std::string>();
@@ -142,45 +166,15 @@ class Parser {
             advance();
             skipWs();
             obj[key] = value(child, depth + 1);
-            skipWs();
-            if (i_ >= s_.size()) fail("unexpected end of file inside an object (missing '}')");
-            if (s_[i_] == ',') {
-                advance();
-                continue;
-            }
-            if (s_[i_] == '}') {
-                advance();
-                return obj;
-            }
-            fail(fmt::format("expected ',' or '}}' in an object, got {}", show()));
-        }
+        });
+        return obj;
     }
 
     nlohmann::json array(const std::string& ptr, int depth) {
         nlohmann::json arr = nlohmann::json::array();
-        advance();  // '['
-        skipWs();
-        if (i_ < s_.size() && s_[i_] == ']') {
-            advance();
-            return arr;
-        }
-        while (true) {
-            skipWs();
-            if (i_ >= s_.size()) fail("unexpected end of file inside an array (missing ']')");
-            if (s_[i_] == ']') fail("trailing comma before ']'");
-            arr.push_back(value(ptr + "/" + std::to_string(arr.size()), depth + 1));
-            skipWs();
-            if (i_ >= s_.size()) fail("unexpected end of file inside an array (missing ']')");
-            if (s_[i_] == ',') {
-                advance();
-                continue;
-            }
-            if (s_[i_] == ']') {
-                advance();
-                return arr;
-            }
-            fail(fmt::format("expected ',' or ']' in an array, got {}", show()));
-        }
+        members(']', "an array",
+                [&] { arr.push_back(value(ptr + "/" + std::to_string(arr.size()), depth + 1)); });
+        return arr;
     }
 
     static void appendUtf8(std::string& out, uint32_t cp) {
