@@ -7,7 +7,8 @@
 //                    liveness, copy propagation, micro-ops)
 //   kernels.cpp      the micro-op kernels (MicroOp::Fn) and their choice per opcode
 //   interpreter.cpp  the generic interpreter (Interpreter::step): the specification
-//   routine.cpp      running the compiled routine (micro-ops, compiled TEX/TXP, fallbacks)
+//   routine.h        running the compiled routine (micro-ops, compiled TEX/TXP, fallbacks),
+//                    included by stage.cpp: the pass calls it once per batch
 //   stage.cpp        FragmentProgram, FpEnvironment, FragmentProgramStage: parameters,
 //                    register file set-up, run / runLanes
 // Internal to pipeline/fragment_program/.
@@ -264,11 +265,6 @@ struct Interpreter {
     void texture(const FpInstruction& ins, double s[4][kLanes], double res[4][kLanes]) const;
     void write(const FpInstruction& ins, uint8_t mask, double res[4][kLanes]) const;
 };
-
-// routine.cpp: the compiled routine cp over the interpreter's lanes (the same register file,
-// `step` for the fallbacks); returns the kill mask.
-template <class Real, FpArith A>
-uint64_t executeCompiled(const Interpreter<Real, A>& in, const FpCompiledProgram& cp);
 
 // The (quad real type, register format) pairs the stage instantiates: X(Real, A) for each.
 #define TETRAST_FP_INSTANCES(X)                       \

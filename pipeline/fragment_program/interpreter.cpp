@@ -1,5 +1,5 @@
 // The generic fragment-program interpreter: the specification the compiled routine
-// (compiler.cpp, kernels.cpp, routine.cpp) reproduces bit for bit.  Each instruction fetches
+// (compiler.cpp, kernels.cpp, routine.h) reproduces bit for bit.  Each instruction fetches
 // its sources in full (swizzle, negation), computes all four result components in binary64
 // from them (one function per opcode family) and rounds the written ones once into the
 // register format (arithmetic: pipeline/fragment_program.h).

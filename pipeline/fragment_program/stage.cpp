@@ -1,6 +1,6 @@
 // The fragment-program stage: program objects and environment, the parameter table rounded
 // into the register format, the per-thread register file, and the passes over batches of
-// quads (run) or packed lanes (runLanes) through the compiled routine (routine.cpp) or, for
+// quads (run) or packed lanes (runLanes) through the compiled routine (routine.h) or, for
 // the device's generic routine, the generic interpreter (interpreter.cpp).
 #include <fmt/format.h>
 
@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "pipeline/fragment_program/internal.h"
+#include "pipeline/fragment_program/routine.h"
 
 namespace tetrast::pipeline {
 

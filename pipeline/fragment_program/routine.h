@@ -2,16 +2,16 @@
 // micro-ops through their kernels, TEX / TXP with the coordinates read in place and the
 // texels rounded straight into the written components (two lookups sharing their setup when
 // raster::hilo16PairApplies), the other opcodes through the interpreter's `step`.
+// Included by stage.cpp only, so that the compiler sees the routine's entry and loop in the
+// same unit as the pass that calls it once per batch (and inlines them there).
+#pragma once
+
 #include <algorithm>
 #include <type_traits>
 
 #include "pipeline/fragment_program/internal.h"
 
 namespace tetrast::pipeline::fprog {
-
-using namespace tetrast::raster;
-
-namespace {
 
 template <class Real, FpArith A>
 struct CompiledRun {
@@ -44,7 +44,7 @@ struct CompiledRun {
             if (sat)
                 for (int k = 0; k < 4; ++k) d[c][b + k] = saturate(d[c][b + k]);
         }
-        void putQuad(int b, const QuadColor<Real>& out) const {
+        void putQuad(int b, const raster::QuadColor<Real>& out) const {
             put(0, b, out.r);
             put(1, b, out.g);
             put(2, b, out.b);
@@ -68,7 +68,7 @@ struct CompiledRun {
         const double* w;
         bool projective;
         // Quad b's coordinates as `texture` forms them (TXP: each divided by q, rounded).
-        void quad(int b, QuadCoords<Real>& qc) const {
+        void quad(int b, raster::QuadCoords<Real>& qc) const {
 #if defined(__SSE2__)
             if constexpr (std::is_same_v<Real, float>) {
                 if (!projective) {  // static_cast<float> four lanes at a time (cvtpd2ps)
@@ -115,13 +115,13 @@ struct CompiledRun {
                 for (int c = 0; c < 4; ++c) dst.put(c, b, c == 3 ? one : zero);
             return;
         }
-        SamplerParams p = unit.params;
+        raster::SamplerParams p = unit.params;
         p.consumer = raster::TexConsumer::FragmentProgram;
         const TexCoordLanes co = texCoords(ci, buf);
         for (int b = 0; b < n; b += 4) {
-            QuadCoords<Real> qc;
+            raster::QuadCoords<Real> qc;
             co.quad(b, qc);
-            QuadColor<Real> out;
+            raster::QuadColor<Real> out;
             raster::sampleQuad<Real>(p, *unit.texture, qc, out, 0xF);
             dst.putQuad(b, out);
         }
@@ -147,16 +147,16 @@ struct CompiledRun {
             if (!ua.texture || ua.texture->target() != a.target || !ub.texture ||
                 ub.texture->target() != b.target)
                 return false;
-            SamplerParams pa = ua.params, pb = ub.params;
+            raster::SamplerParams pa = ua.params, pb = ub.params;
             pa.consumer = raster::TexConsumer::FragmentProgram;
             pb.consumer = raster::TexConsumer::FragmentProgram;
             if (!raster::hilo16PairApplies(pa, pb)) return false;
             const TexDst da = texDst(a), db = texDst(b);
             const TexCoordLanes co = texCoords(a, buf);
             for (int q = 0; q < n; q += 4) {
-                QuadCoords<float> qc;
+                raster::QuadCoords<float> qc;
                 co.quad(q, qc);
-                QuadColor<float> oa, ob;
+                raster::QuadColor<float> oa, ob;
                 raster::sampleTrilinearHilo16Pair(pa, *ua.texture, pb, *ub.texture, qc, oa, ob);
                 da.putQuad(q, oa);
                 db.putQuad(q, ob);
@@ -194,17 +194,9 @@ struct CompiledRun {
     }
 };
 
-}  // namespace
-
 template <class Real, FpArith A>
-uint64_t executeCompiled(const Interpreter<Real, A>& in, const FpCompiledProgram& cp) {
+inline uint64_t executeCompiled(const Interpreter<Real, A>& in, const FpCompiledProgram& cp) {
     return CompiledRun<Real, A>{in, in.tex, in.r, in.n}.run(cp);
 }
-
-#define TETRAST_FP_COMPILED(Real, A)                                        \
-    template uint64_t executeCompiled<Real, A>(const Interpreter<Real, A>&, \
-                                               const FpCompiledProgram&);
-TETRAST_FP_INSTANCES(TETRAST_FP_COMPILED)
-#undef TETRAST_FP_COMPILED
 
 }  // namespace tetrast::pipeline::fprog
