@@ -10,6 +10,7 @@
 
 #include "bench_main.h"
 #include "raster/fragment_ops.h"
+#include "raster/half_f16c.h"
 #include "raster/texture.h"
 
 namespace tr = tetrast::raster;
@@ -228,15 +229,15 @@ void BM_Trilinear3DHilo16Pair(benchmark::State& state) {
 // Args: (0 slice / 1 random, 0 baseline SSE2 / 1 AVX2 routine).
 BENCHMARK(BM_Trilinear3DHilo16Pair)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
 
-void blendBench(benchmark::State& state, bool fast,
-                tr::ColorFormat format = tr::ColorFormat::RGBA8) {
+void blendBench(benchmark::State& state, bool fast, tr::ColorFormat format = tr::ColorFormat::RGBA8,
+                bool hardwareHalf = true) {
     tr::BlendState b;
     b.enabled = true;
     b.srcRgb = b.srcAlpha = tr::BlendFactor::One;
     b.dstRgb = b.dstAlpha = tr::BlendFactor::OneMinusSrcAlpha;
     const auto p = tr::deriveColorWrite(b, format);
     const tr::ColorWriteFn<float> fn =
-        fast ? tr::chooseColorWrite<float>(p) : &tr::writeColorQuadGeneric<float>;
+        fast ? tr::chooseColorWrite<float>(p, hardwareHalf) : &tr::writeColorQuadGeneric<float>;
     tr::Framebuffer fb(64, 64, format);
     fb.clearColor({0.2, 0.3, 0.4, 0.5});
     std::vector<tr::QuadColor<float>> cols(256);
@@ -273,7 +274,12 @@ void BM_BlendRgba16F_OneInvSrcAlpha_FastPath(benchmark::State& state) {
 void BM_BlendRgba16F_OneInvSrcAlpha_Generic(benchmark::State& state) {
     blendBench(state, false, tr::ColorFormat::RGBA16F);
 }
+// The fast path with the scalar binary16 conversions (FastPath uses F16C where the CPU has it).
+void BM_BlendRgba16F_OneInvSrcAlpha_FastPathScalar(benchmark::State& state) {
+    blendBench(state, true, tr::ColorFormat::RGBA16F, false);
+}
 BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_FastPath);
+BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_FastPathScalar);
 BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_Generic);
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "core/error.h"
+#include "raster/half_f16c.h"
 
 namespace tetrast::raster {
 
@@ -472,6 +473,29 @@ void writeRgba16fOver(const ColorWriteParams&, Framebuffer& fb, int x, int y,
     }
 }
 
+#if TETRAST_HAVE_F16C_CODE
+// The same with the binary16 conversions in hardware (half_f16c.h, bit-identical to
+// decodeHalf / encodeHalf) and the four components of a pixel in one register: the
+// multiplication and the addition are the same binary32 operations lane by lane.
+template <typename T>
+TETRAST_F16C void writeRgba16fOverF16c(const ColorWriteParams&, Framebuffer& fb, int x, int y,
+                                       const QuadColor<T>& col, uint32_t mask) noexcept {
+    const __m128 one = _mm_set1_ps(1.f);
+    for (int l = 0; l < 4; ++l) {
+        if (!(mask & (1u << l))) continue;
+        uint16_t* dst = fb.rgba16f(laneX(x, l), laneY(y, l));
+        const __m128 s = _mm_setr_ps(static_cast<float>(col.r[l]), static_cast<float>(col.g[l]),
+                                     static_cast<float>(col.b[l]), static_cast<float>(col.a[l]));
+        const __m128 k = _mm_sub_ps(one, _mm_shuffle_ps(s, s, _MM_SHUFFLE(3, 3, 3, 3)));
+        const __m128 d = decodeHalf4F16c(dst);
+        // The NaN payloads of the scalar routine (d·k, then the product + s: the product is
+        // the first source of the addition, d of the multiplication).
+        const __m128 prod = firstNaN(d, k, _mm_mul_ps(d, k));
+        storeHalf4(dst, encodeHalf4F16c(firstNaN(prod, s, _mm_add_ps(prod, s))));
+    }
+}
+#endif
+
 bool uniformBlend(const ColorWriteParams& p, BlendFactor src, BlendFactor dst) {
     return p.eqRgb == BlendEquation::Add && p.eqAlpha == BlendEquation::Add && p.srcRgb == src &&
            p.srcAlpha == src && p.dstRgb == dst && p.dstAlpha == dst;
@@ -480,7 +504,7 @@ bool uniformBlend(const ColorWriteParams& p, BlendFactor src, BlendFactor dst) {
 }  // namespace
 
 template <typename T>
-ColorWriteFn<T> chooseColorWrite(const ColorWriteParams& p) noexcept {
+ColorWriteFn<T> chooseColorWrite(const ColorWriteParams& p, bool hardwareHalf) noexcept {
     if (p.format == ColorFormat::RGBA8 && !p.dither && p.colorMask == 0xF &&
         p.arith8 == BlendArith8::Exact) {
         if (!p.blend) return &writeRgba8Plain<T>;
@@ -492,8 +516,12 @@ ColorWriteFn<T> chooseColorWrite(const ColorWriteParams& p) noexcept {
             return &writeRgba8Blend<Fast8::OneOne, T>;
     }
     if (p.format == ColorFormat::RGBA16F && p.blend && p.colorMask == 0xF &&
-        uniformBlend(p, BlendFactor::One, BlendFactor::OneMinusSrcAlpha))
+        uniformBlend(p, BlendFactor::One, BlendFactor::OneMinusSrcAlpha)) {
+#if TETRAST_HAVE_F16C_CODE
+        if (hardwareHalf && f16cAvailable()) return &writeRgba16fOverF16c<T>;
+#endif
         return &writeRgba16fOver<T>;
+    }
     return &writeColorQuadGeneric<T>;
 }
 
@@ -507,6 +535,13 @@ template void writeColorQuadGeneric<float>(const ColorWriteParams&, Framebuffer&
                                            const QuadColor<float>&, uint32_t) noexcept;
 template void writeColorQuadGeneric<double>(const ColorWriteParams&, Framebuffer&, int, int,
                                             const QuadColor<double>&, uint32_t) noexcept;
+template <typename T>
+ColorWriteFn<T> chooseColorWrite(const ColorWriteParams& p) noexcept {
+    return chooseColorWrite<T>(p, true);
+}
+
+template ColorWriteFn<float> chooseColorWrite<float>(const ColorWriteParams&, bool) noexcept;
+template ColorWriteFn<double> chooseColorWrite<double>(const ColorWriteParams&, bool) noexcept;
 template ColorWriteFn<float> chooseColorWrite<float>(const ColorWriteParams&) noexcept;
 template ColorWriteFn<double> chooseColorWrite<double>(const ColorWriteParams&) noexcept;
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "raster/half_f16c.h"
 
 namespace tetrast::raster {
 namespace {
@@ -691,44 +692,68 @@ TEST(FloatBlend, Fp16IsUnclampedRoundsOnceAndOverflowsToInf) {
     EXPECT_EQ(f4.rgba64f(0, 0)[0], 0.1 + 0.2);
 }
 
+// Both RGBA16F OVER routines, scalar and F16C (where the CPU has it), float and double
+// fragment colours.
 TEST(FloatBlend, Fp16OverFastPathIsBitIdenticalToGeneric) {
     const auto p = deriveColorWrite(
         uniformBlend(BlendEquation::Add, BlendFactor::One, BlendFactor::OneMinusSrcAlpha),
         ColorFormat::RGBA16F);
-    const ColorWriteFn<float> fast = chooseColorWrite<float>(p);
-    ASSERT_NE(fast, &writeColorQuadGeneric<float>);
-    std::mt19937_64 rng(kSeed + 2);
-    std::uniform_int_distribution<uint32_t> word;
-    std::uniform_real_distribution<float> unit(-0.25f, 1.25f);
-    const float specials[] = {0.f,
-                              -0.f,
-                              1.f,
-                              65504.f,
-                              -65504.f,
-                              1e-8f,
-                              std::numeric_limits<float>::infinity(),
-                              std::numeric_limits<float>::quiet_NaN()};
-    // Every destination half pattern (all 4 channels), against varied sources.
-    Framebuffer a(256, 2, ColorFormat::RGBA16F), b(256, 2, ColorFormat::RGBA16F);
-    for (int pass = 0; pass < 128; ++pass) {  // 128 × 512 pixels = every pattern
-        for (int y = 0; y < 2; ++y)
-            for (int x = 0; x < 256; ++x)
-                for (int c = 0; c < 4; ++c) {
-                    const auto h = static_cast<uint16_t>(((pass * 2 + y) * 256 + x) ^ (c * 0x1111));
-                    a.rgba16f(x, y)[c] = b.rgba16f(x, y)[c] = h;
+    if (f16cAvailable()) {
+        EXPECT_NE(chooseColorWrite<float>(p, true), chooseColorWrite<float>(p, false));
+    }
+    for (const bool hardwareHalf : {false, true}) {
+        if (hardwareHalf && !f16cAvailable()) continue;
+        SCOPED_TRACE(hardwareHalf ? "F16C" : "scalar");
+        const ColorWriteFn<float> fast = chooseColorWrite<float>(p, hardwareHalf);
+        const ColorWriteFn<double> fastD = chooseColorWrite<double>(p, hardwareHalf);
+        ASSERT_NE(fast, &writeColorQuadGeneric<float>);
+        ASSERT_NE(fastD, &writeColorQuadGeneric<double>);
+        std::mt19937_64 rng(kSeed + 2);
+        std::uniform_int_distribution<uint32_t> word;
+        std::uniform_real_distribution<float> unit(-0.25f, 1.25f);
+        const float specials[] = {0.f,
+                                  -0.f,
+                                  1.f,
+                                  65504.f,
+                                  -65504.f,
+                                  1e-8f,
+                                  std::numeric_limits<float>::infinity(),
+                                  std::numeric_limits<float>::quiet_NaN()};
+        // Every destination half pattern (all 4 channels), against varied sources.
+        Framebuffer a(256, 2, ColorFormat::RGBA16F), b(256, 2, ColorFormat::RGBA16F);
+        for (int pass = 0; pass < 256; ++pass) {  // 128 × 512 pixels = every pattern, twice
+            for (int y = 0; y < 2; ++y)
+                for (int x = 0; x < 256; ++x)
+                    for (int c = 0; c < 4; ++c) {
+                        const auto h =
+                            static_cast<uint16_t>(((pass % 128 * 2 + y) * 256 + x) ^ (c * 0x1111));
+                        a.rgba16f(x, y)[c] = b.rgba16f(x, y)[c] = h;
+                    }
+            QuadColor<float> col{};
+            QuadColor<double> cd{};
+            for (int l = 0; l < 4; ++l) {
+                col.r[l] = pass % 8 == 0 ? specials[(pass / 8 + l) % 8] : unit(rng);
+                col.g[l] = unit(rng);
+                col.b[l] = std::bit_cast<float>(word(rng));  // any binary32, NaNs included
+                col.a[l] = pass % 5 == 0 ? specials[(pass + l) % 8] : unit(rng);
+                // binary64 colours that round to binary32 (ties and denormals among them)
+                cd.r[l] = static_cast<double>(col.r[l]) * (1.0 + 0x1p-24);
+                cd.g[l] = static_cast<double>(col.g[l]) + 0x1p-140;
+                cd.b[l] = static_cast<double>(col.b[l]);
+                cd.a[l] = static_cast<double>(col.a[l]) * (1.0 - 0x1p-25);
+            }
+            for (int x = 0; x < 256; x += 2) {
+                const uint32_t mask = static_cast<uint32_t>(x) & 0xF;
+                if (pass < 128) {
+                    fast(p, a, x, 0, col, mask);
+                    writeColorQuadGeneric<float>(p, b, x, 0, col, mask);
+                } else {
+                    fastD(p, a, x, 0, cd, mask);
+                    writeColorQuadGeneric<double>(p, b, x, 0, cd, mask);
                 }
-        QuadColor<float> col{};
-        for (int l = 0; l < 4; ++l) {
-            col.r[l] = pass % 8 == 0 ? specials[(pass / 8 + l) % 8] : unit(rng);
-            col.g[l] = unit(rng);
-            col.b[l] = std::bit_cast<float>(word(rng));  // any binary32, NaNs included
-            col.a[l] = pass % 5 == 0 ? specials[(pass + l) % 8] : unit(rng);
+            }
+            ASSERT_TRUE(a == b) << "pass " << pass;
         }
-        for (int x = 0; x < 256; x += 2) {
-            fast(p, a, x, 0, col, static_cast<uint32_t>(x) & 0xF);
-            writeColorQuadGeneric<float>(p, b, x, 0, col, static_cast<uint32_t>(x) & 0xF);
-        }
-        ASSERT_TRUE(a == b) << "pass " << pass;
     }
 }
 
