@@ -1,6 +1,7 @@
 // Whole-scene PT renders: Blunt Fin (187K tets), 800×600, each variant on 1 and 2
 // threads, gf3 profile. Reports tets/s over sort + draw and the render statistics.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <memory>
 
@@ -28,12 +29,15 @@ const LoadedScene* bluntFin() {
 // frames), then times whole frames: counters tets, fragments, the mean of each phase —
 // prepare_s, sort_s, tables_s, draw_s (tetra::RenderStats) — and of draw's parts split_s (CPU
 // classification / split and indices), setup_s (programs, device, state) and device_s
-// (Device::draw + read-back), and tets_per_s over sort + draw. Resets the thread count
-// afterwards.
+// (Device::draw + read-back), tets_per_s over sort + draw, and page_faults: the process's
+// minor page faults per timed frame (getrusage), i.e. memory the frame takes from the kernel
+// anew instead of reusing. Resets the thread count afterwards.
 void timeFrames(benchmark::State& st, const tetra::RenderRequest& rq, bool tetsPerSecond) {
     tetra::RenderStats rs;
     tetra::render(rq, &rs);
     double prepare = 0, sort = 0, tables = 0, draw = 0, split = 0, setup = 0, device = 0;
+    rusage before{}, after{};
+    getrusage(RUSAGE_SELF, &before);
     for (auto _ : st) {
         Image img = tetra::render(rq, &rs);
         benchmark::DoNotOptimize(img.data().data());
@@ -45,7 +49,9 @@ void timeFrames(benchmark::State& st, const tetra::RenderRequest& rq, bool tetsP
         setup += rs.setupSeconds;
         device += rs.deviceSeconds;
     }
+    getrusage(RUSAGE_SELF, &after);
     const double n = static_cast<double>(st.iterations());
+    st.counters["page_faults"] = static_cast<double>(after.ru_minflt - before.ru_minflt) / n;
     st.counters["tets"] = static_cast<double>(rs.tetsDrawn);
     st.counters["fragments"] = static_cast<double>(rs.draw.fragments);
     st.counters["prepare_s"] = prepare / n;
