@@ -10,6 +10,7 @@
 
 #include "bench_main.h"
 #include "raster/fragment_ops.h"
+#include "raster/half_f16c.h"
 #include "raster/texture.h"
 
 namespace tr = tetrast::raster;
@@ -69,33 +70,28 @@ tr::SamplerParams trilinearParams(const tr::Texture& tex, int weightBits) {
     return tr::deriveSampler(tex, st, k);
 }
 
-void BM_Trilinear3DRgba8_FastPath(benchmark::State& state) {
+// sampleQuad over `coords` in turn (a power-of-two count), on a volume of range(0)³ texels.
+void sampleQuadLoop(benchmark::State& state, const std::vector<tr::QuadCoords<float>>& coords) {
     const tr::Texture tex = makeVolume(static_cast<int>(state.range(0)));
     const auto p = trilinearParams(tex, 8);
-    const auto coords = makeCoords(4096);
+    const size_t mask = coords.size() - 1;
     tr::QuadColor<float> out{};
     size_t i = 0;
     for (auto _ : state) {
         tr::sampleQuad(p, tex, coords[i], out);
         benchmark::DoNotOptimize(out);
-        i = (i + 1) & 4095;
+        i = (i + 1) & mask;
     }
     state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
+}
+
+void BM_Trilinear3DRgba8_FastPath(benchmark::State& state) {
+    sampleQuadLoop(state, makeCoords(4096));
 }
 BENCHMARK(BM_Trilinear3DRgba8_FastPath)->Arg(32)->Arg(128);
 
 void BM_Trilinear3DRgba8_FastPath_Slice(benchmark::State& state) {
-    const tr::Texture tex = makeVolume(static_cast<int>(state.range(0)));
-    const auto p = trilinearParams(tex, 8);
-    const auto coords = makeSliceCoords();
-    tr::QuadColor<float> out{};
-    size_t i = 0;
-    for (auto _ : state) {
-        tr::sampleQuad(p, tex, coords[i], out);
-        benchmark::DoNotOptimize(out);
-        i = (i + 1) & 1023;
-    }
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4);
+    sampleQuadLoop(state, makeSliceCoords());
 }
 BENCHMARK(BM_Trilinear3DRgba8_FastPath_Slice)->Arg(32)->Arg(128);
 
@@ -233,15 +229,15 @@ void BM_Trilinear3DHilo16Pair(benchmark::State& state) {
 // Args: (0 slice / 1 random, 0 baseline SSE2 / 1 AVX2 routine).
 BENCHMARK(BM_Trilinear3DHilo16Pair)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
 
-void blendBench(benchmark::State& state, bool fast,
-                tr::ColorFormat format = tr::ColorFormat::RGBA8) {
+void blendBench(benchmark::State& state, bool fast, tr::ColorFormat format = tr::ColorFormat::RGBA8,
+                bool hardwareHalf = true) {
     tr::BlendState b;
     b.enabled = true;
     b.srcRgb = b.srcAlpha = tr::BlendFactor::One;
     b.dstRgb = b.dstAlpha = tr::BlendFactor::OneMinusSrcAlpha;
     const auto p = tr::deriveColorWrite(b, format);
     const tr::ColorWriteFn<float> fn =
-        fast ? tr::chooseColorWrite<float>(p) : &tr::writeColorQuadGeneric<float>;
+        fast ? tr::chooseColorWrite<float>(p, hardwareHalf) : &tr::writeColorQuadGeneric<float>;
     tr::Framebuffer fb(64, 64, format);
     fb.clearColor({0.2, 0.3, 0.4, 0.5});
     std::vector<tr::QuadColor<float>> cols(256);
@@ -278,7 +274,12 @@ void BM_BlendRgba16F_OneInvSrcAlpha_FastPath(benchmark::State& state) {
 void BM_BlendRgba16F_OneInvSrcAlpha_Generic(benchmark::State& state) {
     blendBench(state, false, tr::ColorFormat::RGBA16F);
 }
+// The fast path with the scalar binary16 conversions (FastPath uses F16C where the CPU has it).
+void BM_BlendRgba16F_OneInvSrcAlpha_FastPathScalar(benchmark::State& state) {
+    blendBench(state, true, tr::ColorFormat::RGBA16F, false);
+}
 BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_FastPath);
+BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_FastPathScalar);
 BENCHMARK(BM_BlendRgba16F_OneInvSrcAlpha_Generic);
 
 }  // namespace
