@@ -19,12 +19,17 @@ enum class VpRcp { Exact, Approx22 };
 // EXP.z / LOG.z / LIT power: accurate, or a deterministic perturbation just under the
 // spec's 2^-11 bound (for artifact studies).
 enum class VpExpLog { Accurate, SpecWorst };
+// Data moves (MOV, SWZ, DST's copied components) in an ALU that flushes denormals: the spec
+// treats a denormal input as 0.0 in every instruction (flush), or the move copies the bit
+// pattern unchanged (keep).  ALUs that keep denormals (binary64, ARB round-to-nearest) copy.
+enum class VpDenormMoves { Flush, Keep };
 
 struct VertexKnobs {
-    VpArith nvArith = VpArith::Binary32Rtz;   // vp.nv_arith
-    VpArith arbArith = VpArith::Binary32Rne;  // vp.arb_arith
-    VpRcp rcp = VpRcp::Exact;                 // vp.rcp = exact | approx22
-    VpExpLog explog = VpExpLog::Accurate;     // vp.explog = accurate | spec_worst
+    VpArith nvArith = VpArith::Binary32Rtz;            // vp.nv_arith
+    VpArith arbArith = VpArith::Binary32Rne;           // vp.arb_arith
+    VpRcp rcp = VpRcp::Exact;                          // vp.rcp = exact | approx22
+    VpExpLog explog = VpExpLog::Accurate;              // vp.explog = accurate | spec_worst
+    VpDenormMoves denormMoves = VpDenormMoves::Flush;  // vp.denorm_moves = flush | keep
 };
 
 // Register combiner arithmetic (pipeline/combiners.h, §7.5).

@@ -185,6 +185,11 @@ void addVertexProgramKnobs(std::vector<Knob>& k) {
         "vp.explog", "EXP.z/LOG.z/LIT power: accurate or perturbed to the 2^-11 bound",
         {{"accurate", VpExpLog::Accurate}, {"spec_worst", VpExpLog::SpecWorst}},
         [](Profile& p) -> VpExpLog& { return p.vp.explog; }));
+    k.push_back(enumKnob<VpDenormMoves>(
+        "vp.denorm_moves",
+        "MOV/SWZ/DST copies in a denormal-flushing ALU: denormals read as 0, or bits kept",
+        {{"flush", VpDenormMoves::Flush}, {"keep", VpDenormMoves::Keep}},
+        [](Profile& p) -> VpDenormMoves& { return p.vp.denormMoves; }));
 }
 
 // fp.*: the fragment-program registers and resource limits.

@@ -380,6 +380,7 @@ T clearSign(T x) {
 struct RunKnobs {
     bool approx22 = false;
     bool specWorst = false;
+    bool keepDenormMoves = false;  // vp.denorm_moves = keep
 };
 
 // One ALU: number format T, round-toward-zero (binary32 only) or nearest, NV or ARB rules.
@@ -453,12 +454,13 @@ struct Alu {
             return a >= b;
         }
     }
-    static bool gt(T a, T b) { return lt(b, a); }
+    // NV MIN/MAX: the RTL's `(t < u) ? t : u` / `(t >= u) ? t : u` with IEEE comparisons
+    // (the total order is SLT/SGE's only); a selected NaN is written as +NaN.
     static T minOp(T a, T b) {
         a = in(a);
         b = in(b);
         if constexpr (kNv) {
-            return lt(a, b) ? a : b;
+            return out(a < b ? a : b);
         } else {
             return a > b ? b : a;
         }
@@ -467,11 +469,24 @@ struct Alu {
         a = in(a);
         b = in(b);
         if constexpr (kNv) {
-            return ge(a, b) ? a : b;
+            return out(a >= b ? a : b);
         } else {
             return a > b ? a : b;
         }
     }
+    // NV_vertex_program1_1 ABS: `(t >= 0) ? t : -t` (keeps −0; NaN → +NaN); ARB: fabs.
+    static T absOp(T a) {
+        a = in(a);
+        if constexpr (kNv) {
+            return out(a >= T(0) ? a : -a);
+        } else {
+            return clearSign(a);
+        }
+    }
+    // A data move: denormals read as 0 in a flushing ALU unless vp.denorm_moves = keep; other
+    // bit patterns (NaN included) are copied.
+    static T move(T a, const RunKnobs& k) { return kFtz && !k.keepDenormMoves ? in(a) : a; }
+    static constexpr bool movesCopy(const RunKnobs& k) { return !kFtz || k.keepDenormMoves; }
     // Truncates the last binary32 mantissa bit (22 fraction bits kept): |rel err| < 2^-22.
     static T approx22(T x, const RunKnobs& k) {
         if (!k.approx22 || isNaNT(x) || isInfT(x) || x == T(0)) return x;
@@ -599,20 +614,22 @@ struct Alu {
         r[1] = static_cast<T>(m);
         r[2] = log2Partial(a, k);
     }
+    // The RTL with IEEE comparisons: NaN and −0 pass the clamps unchanged, so y = out(x)
+    // keeps −0 and a NaN x, y or w reaches the power (x = NaN fails `t.x > 0`: z = 0).
     static void litOp(const T src[4], T r[4], const RunKnobs& k) {
         constexpr T kLimit = T(127.99609375);  // 128 − 1/256
         T x = in(src[0]), y = in(src[1]), w = in(src[3]);
-        if (lt(x, T(0))) x = T(0);
-        if (lt(y, T(0))) y = T(0);
-        if (lt(w, -kLimit)) {
+        if (x < T(0)) x = T(0);
+        if (y < T(0)) y = T(0);
+        if (w < -kLimit) {
             w = -kLimit;
-        } else if (gt(w, kLimit)) {
+        } else if (w > kLimit) {
             w = kLimit;
         }
         r[0] = T(1);
-        r[1] = x;
+        r[1] = out(x);
         r[3] = T(1);
-        if (gt(x, T(0))) {
+        if (x > T(0)) {
             if (w == T(0)) {
                 r[2] = T(1);  // 0^0 = 1 (GL §2.1.1); also what 0·LOG(0) = +0 gives on NV
             } else {
@@ -729,16 +746,21 @@ bool componentwise(VpOpcode op) {
 
 // The component-wise opcodes, for the components of `live` only.
 template <class T, class A>
-void componentwiseOp(VpOpcode op, uint8_t live, T s[3][4][kLanes], T res[4][kLanes], int n) {
+void componentwiseOp(VpOpcode op, uint8_t live, T s[3][4][kLanes], T res[4][kLanes],
+                     const RunKnobs& k, int n) {
     for (int c = 0; c < 4; ++c) {
         if (((live >> c) & 1) == 0) continue;
         switch (op) {
             case VpOpcode::MOV:
             case VpOpcode::SWZ:
-                std::memcpy(res[c], s[0][c], sizeof(T) * size_t(n));
+                if (A::movesCopy(k)) {
+                    std::memcpy(res[c], s[0][c], sizeof(T) * size_t(n));
+                } else {
+                    for (int l = 0; l < n; ++l) res[c][l] = A::move(s[0][c][l], k);
+                }
                 break;
             case VpOpcode::ABS:
-                for (int l = 0; l < n; ++l) res[c][l] = clearSign(A::in(s[0][c][l]));
+                for (int l = 0; l < n; ++l) res[c][l] = A::absOp(s[0][c][l]);
                 break;
             case VpOpcode::ADD:
                 for (int l = 0; l < n; ++l) res[c][l] = A::add(s[0][c][l], s[1][c][l]);
@@ -832,8 +854,8 @@ void vectorOp(VpOpcode op, T s[3][4][kLanes], T res[4][kLanes], const RunKnobs& 
             for (int l = 0; l < n; ++l) {
                 res[0][l] = T(1);
                 res[1][l] = A::mul(s[0][1][l], s[1][1][l]);
-                res[2][l] = s[0][2][l];
-                res[3][l] = s[1][3][l];
+                res[2][l] = A::move(s[0][2][l], k);
+                res[3][l] = A::move(s[1][3][l], k);
             }
             break;
         case VpOpcode::EXP:
@@ -907,7 +929,7 @@ void execute(const DecodedVertexProgram& prog, const Prepared<T>& p, const RunKn
         const uint8_t live = componentwise(ins.op) ? mask : uint8_t(0xF);
         for (int i = 0; i < ins.srcCount; ++i) fetch(ins.src[i], r, p, n, s[i], live);
         if (componentwise(ins.op)) {
-            componentwiseOp<T, A>(ins.op, live, s, res, n);
+            componentwiseOp<T, A>(ins.op, live, s, res, k, n);
         } else {
             switch (ins.op) {
                 case VpOpcode::DP3:
@@ -1110,6 +1132,7 @@ void VpRoutine::runBatch(const Input& in, const Output& out, bool parallel) cons
     RunKnobs k;
     k.approx22 = knobs_.rcp == VpRcp::Approx22;
     k.specWorst = knobs_.explog == VpExpLog::SpecWorst;
+    k.keepDenormMoves = knobs_.denormMoves == VpDenormMoves::Keep;
     TETRAST_CHECK(!decoded_->isStateProgram());
     dispatch<RunAllFn>(arith_, !decoded_->isArb(), *decoded_, table_, mvp_, k, in, out, parallel);
 }
@@ -1132,6 +1155,7 @@ std::array<VpVec4, kVpParams> VpRoutine::runStateProgram(const VpVec4& v0) const
     RunKnobs k;
     k.approx22 = knobs_.rcp == VpRcp::Approx22;
     k.specWorst = knobs_.explog == VpExpLog::SpecWorst;
+    k.keepDenormMoves = knobs_.denormMoves == VpDenormMoves::Keep;
     return dispatch<RunStateFn>(arith_, true, *decoded_, table_, k, v0);
 }
 

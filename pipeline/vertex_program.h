@@ -6,8 +6,10 @@
 // Arithmetic (knobs.h VertexKnobs):
 //  - NV programs: binary32 round-toward-zero with denormals flushed on input and output
 //    (vp.nv_arith = rtz, the gf3/nv3x/nv40 default), NV special-value rules: 0·x = +0 for every
-//    x (incl. Inf/NaN), SLT/SGE/MIN/MAX use the total order −NaN < −Inf < … < −0 < +0 < … <
-//    +Inf < +NaN, arithmetic NaN results are +NaN (0x7FC00000), RSQ of |x|, RCP(±0) = ±Inf.
+//    x (incl. Inf/NaN), SLT/SGE use the total order −NaN < −Inf < … < −0 < +0 < … < +Inf <
+//    +NaN, while MIN/MAX/ABS/LIT evaluate their RTL with IEEE comparisons (so MIN(−0, +0) =
+//    +0, ABS(−0) = −0, LIT keeps −0 and NaN through its clamps); NaN results, computed or
+//    selected, are +NaN (0x7FC00000), RSQ of |x|, RCP(±0) = ±Inf.
 //  - ARB programs: binary32 round-to-nearest-even by default (vp.arb_arith), IEEE special
 //    values (0·Inf = NaN, IEEE comparisons), denormals kept unless round-toward-zero is chosen.
 //  - `exact` profile: binary64 round-to-nearest-even with the language's special-value rules.
@@ -18,7 +20,10 @@
 //    −c·4f(1−f) (EXP, f = fraction) / +c·4(m−1)(2−m) (LOG, m = mantissa), c = 2^-11 − 2^-17,
 //    just inside the spec's 2^-11 bound and exact at integers / powers of two
 //    (vp.explog = spec_worst).  EX2/LG2/POW (ARB): the accurate routines.
-// Data moves (MOV, SWZ, negation, DST's copied components) keep bit patterns unchanged.
+// Data moves (MOV, SWZ, DST's copied components) read a denormal as 0 (sign kept) in an ALU
+// that flushes denormals (vp.denorm_moves = flush, the spec's rule) or copy it (keep); every
+// other pattern, NaN included, is copied.  Negation flips the sign bit.
+// docs/spec-choices.md lists every such choice and its knob.
 // Where the specs leave freedom we chose (pipeline-semantics.md §2.5, §3.1 [R]):
 //  - relative reads outside c[0..95] (NV) or outside the ARB array read (0, 0, 0, 0);
 //  - ARL clamps floor(s) to ±2^20 (NaN → out of range), enough for every offset;

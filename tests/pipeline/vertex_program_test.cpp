@@ -201,11 +201,12 @@ TEST(VertexProgramSpec, SetOnTotalOrder) {
     EXPECT_EQ(r[kOutTEX0], (VpVec4{1, 1, 0, 0}));
     r = nv("SGE o[TEX0], v[TEX0], c[1];", {-0.0, pnan, 1, -kInf}, {0.0, kInf, 1, nnan});
     EXPECT_EQ(r[kOutTEX0], (VpVec4{0, 1, 1, 1}));
-    // MIN/MAX use the same order: MIN(−0, +0) = −0, MAX(−0, +0) = +0.
+    // MIN/MAX do not: their RTL compares as IEEE does (−0 == +0), so the tie selects the
+    // second operand in MIN (t < u ? t : u) and the first in MAX (t >= u ? t : u).
     r = nv("MIN o[TEX0], v[TEX0], c[1];", {-0.0, 0.0, 3, 2}, {0.0, -0.0, 2, 3});
-    EXPECT_EQ(bits4(r[kOutTEX0]), u4(kNZero, kNZero, 0x40000000u, 0x40000000u));
+    EXPECT_EQ(bits4(r[kOutTEX0]), u4(kZero, kNZero, 0x40000000u, 0x40000000u));
     r = nv("MAX o[TEX0], v[TEX0], c[1];", {-0.0, 0.0, 3, 2}, {0.0, -0.0, 2, 3});
-    EXPECT_EQ(bits4(r[kOutTEX0]), u4(kZero, kZero, 0x40400000u, 0x40400000u));
+    EXPECT_EQ(bits4(r[kOutTEX0]), u4(kNZero, kZero, 0x40400000u, 0x40400000u));
 }
 
 // 11. Relative addressing outside c[0..95] reads zero.
@@ -341,7 +342,7 @@ TEST(VertexProgramSpec, RccAndDph) {
     EXPECT_EQ(nv("SUB o[TEX0], v[TEX0], c[1];", {1, 2, 3, 9}, {1, 1, 1, 4})[kOutTEX0],
               (VpVec4{0, 1, 2, 5}));
     EXPECT_EQ(bits4(nv("ABS o[TEX0], v[TEX0];", {-0.0, -2, 3, fb(0xFFC00000u)})[kOutTEX0]),
-              u4(kZero, 0x40000000u, 0x40400000u, 0x7FC00000u));
+              u4(kNZero, 0x40000000u, 0x40400000u, 0x7FC00000u));  // RTL: (t >= 0) ? t : -t
 }
 
 TEST(VertexProgramSpec, Approx22KnobTruncatesOneBit) {
