@@ -12,11 +12,17 @@
 //    without denormals, binary16 with denormals, or binary64); attributes, parameters and
 //    texel results are rounded (to nearest even) into it when they are loaded;
 //  - every instruction computes its result in binary64 from its (format) operands, each
-//    internal operation rounded to binary64 (MAD = two roundings, DP4 summed left to right,
-//    LRP = a·b + (1−a)·c as written), and rounds the result ONCE into the register format
-//    when it is written.  For a single +, −, ×, ÷ the binary64 intermediate is innocuous
-//    (53 ≥ 2p+2 for p = 24, 17, 11: Figueroa 1995), so ADD/MUL/RCP equal the correctly
-//    rounded operation of the format.  MOV, SWZ, ABS, negation, CMP, MIN/MAX keep bits;
+//    internal operation rounded to binary64 (DP4 summed left to right, LRP = a·b + (1−a)·c
+//    as written), and rounds the result ONCE into the register format when it is written;
+//    MAD and DP3/DP4/DPH follow fp.mad: `separate` (default) rounds every product and every
+//    partial sum into the register format too, `fused` rounds each multiply-add a·b + c
+//    once (binary64 round-to-odd, then the format: the correctly rounded result), `wide`
+//    keeps the binary64 intermediates;
+//  - FRC: x − floor(x), and a result that would round to 1.0 gives the largest register
+//    value below 1 (fp.frc = below_one; `rounded` keeps the 1.0).  For a single +, −, ×, ÷ the
+//    binary64 intermediate is innocuous (53 ≥ 2p+2 for p = 24, 17, 11: Figueroa 1995), so
+//    ADD/MUL/RCP equal the correctly rounded operation of the format.  MOV, SWZ, ABS, negation,
+//    CMP, MIN/MAX keep bits;
 //  - IEEE special values as NV_fragment_program states them (0·Inf = NaN, −0 == +0 in
 //    comparisons, LG2(±0) = −Inf, LG2(x<0) = NaN, EX2(−Inf) = +0, POW(0,0) = NaN);
 //    RSQ takes |x| (ARB_fp §3.11.5.22): RSQ(±0) = +Inf;
@@ -127,6 +133,10 @@ struct DecodedFragmentProgram {
     int texInstructions = 0;
     int indirections = 1;
     std::array<int8_t, kMaxTextureUnits> unitTarget{-1, -1, -1, -1, -1, -1, -1, -1};
+    // Arithmetic a FragmentProgramStage binds from its knobs (fp.mad, fp.frc) into its own
+    // copy; the assembler leaves the defaults.
+    FpMad mad = FpMad::Separate;
+    FpFrc frc = FpFrc::BelowOne;
 };
 
 // Assembles `!!ARBfp1.0` source.  Throws ProgramError (line, column, token) for every

@@ -74,7 +74,8 @@ struct TextureShaderKnobs {
 
 // Register format of an ARB fragment program's ALU (pipeline-semantics.md §3.3).  Every
 // instruction evaluates its result in binary64 and rounds it once, to nearest even, into
-// this format when it is written (data moves keep their bits).
+// this format when it is written (data moves keep their bits); MAD and the dot products
+// round their intermediate products and sums as fp.mad says.
 enum class FpArith {
     Binary32,  // IEEE binary32, denormals flushed on load and on every result (NV_fp fp32)
     Fp24,      // s1e7m16, no denormals (an R300-like option; raster/formats.h encodeFp24)
@@ -96,6 +97,17 @@ constexpr const char* fpArithName(FpArith a) {
     }
     return "?";
 }
+
+// How MAD and the dot products DP3/DP4/DPH combine products and sums (fp.mad); the spec
+// writes them as `a * b + c` without saying whether the product is rounded.
+enum class FpMad : uint8_t {
+    Separate,  // every product and every sum rounded into the register format (the default)
+    Fused,     // each multiply-add rounded once (dot products: MUL, then a MAD per term)
+    Wide,      // the whole expression evaluated in binary64 and rounded once
+};
+// FRC's result for inputs whose x − floor(x) rounds to 1.0 (tiny negative x): the spec says
+// [0, 1), so the largest register value below 1 (BelowOne), or the rounded 1.0 (Rounded).
+enum class FpFrc : uint8_t { BelowOne, Rounded };
 
 // Resource limits of ARB_fragment_program (MAX_PROGRAM_*_ARB).  Defaults are the spec's
 // minimums (ARB_fragment_program.txt, Issues section, item 14); a profile may raise them.
@@ -120,6 +132,8 @@ struct FragmentKnobs {
     FpArith arith = FpArith::Binary32;    // fp.arith
     FpArith fastest = FpArith::Binary32;  // fp.fastest: programs with ARB_precision_hint_fastest
     FpLimits limits;                      // fp.max_*
+    FpMad mad = FpMad::Separate;          // fp.mad = separate | fused | wide
+    FpFrc frc = FpFrc::BelowOne;          // fp.frc = below_one | rounded
 };
 
 }  // namespace tetrast::pipeline

@@ -204,6 +204,16 @@ void addFragmentProgramKnobs(std::vector<Knob>& k) {
     k.push_back(enumKnob<FpArith>("fp.fastest",
                                   "register format for OPTION ARB_precision_hint_fastest programs",
                                   kFpArith, [](Profile& p) -> FpArith& { return p.fp.fastest; }));
+    k.push_back(enumKnob<FpMad>(
+        "fp.mad",
+        "MAD/DP3/DP4/DPH: products and sums each rounded, multiply-adds fused, or binary64",
+        {{"separate", FpMad::Separate}, {"fused", FpMad::Fused}, {"wide", FpMad::Wide}},
+        [](Profile& p) -> FpMad& { return p.fp.mad; }));
+    k.push_back(enumKnob<FpFrc>("fp.frc",
+                                "FRC: results that round to 1.0 give the largest value below 1, "
+                                "or stay 1.0",
+                                {{"below_one", FpFrc::BelowOne}, {"rounded", FpFrc::Rounded}},
+                                [](Profile& p) -> FpFrc& { return p.fp.frc; }));
     struct LimitKnob {
         const char* name;
         const char* help;

@@ -13,7 +13,12 @@ using namespace tetrast::raster;
 
 namespace {
 
-CShape shapeOf(FpOpcode op) {
+// The compiled shapes' kernels implement fp.mad = separate and fp.frc = below_one; under the
+// other choices MAD, the dot products and FRC run `step`.
+CShape shapeOf(const DecodedFragmentProgram& d, FpOpcode op) {
+    if (((op == FpOpcode::MAD || isDotProduct(op)) && d.mad != FpMad::Separate) ||
+        (op == FpOpcode::FRC && d.frc != FpFrc::BelowOne))
+        return CShape::Step;
     if (isComponentWise(op)) return CShape::CompWise;
     if (isScalarFunction(op)) return CShape::Scalar;
     if (isDotProduct(op)) return CShape::Dot;
@@ -50,7 +55,7 @@ std::vector<uint8_t> liveWriteMasks(const DecodedFragmentProgram& d) {
     std::vector<uint8_t> live(size_t(d.tempsUsed), 0);
     for (size_t k = d.code.size(); k-- > 0;) {
         const FpInstruction& ins = d.code[k];
-        const CShape sh = shapeOf(ins.op);
+        const CShape sh = shapeOf(d, ins.op);
         uint8_t mask = ins.dst.mask;
         if (ins.op != FpOpcode::KIL && ins.dst.file == VpFile::Temp) {
             uint8_t surely = mask;  // XPD keeps w, SCS keeps z and w
@@ -331,7 +336,7 @@ std::shared_ptr<const FpCompiledProgram> compileProgram(const DecodedFragmentPro
     for (size_t k = 0; k < d.code.size(); ++k) {
         const FpInstruction& ins = d.code[k];
         CInstruction ci;
-        ci.shape = shapeOf(ins.op);
+        ci.shape = shapeOf(d, ins.op);
         ci.op = ins.op;
         ci.saturate = ins.saturate;
         ci.mask = liveMasks[k];

@@ -82,6 +82,74 @@ constexpr bool isDotProduct(FpOpcode op) {
     return op == FpOpcode::DP3 || op == FpOpcode::DP4 || op == FpOpcode::DPH;
 }
 
+// The largest value of the register format below 1 (FRC's bound, fp.frc = below_one).
+template <FpArith A>
+constexpr double kBelowOne = A == FpArith::Binary32   ? 1 - 0x1p-24
+                             : A == FpArith::Fp24     ? 1 - 0x1p-17
+                             : A == FpArith::Binary16 ? 1 - 0x1p-11
+                                                      : 1 - 0x1p-53;
+
+// FRC with fp.frc = below_one: x − floor(x), at most kBelowOne<A> (NaN passes).
+template <FpArith A>
+inline double frcBelowOne(double x) noexcept {
+    const double v = x - raster::floorF64(x);
+    return v > kBelowOne<A> ? kBelowOne<A> : v;
+}
+
+// a·b + c for fp.mad = fused: binary64 fma; for the narrower formats (operands of at most 24
+// significant bits, so a·b is exact in binary64) a·b + c rounded to binary64 by rounding to
+// odd (TwoSum residual as the sticky bit), on which roundTo<A> gives the correctly rounded
+// a·b + c (53 >= p + 2).
+template <FpArith A>
+inline double fusedMad(double a, double b, double c) noexcept {
+    if constexpr (A == FpArith::Binary64) {
+        return __builtin_fma(a, b, c);
+    } else {
+        const double p = a * b;
+        const double s = p + c;
+        if (!(s - s == 0.0)) return s;  // Inf or NaN
+        const double bb = s - p;
+        const double err = (p - (s - bb)) + (c - bb);
+        if (err == 0.0) return s;
+        uint64_t bits = raster::f64Bits(s);
+        if ((err < 0.0) != (s < 0.0)) bits -= 1;  // |a·b + c| < |s|: truncate toward zero
+        return raster::f64FromBits(bits | 1u);
+    }
+}
+
+// MAD per fp.mad (the result before the write's rounding into the register format).
+template <FpArith A>
+inline double madOp(FpMad m, double a, double b, double c) noexcept {
+    if (m == FpMad::Separate) return roundTo<A>(a * b) + c;
+    if (m == FpMad::Fused) return fusedMad<A>(a, b, c);
+    return a * b + c;
+}
+
+// DP3 / DP4 / DPH per fp.mad, summed left to right (DPH: a.xyz·b.xyz + b.w, a3 unused):
+// separate rounds every product and partial sum, fused runs MUL then one MAD per term, wide
+// keeps binary64 throughout.  The last operation is rounded by the write.
+template <FpArith A>
+inline double dotOp(FpMad m, FpOpcode op, double a0, double a1, double a2, double a3, double b0,
+                    double b1, double b2, double b3) noexcept {
+    if (m == FpMad::Wide) {
+        double acc = a0 * b0;
+        acc = acc + a1 * b1;
+        acc = acc + a2 * b2;
+        if (op == FpOpcode::DP4) acc = acc + a3 * b3;
+        if (op == FpOpcode::DPH) acc = acc + b3;
+        return acc;
+    }
+    auto term = [m](double acc, double x, double y) {
+        return m == FpMad::Fused ? fusedMad<A>(x, y, acc) : acc + roundTo<A>(x * y);
+    };
+    double acc = roundTo<A>(a0 * b0);
+    acc = roundTo<A>(term(acc, a1, b1));
+    if (op == FpOpcode::DP3) return term(acc, a2, b2);
+    acc = roundTo<A>(term(acc, a2, b2));
+    if (op == FpOpcode::DP4) return term(acc, a3, b3);
+    return acc + b3;
+}
+
 // _SAT: clamp to [0, 1]; NaN → +0 (and −0 → +0).
 inline double saturate(double x) noexcept { return x > 0.0 ? (x < 1.0 ? x : 1.0) : 0.0; }
 

@@ -137,7 +137,9 @@ void Interpreter<Real, A>::componentWise(FpOpcode op, double s[3][4][kLanes],
             each(n, res, [&](int c, int l) { return s[0][c][l] * s[1][c][l]; });
             break;
         case FpOpcode::MAD:
-            each(n, res, [&](int c, int l) { return s[0][c][l] * s[1][c][l] + s[2][c][l]; });
+            each(n, res, [&](int c, int l) {
+                return madOp<A>(prog.mad, s[0][c][l], s[1][c][l], s[2][c][l]);
+            });
             break;
         case FpOpcode::LRP:
             each(n, res, [&](int c, int l) {
@@ -166,7 +168,10 @@ void Interpreter<Real, A>::componentWise(FpOpcode op, double s[3][4][kLanes],
             each(n, res, [&](int c, int l) { return floorF64(s[0][c][l]); });
             break;
         case FpOpcode::FRC:
-            each(n, res, [&](int c, int l) { return s[0][c][l] - floorF64(s[0][c][l]); });
+            each(n, res, [&](int c, int l) {
+                const double x = s[0][c][l];
+                return prog.frc == FpFrc::BelowOne ? frcBelowOne<A>(x) : x - floorF64(x);
+            });
             break;
         default:
             break;
@@ -183,12 +188,8 @@ void Interpreter<Real, A>::scalarResult(FpOpcode op, double s[3][4][kLanes],
         case FpOpcode::DP4:
         case FpOpcode::DPH:
             scalar(n, res, [&](int l) {
-                double acc = s[0][0][l] * s[1][0][l];
-                acc = acc + s[0][1][l] * s[1][1][l];
-                acc = acc + s[0][2][l] * s[1][2][l];
-                if (op == FpOpcode::DP4) acc = acc + s[0][3][l] * s[1][3][l];
-                if (op == FpOpcode::DPH) acc = acc + s[1][3][l];
-                return acc;
+                return dotOp<A>(prog.mad, op, s[0][0][l], s[0][1][l], s[0][2][l], s[0][3][l],
+                                s[1][0][l], s[1][1][l], s[1][2][l], s[1][3][l]);
             });
             break;
         case FpOpcode::RCP:

@@ -73,7 +73,8 @@ inline __m128d packedComp(const double* x, const double* y, const double* z, int
     } else if constexpr (Op == FpOpcode::FLR) {
         return floorPd(a);  // floorF64
     } else if constexpr (Op == FpOpcode::FRC) {
-        return _mm_sub_pd(a, floorPd(a));  // x − floorF64(x)
+        // frcBelowOne: minpd(bound, v) = bound < v ? bound : v keeps a NaN v
+        return _mm_min_pd(_mm_set1_pd(kBelowOne<FpArith::Binary32>), _mm_sub_pd(a, floorPd(a)));
     } else if constexpr (Op == FpOpcode::ABS) {
         return _mm_and_pd(a, _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll)));
     } else {
@@ -84,8 +85,8 @@ inline __m128d packedComp(const double* x, const double* y, const double* z, int
             return _mm_sub_pd(a, b);
         } else if constexpr (Op == FpOpcode::MUL) {
             return _mm_mul_pd(a, b);
-        } else if constexpr (Op == FpOpcode::MAD) {
-            return _mm_add_pd(_mm_mul_pd(a, b), _mm_loadu_pd(z + l));
+        } else if constexpr (Op == FpOpcode::MAD) {  // madOp, separate
+            return _mm_add_pd(roundF32FlushPd(_mm_mul_pd(a, b)), _mm_loadu_pd(z + l));
         } else if constexpr (Op == FpOpcode::LRP) {
             return _mm_add_pd(_mm_mul_pd(a, b),
                               _mm_mul_pd(_mm_sub_pd(_mm_set1_pd(1.0), a), _mm_loadu_pd(z + l)));
@@ -132,7 +133,7 @@ void compKernel(const MicroOp& m, const Banks& b, int n) {
     } else if constexpr (Op == FpOpcode::MUL) {
         lanesTo<A, Sat>(d, n, [&](int l) { return x[l] * y[l]; });
     } else if constexpr (Op == FpOpcode::MAD) {
-        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] * y[l] + z[l]; });
+        lanesTo<A, Sat>(d, n, [&](int l) { return madOp<A>(FpMad::Separate, x[l], y[l], z[l]); });
     } else if constexpr (Op == FpOpcode::LRP) {
         lanesTo<A, Sat>(d, n, [&](int l) { return x[l] * y[l] + (1.0 - x[l]) * z[l]; });
     } else if constexpr (Op == FpOpcode::CMP) {
@@ -148,7 +149,7 @@ void compKernel(const MicroOp& m, const Banks& b, int n) {
     } else if constexpr (Op == FpOpcode::FLR) {
         lanesTo<A, Sat>(d, n, [&](int l) { return floorF64(x[l]); });
     } else if constexpr (Op == FpOpcode::FRC) {
-        lanesTo<A, Sat>(d, n, [&](int l) { return x[l] - floorF64(x[l]); });
+        lanesTo<A, Sat>(d, n, [&](int l) { return frcBelowOne<A>(x[l]); });
     }
 }
 
@@ -185,13 +186,16 @@ void scalarKernel(const MicroOp& m, const Banks& b, int n) {
         const double *b0 = rd(b, m.src[4]), *b1 = rd(b, m.src[5]), *b2 = rd(b, m.src[6]);
         const double *a3 = rd(b, m.src[3]), *b3 = rd(b, m.src[7]);
         lanesTo32<Sat>(d, n, [&](int l) {
+            // dotOp, separate: every product and partial sum rounded, the last by lanesTo32
             auto ld = [l](const double* p) { return _mm_loadu_pd(p + l); };
-            __m128d acc = _mm_mul_pd(ld(a0), ld(b0));
-            acc = _mm_add_pd(acc, _mm_mul_pd(ld(a1), ld(b1)));
-            acc = _mm_add_pd(acc, _mm_mul_pd(ld(a2), ld(b2)));
-            if constexpr (Op == FpOpcode::DP4) acc = _mm_add_pd(acc, _mm_mul_pd(ld(a3), ld(b3)));
-            if constexpr (Op == FpOpcode::DPH) acc = _mm_add_pd(acc, ld(b3));
-            return acc;
+            auto prod = [&](const double* p, const double* q) {
+                return roundF32FlushPd(_mm_mul_pd(ld(p), ld(q)));
+            };
+            __m128d acc = roundF32FlushPd(_mm_add_pd(prod(a0, b0), prod(a1, b1)));
+            if constexpr (Op == FpOpcode::DP3) return _mm_add_pd(acc, prod(a2, b2));
+            acc = roundF32FlushPd(_mm_add_pd(acc, prod(a2, b2)));
+            if constexpr (Op == FpOpcode::DP4) return _mm_add_pd(acc, prod(a3, b3));
+            return _mm_add_pd(acc, ld(b3));
         });
         return;
     }
@@ -221,25 +225,20 @@ void scalarKernel(const MicroOp& m, const Banks& b, int n) {
         const double *b0 = rd(b, m.src[4]), *b1 = rd(b, m.src[5]), *b2 = rd(b, m.src[6]);
         if constexpr (Op == FpOpcode::DP3) {
             lanesTo<A, Sat>(d, n, [&](int l) {
-                double acc = a0[l] * b0[l];
-                acc = acc + a1[l] * b1[l];
-                return acc + a2[l] * b2[l];
+                return dotOp<A>(FpMad::Separate, Op, a0[l], a1[l], a2[l], 0.0, b0[l], b1[l], b2[l],
+                                0.0);
             });
         } else if constexpr (Op == FpOpcode::DP4) {
             const double *a3 = rd(b, m.src[3]), *b3 = rd(b, m.src[7]);
             lanesTo<A, Sat>(d, n, [&](int l) {
-                double acc = a0[l] * b0[l];
-                acc = acc + a1[l] * b1[l];
-                acc = acc + a2[l] * b2[l];
-                return acc + a3[l] * b3[l];
+                return dotOp<A>(FpMad::Separate, Op, a0[l], a1[l], a2[l], a3[l], b0[l], b1[l],
+                                b2[l], b3[l]);
             });
         } else if constexpr (Op == FpOpcode::DPH) {
             const double* bw = rd(b, m.src[7]);
             lanesTo<A, Sat>(d, n, [&](int l) {
-                double acc = a0[l] * b0[l];
-                acc = acc + a1[l] * b1[l];
-                acc = acc + a2[l] * b2[l];
-                return acc + bw[l];
+                return dotOp<A>(FpMad::Separate, Op, a0[l], a1[l], a2[l], 0.0, b0[l], b1[l], b2[l],
+                                bw[l]);
             });
         }
     }

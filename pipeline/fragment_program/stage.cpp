@@ -33,6 +33,15 @@ void FpEnvironment::set(int index, const VpVec4& v) {
 
 namespace {
 
+// The stage's copy of the decoded program, with the arithmetic its knobs choose.
+std::shared_ptr<const DecodedFragmentProgram> boundCopy(const DecodedFragmentProgram& d,
+                                                        const FragmentKnobs& knobs) {
+    auto copy = std::make_shared<DecodedFragmentProgram>(d);
+    copy->mad = knobs.mad;
+    copy->frc = knobs.frc;
+    return copy;
+}
+
 double roundAny(FpArith a, double x) {
     return withArith(a, [x](auto A) { return roundTo<decltype(A)::value>(x); });
 }
@@ -152,7 +161,7 @@ FragmentProgramStage::FragmentProgramStage(const FragmentProgram& program, const
                                            const FragmentKnobs& knobs,
                                            const VpMatrixState& matrices,
                                            const VpStateVectors& stateVectors)
-    : decoded_(std::make_shared<const DecodedFragmentProgram>(program.decoded())),
+    : decoded_(boundCopy(program.decoded(), knobs)),
       arith_(program.decoded().hint == FpPrecisionHint::Fastest ? knobs.fastest : knobs.arith) {
     const DecodedFragmentProgram& d = *decoded_;
     table_.assign(d.params.size() * 4, 0.0);

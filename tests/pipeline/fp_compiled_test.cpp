@@ -226,7 +226,8 @@ void compareBodies(const std::string& head, const std::vector<std::string>& bodi
 // `programs` random programs at every register format and both real types, compiled
 // against generic, with the texture units of texF / texD.
 void compareRandomPrograms(const TextureAccess<float>& texF, const TextureAccess<double>& texD,
-                           int programs, uint64_t seed) {
+                           int programs, uint64_t seed, FpMad mad = FpMad::Separate,
+                           FpFrc frc = FpFrc::BelowOne) {
     ProgramGen gen(seed);
     std::mt19937_64 rng(seed * 5 + 1);
     int assembled = 0;
@@ -237,7 +238,10 @@ void compareRandomPrograms(const TextureAccess<float>& texF, const TextureAccess
             FpLimits big{4096, 4096, 4096, 4096, 32, 1024, 12, 512, 512};
             FragmentProgram prog = FragmentProgram::assemble(src, "random.fp", big);
             prog.setLocal(2, {0.125, -3.5, 1e-8, 2.0});
-            const FragmentProgramStage stage(prog, env, knobs(a));
+            FragmentKnobs k = knobs(a);
+            k.mad = mad;
+            k.frc = frc;
+            const FragmentProgramStage stage(prog, env, k);
             SCOPED_TRACE(fpArithName(a));
             compareOnRandomInputs<float>(stage, texF, rng, src);
             compareOnRandomInputs<double>(stage, texD, rng, src);
@@ -279,6 +283,16 @@ TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterOnRandomPrograms) {
     const TextureAccess<float> texF = tx.access<float>();
     const TextureAccess<double> texD = tx.access<double>();
     compareRandomPrograms(texF, texD, 300, 2026);
+}
+
+// fp.mad = fused | wide and fp.frc = rounded: MAD, the dot products and FRC run `step` inside
+// the compiled routine; the rest is compiled as usual.
+TEST(FragmentProgramCompiled, EqualsTheGenericInterpreterUnderEveryMadAndFrcChoice) {
+    const Textures tx;
+    const TextureAccess<float> texF = tx.access<float>();
+    const TextureAccess<double> texD = tx.access<double>();
+    compareRandomPrograms(texF, texD, 40, 31, FpMad::Fused, FpFrc::Rounded);
+    compareRandomPrograms(texF, texD, 40, 32, FpMad::Wide, FpFrc::BelowOne);
 }
 
 // The incomplete-texture rule on the compiled TEX / TXP: unit 0 holds the 3D texture the

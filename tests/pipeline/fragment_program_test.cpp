@@ -46,66 +46,96 @@ struct OpCase {
     int arity;
     bool scalar;  // operands .x, result replicated
     // Model on quantized operand components (a, b, c), component index comp.
-    std::function<double(const Vec4&, const Vec4&, const Vec4&, size_t)> model;
+    // `f` is the register format (fp.mad = separate rounds products and partial sums into it).
+    std::function<double(const Vec4&, const Vec4&, const Vec4&, size_t, FpArith)> model;
     bool exact;  // bit-exact, else within half an ulp of the binary64 reference
 };
 
+// The first partial sum of a dot product with every product and sum rounded (fp.mad =
+// separate): round(round(a.x·b.x) + round(a.y·b.y)).
+double dot3(FpArith f, const Vec4& a, const Vec4& b) {
+    return quantize(f, quantize(f, a[0] * b[0]) + quantize(f, a[1] * b[1]));
+}
+
 const std::vector<OpCase>& opCases() {
     static const std::vector<OpCase> cases = {
-        {"ADD", 2, false, [](auto& a, auto& b, auto&, size_t c) { return a[c] + b[c]; }, true},
-        {"SUB", 2, false, [](auto& a, auto& b, auto&, size_t c) { return a[c] - b[c]; }, true},
-        {"MUL", 2, false, [](auto& a, auto& b, auto&, size_t c) { return a[c] * b[c]; }, true},
-        {"MAD", 3, false, [](auto& a, auto& b, auto& d, size_t c) { return a[c] * b[c] + d[c]; },
+        {"ADD", 2, false, [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] + b[c]; },
+         true},
+        {"SUB", 2, false, [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] - b[c]; },
+         true},
+        {"MUL", 2, false, [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] * b[c]; },
+         true},
+        {"MAD", 3, false,
+         [](auto& a, auto& b, auto& d, size_t c, FpArith f) {
+             return quantize(f, a[c] * b[c]) + d[c];  // fp.mad = separate
+         },
          true},
         {"LRP", 3, false,
-         [](auto& a, auto& b, auto& d, size_t c) { return a[c] * b[c] + (1.0 - a[c]) * d[c]; },
+         [](auto& a, auto& b, auto& d, size_t c, FpArith) {
+             return a[c] * b[c] + (1.0 - a[c]) * d[c];
+         },
          true},
         {"CMP", 3, false,
-         [](auto& a, auto& b, auto& d, size_t c) { return a[c] < 0 ? b[c] : d[c]; }, true},
+         [](auto& a, auto& b, auto& d, size_t c, FpArith) { return a[c] < 0 ? b[c] : d[c]; }, true},
         {"MIN", 2, false,
-         [](auto& a, auto& b, auto&, size_t c) { return a[c] > b[c] ? b[c] : a[c]; }, true},
+         [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] > b[c] ? b[c] : a[c]; },
+         true},
         {"MAX", 2, false,
-         [](auto& a, auto& b, auto&, size_t c) { return a[c] > b[c] ? a[c] : b[c]; }, true},
-        {"SLT", 2, false, [](auto& a, auto& b, auto&, size_t c) { return a[c] < b[c] ? 1.0 : 0.0; },
+         [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] > b[c] ? a[c] : b[c]; },
          true},
+        {"SLT", 2, false,
+         [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] < b[c] ? 1.0 : 0.0; }, true},
         {"SGE", 2, false,
-         [](auto& a, auto& b, auto&, size_t c) { return a[c] >= b[c] ? 1.0 : 0.0; }, true},
-        {"ABS", 1, false, [](auto& a, auto&, auto&, size_t c) { return std::fabs(a[c]); }, true},
-        {"FLR", 1, false, [](auto& a, auto&, auto&, size_t c) { return std::floor(a[c]); }, true},
-        {"FRC", 1, false, [](auto& a, auto&, auto&, size_t c) { return a[c] - std::floor(a[c]); },
+         [](auto& a, auto& b, auto&, size_t c, FpArith) { return a[c] >= b[c] ? 1.0 : 0.0; }, true},
+        {"ABS", 1, false, [](auto& a, auto&, auto&, size_t c, FpArith) { return std::fabs(a[c]); },
          true},
-        {"MOV", 1, false, [](auto& a, auto&, auto&, size_t c) { return a[c]; }, true},
+        {"FLR", 1, false, [](auto& a, auto&, auto&, size_t c, FpArith) { return std::floor(a[c]); },
+         true},
+        {"FRC", 1, false,
+         [](auto& a, auto&, auto&, size_t c, FpArith f) {
+             const double v = a[c] - std::floor(a[c]), below = 1.0 - ulp(f, 0.75);
+             return v > below ? below : v;  // fp.frc = below_one
+         },
+         true},
+        {"MOV", 1, false, [](auto& a, auto&, auto&, size_t c, FpArith) { return a[c]; }, true},
         {"DP3", 2, false,
-         [](auto& a, auto& b, auto&, size_t) { return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]; },
+         [](auto& a, auto& b, auto&, size_t, FpArith f) {
+             return dot3(f, a, b) + quantize(f, a[2] * b[2]);
+         },
          true},
         {"DP4", 2, false,
-         [](auto& a, auto& b, auto&, size_t) {
-             return ((a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]) + a[3] * b[3];
+         [](auto& a, auto& b, auto&, size_t, FpArith f) {
+             return quantize(f, dot3(f, a, b) + quantize(f, a[2] * b[2])) +
+                    quantize(f, a[3] * b[3]);
          },
          true},
         {"DPH", 2, false,
-         [](auto& a, auto& b, auto&, size_t) {
-             return ((a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]) + b[3];
+         [](auto& a, auto& b, auto&, size_t, FpArith f) {
+             return quantize(f, dot3(f, a, b) + quantize(f, a[2] * b[2])) + b[3];
          },
          true},
         {"DST", 2, false,
-         [](auto& a, auto& b, auto&, size_t c) {
+         [](auto& a, auto& b, auto&, size_t c, FpArith) {
              return c == 0 ? 1.0 : c == 1 ? a[1] * b[1] : c == 2 ? a[2] : b[3];
          },
          true},
-        {"RCP", 1, true, [](auto& a, auto&, auto&, size_t) { return 1.0 / a[0]; }, true},
+        {"RCP", 1, true, [](auto& a, auto&, auto&, size_t, FpArith) { return 1.0 / a[0]; }, true},
         {"RSQ", 1, true,
-         [](auto& a, auto&, auto&, size_t) { return 1.0 / std::sqrt(std::fabs(a[0])); }, false},
-        {"EX2", 1, true, [](auto& a, auto&, auto&, size_t) { return std::exp2(a[0]); }, false},
+         [](auto& a, auto&, auto&, size_t, FpArith) { return 1.0 / std::sqrt(std::fabs(a[0])); },
+         false},
+        {"EX2", 1, true, [](auto& a, auto&, auto&, size_t, FpArith) { return std::exp2(a[0]); },
+         false},
         {"LG2", 1, true,
-         [](auto& a, auto&, auto&, size_t) {
+         [](auto& a, auto&, auto&, size_t, FpArith) {
              return a[0] == 0 ? -kInf : (a[0] < 0 ? kNaN : std::log2(a[0]));
          },
          false},
-        {"SIN", 1, true, [](auto& a, auto&, auto&, size_t) { return std::sin(a[0]); }, false},
-        {"COS", 1, true, [](auto& a, auto&, auto&, size_t) { return std::cos(a[0]); }, false},
+        {"SIN", 1, true, [](auto& a, auto&, auto&, size_t, FpArith) { return std::sin(a[0]); },
+         false},
+        {"COS", 1, true, [](auto& a, auto&, auto&, size_t, FpArith) { return std::cos(a[0]); },
+         false},
         {"POW", 2, true,
-         [](auto& a, auto& b, auto&, size_t) {
+         [](auto& a, auto& b, auto&, size_t, FpArith) {
              // exp2(b·log2 a): a < 0 → NaN, 0^0 → NaN (NV_fragment_program specials).
              const double l = a[0] == 0 ? -kInf : (a[0] < 0 ? kNaN : std::log2(a[0]));
              return std::exp2(b[0] * l);
@@ -169,7 +199,7 @@ TEST(FragmentProgram, EveryAluInstructionMatchesTheScalarModelAtEveryPrecision) 
                         for (int c = 0; c < 4; ++c)
                             q[i][size_t(c)] = quantize(a, in[i][f][size_t(c)]);
                     for (int c = 0; c < 4; ++c) {
-                        const double ref = op.model(q[0], q[1], q[2], size_t(c));
+                        const double ref = op.model(q[0], q[1], q[2], size_t(c), a);
                         const double slack =
                             std::string(op.name) == "POW" && a == FpArith::Binary64
                                 ? (std::fabs(q[1][0] * std::log2(std::fabs(q[0][0]))) + 2) * 0x1p-51
@@ -295,7 +325,11 @@ TEST(FragmentProgram, EveryBinary16InputForUnaryOps) {
          [](double x) { return std::exp2(x); },
          [](double x) { return x == 0 ? -kInf : (x < 0 ? kNaN : std::log2(x)); }},
         {[](double x) { return std::sin(x); }, [](double x) { return std::cos(x); },
-         [](double x) { return std::floor(x); }, [](double x) { return x - std::floor(x); }}};
+         [](double x) { return std::floor(x); },
+         [](double x) {  // fp.frc = below_one: at most 1 − 2^-11
+             const double v = x - std::floor(x);
+             return v > 1 - 0x1p-11 ? 1 - 0x1p-11 : v;
+         }}};
     for (int p = 0; p < 2; ++p) {
         const LaneRun r = runLanes(makeStage(progs[p], FpArith::Binary16), in);
         int bad = 0;
