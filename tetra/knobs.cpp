@@ -1,5 +1,6 @@
 #include "tetra/knobs.h"
 
+#include "pipeline/profile.h"
 #include "pipeline/texture_shader.h"
 
 namespace tetrast::tetra {
@@ -17,7 +18,12 @@ CellKnobs CellKnobs::from(const Variant& v) {
     return k;
 }
 
-LutKnobs LutKnobs::from(const Variant& v) {
+bool LutKnobs::exactTextures(const pipeline::Profile& profile) {
+    return profile.tex.weightBits == 0 && profile.tex.floatLinear;
+}
+
+LutKnobs LutKnobs::from(const Variant& v, const pipeline::Profile& profile,
+                        TableStorage autoStorage) {
     LutKnobs k;
     k.size = v.getInt("lut_size");
     k.length = v.getInt("lut_length");
@@ -25,7 +31,12 @@ LutKnobs LutKnobs::from(const Variant& v) {
         k.axisName = v.get("lut_scale");
         k.axis = parseLengthAxis(k.axisName);
     }
-    if (has(v, "lut")) k.storage = parseTableStorage(v.get("lut"));
+    if (has(v, "lut")) {
+        const std::string& s = v.get("lut");
+        k.storage = s != "auto"              ? parseTableStorage(s)
+                    : exactTextures(profile) ? TableStorage::Float
+                                             : autoStorage;
+    }
     if (has(v, "lut_build")) k.build = parseTableBuild(v.get("lut_build"));
     return k;
 }
@@ -36,7 +47,7 @@ bool PtKnobs::combiners() const {
             !(method == PtMethod::Preint && lut.storage == TableStorage::Float));
 }
 
-PtKnobs PtKnobs::from(const Variant& v) {
+PtKnobs PtKnobs::from(const Variant& v, const pipeline::Profile& profile) {
     PtKnobs k;
     const std::string& m = v.method();
     k.method = m == "classic" ? PtMethod::Classic
@@ -46,14 +57,14 @@ PtKnobs PtKnobs::from(const Variant& v) {
         const std::string& p = v.get("path");
         k.path = p == "combiners" ? PtPath::Combiners : p == "fixed" ? PtPath::Fixed : PtPath::Auto;
     }
-    if (k.method == PtMethod::Preint) k.lut = LutKnobs::from(v);
+    if (k.method == PtMethod::Preint) k.lut = LutKnobs::from(v, profile, TableStorage::Rgba8);
     if (k.method == PtMethod::Stein) k.expSize = v.getInt("exp_size");
     return k;
 }
 
-KrausKnobs KrausKnobs::from(const Variant& v) {
+KrausKnobs KrausKnobs::from(const Variant& v, const pipeline::Profile& profile) {
     KrausKnobs k;
-    k.lut = LutKnobs::from(v);
+    k.lut = LutKnobs::from(v, profile, TableStorage::Hilo16);
     k.fbName = v.get("fb");
     k.fb = k.fbName == "rgba8"     ? raster::ColorFormat::RGBA8
            : k.fbName == "rgba16f" ? raster::ColorFormat::RGBA16F

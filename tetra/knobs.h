@@ -1,8 +1,8 @@
 // Typed variant knobs: each algorithm's knobs parsed once from the Variant (whose registry,
 // tetra/variant.cpp, has already validated every value) into a struct the render code reads
 // as enums, numbers and flags — pbrt's Create(ParameterDictionary) pattern — instead of
-// comparing knob strings where they are used. `from(variant)` reads exactly the knobs the
-// variant's method has.
+// comparing knob strings where they are used. `from(variant[, profile])` reads exactly the
+// knobs the variant's method has; knobs with an `auto` value resolve against the profile.
 #pragma once
 
 #include <string>
@@ -14,7 +14,8 @@
 
 namespace tetrast::pipeline {
 enum class MinimumTextureLayout : uint8_t;
-}
+struct Profile;
+}  // namespace tetrast::pipeline
 
 namespace tetrast::tetra {
 
@@ -34,7 +35,12 @@ struct LutKnobs {
     TableStorage storage = TableStorage::Rgba8;
     TableBuild build = TableBuild::Full;
     // Reads lut_size and lut_length, and each of lut_scale, lut, lut_build the method has.
-    static LutKnobs from(const Variant& v);
+    // lut = auto is `autoStorage`, or Float where the profile filters textures exactly.
+    static LutKnobs from(const Variant& v, const pipeline::Profile& profile,
+                         TableStorage autoStorage);
+    // tex.weight_bits = 0 and tex.float_linear: the profile's filtering of a float table adds
+    // no error (the exact profile).
+    static bool exactTextures(const pipeline::Profile& profile);
 };
 
 enum class PtMethod { Classic, Stein, Preint };
@@ -49,7 +55,7 @@ struct PtKnobs {
     // The fragment path the draw takes: combiners, unless fixed was asked for, or auto with a
     // float table (texture shaders have no result type for float textures).
     bool combiners() const;
-    static PtKnobs from(const Variant& v);
+    static PtKnobs from(const Variant& v, const pipeline::Profile& profile);
 };
 
 enum class KrausDither { None, Alpha, Rgb };
@@ -62,7 +68,7 @@ struct KrausKnobs {
     KrausDither dither = KrausDither::None;
     std::string ditherName = "none";
     std::string interp = "perspective", thickness = "exact";  // program text selection
-    static KrausKnobs from(const Variant& v);
+    static KrausKnobs from(const Variant& v, const pipeline::Profile& profile);
 };
 
 enum class VicpMinFormat { Auto, La8, Rgba8 };

@@ -60,4 +60,12 @@ Image render(const RenderRequest& rq, RenderStats* statsOut, RenderContext* cont
     return img;
 }
 
+void detail::requireFragmentPrograms(const pipeline::Profile& profile, const char* name) {
+    if (!profile.fp.available)
+        throw InputError(
+            fmt::format("{} needs ARB_fragment_program, which profile '{}' does not expose "
+                        "(fp.available=false): use profile nv3x (or nv40, exact)",
+                        name, profile.name));
+}
+
 }  // namespace tetrast::tetra

@@ -18,12 +18,18 @@ Image renderPt(const Frame& f);     // tetra/pt/pt_render.cpp: pt/classic, pt/st
 Image renderKraus(const Frame& f);  // tetra/pt/kraus_render.cpp: pt/kraus
 Image renderVicp(const Frame& f);   // tetra/vicp/vicp_render.cpp: vicp/gf3, vicp/fragment
 
+// InputError unless the profile exposes ARB_fragment_program (fp.available): the algorithms
+// that draw with a fragment program (`name`: "pt/kraus", "vicp/fragment") refuse to run on a
+// GeForce3 profile rather than emulate a program that GPU could not run.  tetra/render.cpp.
+void requireFragmentPrograms(const pipeline::Profile& profile, const char* name);
+
 // The program texts pt/kraus assembles for a variant (kraus.vp / kraus.fp cut by
 // selectProgramText), exposed for tests and `tetrast eval`.
 struct KrausPrograms {
     std::string vertex, fragment;
 };
-KrausPrograms krausPrograms(const Variant& variant);
+// `profile` resolves the variant's auto knobs (lut = auto picks the program's lookup form).
+KrausPrograms krausPrograms(const Variant& variant, const pipeline::Profile& profile);
 // The pseudo-random RGBA8 texture of the dithering (texture unit 2, one texel per pixel,
 // repeated; fixed SplitMix64 bytes, made once: constant data, not a cache) and its sampler
 // (NEAREST, REPEAT).

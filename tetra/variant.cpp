@@ -84,8 +84,18 @@ std::vector<MethodInfo> buildRegistry() {
             "Röttger, Kraus & Ertl 2000: s_front, s_back, thickness as texture coordinates "
             "(screen-linear) into a 3D pre-integrated table (TEXTURE_3D stage + combiners)",
             commonPtKnobs()};
-        m.knobs.push_back({"lut", {"rgba8", "hilo16", "float"}, "rgba8", "table storage"});
-        m.knobs.push_back({"lut_scale", {"uniform", "log", "exp2"}, "uniform", "length axis"});
+        // Only what this method draws: two HILO16 lookups and a non-uniform length axis need
+        // the per-fragment table coordinate of pt/kraus.
+        m.knobs.push_back({"lut",
+                           {"auto", "rgba8", "float"},
+                           "auto",
+                           "table storage; auto = rgba8, or float where the profile filters "
+                           "textures exactly (tex.weight_bits = 0 with tex.float_linear: exact)"});
+        m.knobs.push_back({"lut_scale",
+                           {"uniform"},
+                           "uniform",
+                           "length axis (log and exp2 need method kraus's per-fragment "
+                           "coordinate)"});
         appendLutBuildKnobs(m.knobs);
         m.knobs.push_back(combinerPathKnob());
         r.push_back(m);
@@ -94,7 +104,8 @@ std::vector<MethodInfo> buildRegistry() {
         MethodInfo m{"pt", "kraus",
                      "Kraus, Qiao & Ebert 2004: each tet split in object space into one small tet "
                      "per PT triangle; ARB vertex program (w = 1, attributes / w) and ARB fragment "
-                     "program (divide back, thickness, table coordinate, 3D lookup, dithering)",
+                     "program (divide back, thickness, table coordinate, 3D lookup, dithering); "
+                     "needs ARB_fragment_program (profile nv3x, nv40 or exact)",
                      commonPtKnobs()};
         m.knobs.push_back({"interp",
                            {"perspective", "screen"},
@@ -106,10 +117,12 @@ std::vector<MethodInfo> buildRegistry() {
                            "exact",
                            "l = eye-space distance of the front and back points, or |z_b - z_f|"});
         m.knobs.push_back({"lut",
-                           {"rgba8", "hilo16", "float"},
-                           "hilo16",
+                           {"auto", "rgba8", "hilo16", "float"},
+                           "auto",
                            "table storage: one RGBA8 lookup, two HILO16 lookups (R,G)+(B,A), or "
-                           "RGBA32F (NEAREST where the profile cannot filter float textures)"});
+                           "RGBA32F (NEAREST where the profile cannot filter float textures); "
+                           "auto = hilo16, or float where the profile filters textures exactly "
+                           "(tex.weight_bits = 0 with tex.float_linear: exact)"});
         m.knobs.push_back({"lut_scale", {"uniform", "log"}, "log", "length axis (log: eq. 1)"});
         appendLutBuildKnobs(m.knobs);
         m.knobs.push_back({"fb",
@@ -248,9 +261,11 @@ void Variant::set(std::string_view name, std::string_view value) {
         if (!m)
             throw InputError(fmt::format("variant {} '{}' is not available (available: {})", name,
                                          value, allowedMethods()));
+        // The new method's own defaults, then what was set explicitly (a default of the old
+        // method is not a choice: pt/preint's lut=rgba8 must not become pt/kraus's).
         Variant next(m);
-        for (const auto& [k, v] : values_)
-            if (findKnob(*m, k)) next.values_[k] = v;
+        for (const std::string& k : explicit_)
+            if (findKnob(*m, k)) next.set(k, values_.at(k));
         *this = next;
         return;
     }
@@ -274,6 +289,7 @@ void Variant::set(std::string_view name, std::string_view value) {
                 fmt::format("variant knob {} = '{}': expected {}", name, value, allowedValues(*k)));
     }
     values_[std::string(name)] = std::string(value);
+    explicit_.insert(std::string(name));
 }
 
 void Variant::setAssignment(std::string_view a) {

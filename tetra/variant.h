@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,8 +46,9 @@ class Variant {
     static Variant fromJson(const nlohmann::json& obj, const Locator& locate = {});
     static Variant make(std::string_view algorithm, std::string_view method);
 
-    // Sets a knob ("algorithm" and "method" included: switching method keeps the knobs
-    // that the new method also has). Validates against the registry.
+    // Sets a knob ("algorithm" and "method" included: switching method starts from the new
+    // method's defaults and keeps the knobs set explicitly so far that it also has).
+    // Validates against the registry.
     void set(std::string_view name, std::string_view value);
     // "k=v" (the CLI's --variant argument).
     void setAssignment(std::string_view assignment);
@@ -64,6 +66,7 @@ class Variant {
     explicit Variant(const MethodInfo* info);
     const MethodInfo* info_;
     std::map<std::string, std::string, std::less<>> values_;
+    std::set<std::string, std::less<>> explicit_;  // knobs given by set(), not defaults
 };
 
 }  // namespace tetrast::tetra

@@ -55,7 +55,7 @@ TEST(RenderCli, BadVariantsAndKnobsAreLocatedErrors) {
     const fs::path scene = tmpDir() / "bad.json", png = tmpDir() / "bad.png";
     writeText(scene, smallScene(R"({"algorithm": "pt", "method": "preint", "lut": "rgba9"})"));
     expectInputError(run("render " + quote(scene.string()) + " -o " + quote(png.string())),
-                     "bad.json:8: key 'variant.lut'", "rgba8 | hilo16 | float");
+                     "bad.json:8: key 'variant.lut'", "auto | rgba8 | float");
     writeText(scene, smallScene(R"({"algorithm": "pt", "method": "classic"})"));
     expectInputError(
         run("render " + quote(scene.string()) + " --variant nope=1 -o " + quote(png.string())),

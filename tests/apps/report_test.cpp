@@ -181,7 +181,7 @@ const char* kTinyExperiment = R"({
     {"name": "preint", "variant": {"method": "preint"}},
     {"name": "classic", "variant": {"method": "classic"}},
     {"name": "preint_exact", "variant": {"method": "preint"}, "profile": "exact"},
-    {"name": "hilo", "variant": {"method": "preint", "lut": "hilo16"}}
+    {"name": "kraus_gf3", "variant": {"method": "kraus"}, "profile": "gf3"}
   ]
 })";
 
@@ -244,16 +244,17 @@ TEST(ReportCli, WritesTheReportWithNumbersOfCompare) {
     }
     EXPECT_EQ(s["variants"][1]["variant"]["method"], "classic");
     EXPECT_EQ(s["variants"][2]["profile"], "exact");
-    // pt/preint has no HILO16 path (the combiners cannot do two HILO lookups): a row.
+    // pt/kraus needs ARB_fragment_program, which gf3 does not expose: a failed row.
     EXPECT_EQ(s["variants"][3]["status"], "failed");
-    EXPECT_NE(s["variants"][3]["error"].get<std::string>().find("hilo16"), std::string::npos);
+    EXPECT_NE(s["variants"][3]["error"].get<std::string>().find("ARB_fragment_program"),
+              std::string::npos);
 
     const std::vector<std::string> csv = lines(slurp(out / "results.csv"));
     ASSERT_EQ(csv.size(), 5u);
     EXPECT_EQ(csv[0].rfind("scene,variant,status,algorithm,method,", 0), 0u);
     EXPECT_EQ(csv[1].rfind("tiny,preint,ok,pt,preint,", 0), 0u) << csv[1];
     EXPECT_EQ(csv[2].rfind("tiny,classic,ok,pt,classic,", 0), 0u) << csv[2];
-    EXPECT_EQ(csv[4].rfind("tiny,hilo,failed,pt,preint,", 0), 0u) << csv[4];
+    EXPECT_EQ(csv[4].rfind("tiny,kraus_gf3,failed,pt,kraus,", 0), 0u) << csv[4];
     EXPECT_NE(csv[1].find(fmt::format(",{:.9g},", s["variants"][0]["rmse"].get<double>())),
               std::string::npos)
         << csv[1];

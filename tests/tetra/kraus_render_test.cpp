@@ -45,7 +45,8 @@ TEST(KrausPrograms, EveryVariantAssemblesWithTheExpectedInstructionCounts) {
                                                         {"lut_scale", scale},
                                                         {"lut", lut},
                                                         {"dither", dither}});
-                        const detail::KrausPrograms p = detail::krausPrograms(v);
+                        const detail::KrausPrograms p =
+                            detail::krausPrograms(v, pipeline::Profile::nv40());
                         SCOPED_TRACE(p.fragment);
                         const auto vp = pipeline::assembleVertexProgram(p.vertex, "kraus.vp");
                         EXPECT_EQ(vp.code.size(), std::string(interp) == "perspective" ? 19u : 17u);
@@ -92,7 +93,7 @@ struct FpCase {
 // The fragment program on one fragment whose interpolated inputs are those of `c`.
 std::array<double, 4> runKrausFp(const Variant& v, const FpCase& c, const TableLayout& L,
                                  bool perspective, const char* profile) {
-    const detail::KrausPrograms p = detail::krausPrograms(v);
+    const detail::KrausPrograms p = detail::krausPrograms(v, pipeline::Profile::preset(profile));
     pipeline::FragmentProgram prog = pipeline::FragmentProgram::assemble(p.fragment, "kraus.fp");
     const double n = L.nFront;
     const double a = (n - 1) / (n * (L.sMax - L.sMin));
@@ -144,7 +145,7 @@ TEST(KrausFragmentProgram, DitheringRoundsUpWithTheFractionAsProbability) {
             SCOPED_TRACE(std::string(dither) + " on " + profile);
             const pipeline::Profile pr = pipeline::Profile::preset(profile);
             const Variant v = krausVariant({{"lut", "float"}, {"dither", dither}});
-            const detail::KrausPrograms p = detail::krausPrograms(v);
+            const detail::KrausPrograms p = detail::krausPrograms(v, pr);
             pipeline::FragmentProgram prog =
                 pipeline::FragmentProgram::assemble(p.fragment, "kraus.fp");
             const double n = L.nFront, a = (n - 1) / n;

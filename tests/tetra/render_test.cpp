@@ -227,14 +227,16 @@ TEST(RenderPtGf3, PreintTableColoursAboveOneAreRefusedNotClamped) {
             << path;
 }
 
+// The registry does not offer pt/preint a non-uniform length axis (the fan cannot
+// interpolate its table coordinate; pt/kraus computes it per fragment) nor HILO16 tables.
 TEST(RenderPt, PreintRefusesANonUniformLengthAxis) {
     const Case c = smallGrid(smoothTf(), false);
-    for (const char* axis : {"lut_scale=log", "lut_scale=exp2"}) {
+    for (const char* knob : {"lut_scale=log", "lut_scale=exp2", "lut=hilo16"}) {
         try {
-            renderCase(c, "preint", {axis});
-            ADD_FAILURE() << axis << ": expected InputError";
+            renderCase(c, "preint", {knob});
+            ADD_FAILURE() << knob << ": expected InputError";
         } catch (const InputError& e) {
-            EXPECT_NE(std::string(e.what()).find("kraus"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("expected"), std::string::npos) << e.what();
         }
     }
 }

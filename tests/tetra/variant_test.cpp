@@ -22,15 +22,15 @@ TEST(Variant, DefaultsComeFromTheRegistry) {
     Variant v;
     EXPECT_EQ(v.algorithm(), "pt");
     EXPECT_EQ(v.method(), "preint");
-    EXPECT_EQ(v.get("lut"), "rgba8");
+    EXPECT_EQ(v.get("lut"), "auto");  // rgba8, or float on the exact profile
     EXPECT_EQ(v.getInt("lut_size"), 256);
     EXPECT_EQ(v.get("sort"), "auto");
 }
 
 TEST(Variant, JsonAndAssignmentsAreValidated) {
     Variant v = Variant::fromJson(
-        {{"algorithm", "pt"}, {"method", "preint"}, {"lut_scale", "log"}, {"lut_size", 64}});
-    EXPECT_EQ(v.get("lut_scale"), "log");
+        {{"algorithm", "pt"}, {"method", "kraus"}, {"lut_scale", "uniform"}, {"lut_size", 64}});
+    EXPECT_EQ(v.get("lut_scale"), "uniform");
     EXPECT_EQ(v.getInt("lut_size"), 64);
     v.setAssignment("sort=mpvonc");
     EXPECT_EQ(v.get("sort"), "mpvonc");
@@ -42,7 +42,7 @@ TEST(Variant, JsonAndAssignmentsAreValidated) {
 
 TEST(Variant, ErrorsListWhatIsAllowed) {
     Variant v;
-    EXPECT_NE(errorOf([&] { v.set("lut", "rgba9"); }).find("rgba8 | hilo16 | float"),
+    EXPECT_NE(errorOf([&] { v.set("lut", "rgba9"); }).find("auto | rgba8 | float"),
               std::string::npos);
     EXPECT_NE(errorOf([&] { v.set("lutt", "rgba8"); }).find("lut_scale"), std::string::npos);
     EXPECT_NE(errorOf([&] { v.set("method", "kraus2"); }).find("pt/classic"), std::string::npos);

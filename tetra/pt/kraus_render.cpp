@@ -71,8 +71,8 @@ std::shared_ptr<raster::Texture> krausNoiseTexture() {
     return t;
 }
 
-KrausPrograms krausPrograms(const Variant& var) {
-    const KrausKnobs k = KrausKnobs::from(var);
+KrausPrograms krausPrograms(const Variant& var, const pipeline::Profile& profile) {
+    const KrausKnobs k = KrausKnobs::from(var, profile);
     const bool hilo = k.lut.storage == TableStorage::Hilo16;
     KrausPrograms p;
     p.vertex = selectProgramText(programText("kraus.vp"), "kraus.vp", {{"interp", k.interp}});
@@ -88,6 +88,7 @@ KrausPrograms krausPrograms(const Variant& var) {
 namespace {
 
 void checkRequest(const RenderRequest& rq, const KrausKnobs& k) {
+    requireFragmentPrograms(rq.profile, "pt/kraus");
     const OpticalModel model = rq.optics.model;
     if (model != OpticalModel::EmissionAbsorption && model != OpticalModel::Absorption)
         throw InputError(fmt::format(
@@ -214,7 +215,7 @@ void setUpDevice(const Frame& f, const KrausKnobs& k, const KrausTables& t,
                  const pipeline::Profile& profile, KrausArrays& buf, pipeline::Device& dev,
                  pipeline::VertexArrays& va) {
     const RenderRequest& rq = f.rq;
-    const KrausPrograms src = krausPrograms(rq.variant);
+    const KrausPrograms src = krausPrograms(rq.variant, rq.profile);
     pipeline::VpMatrixState mats;
     mats.modelview = toRows(rq.camera.view());
     mats.projection = toRows(rq.camera.projectionMatrix());
@@ -246,7 +247,7 @@ void setUpDevice(const Frame& f, const KrausKnobs& k, const KrausTables& t,
 Image renderKraus(const Frame& f) {
     const RenderRequest& rq = f.rq;
     RenderStats& st = f.st;
-    const KrausKnobs k = KrausKnobs::from(rq.variant);
+    const KrausKnobs k = KrausKnobs::from(rq.variant, rq.profile);
     checkRequest(rq, k);
     pipeline::Profile profile = rq.profile;
     profile.fb.color = k.fb;

@@ -99,19 +99,11 @@ void preintTable(const Frame& f, const PtKnobs& k, const PreparedCells& cells, P
     // The fan interpolates the table coordinate of l between the thick vertex and the
     // silhouette (l = 0): exact when the coordinate is affine in l, i.e. uniform only. A
     // log or exp2 axis interpolated this way under-reads every interior thickness (on the
-    // demo scene: RMSE 0.27 against the reference), so it is refused rather than drawn.
-    if (L.axis != LengthAxis::Uniform)
-        throw InputError(fmt::format(
-            "pt/preint: lut_scale={} needs the table coordinate computed per fragment (the "
-            "fan can only interpolate it, which is exact for lut_scale=uniform only); use "
-            "method kraus, which computes it in a fragment program",
-            k.lut.axisName));
+    // demo scene: RMSE 0.27 against the reference), and two HILO16 lookups need a fragment
+    // program: the registry offers pt/preint neither (pt/kraus draws both).
+    TETRAST_CHECK(L.axis == LengthAxis::Uniform && L.storage != TableStorage::Hilo16);
     TableOptions opt;
     opt.build = k.lut.build;
-    if (L.storage == TableStorage::Hilo16)
-        TETRAST_UNSUPPORTED(
-            "pt/preint with lut=hilo16 (two HILO lookups need the combiners or a "
-            "fragment program: use method kraus once it lands)");
     if (k.combiners() && L.storage == TableStorage::Float)
         TETRAST_UNSUPPORTED(
             "pt/preint with lut=float and path=combiners (texture shaders have no result "
@@ -288,7 +280,7 @@ void setUpDevice(const Frame& f, const PtKnobs& k, const PtTables& tables, FanAr
 Image renderPt(const Frame& f) {
     const RenderRequest& rq = f.rq;
     RenderStats& st = f.st;
-    const PtKnobs k = PtKnobs::from(rq.variant);
+    const PtKnobs k = PtKnobs::from(rq.variant, rq.profile);
     checkModel(k, rq.variant, rq.optics);
     const PreparedCells cells = prepareCells(f, isOrderIndependent(rq.optics.model));
 

@@ -179,11 +179,8 @@ void checkRequest(const RenderRequest& rq, VicpDraw& d) {
     d.knobs = VicpKnobs::from(var);
     if (d.knobs.gf3)
         requireOrthographic(rq.camera, "vicp/gf3");
-    else if (!rq.profile.fp.available)
-        throw InputError(fmt::format(
-            "vicp/fragment needs ARB_fragment_program, which profile '{}' does not expose "
-            "(fp.available=false): use profile nv3x (or nv40, exact)",
-            rq.profile.name));
+    else
+        requireFragmentPrograms(rq.profile, "vicp/fragment");
     d.model = rq.optics.model;
     const char* name = d.name.c_str();
     if (rq.optics.lighting)
