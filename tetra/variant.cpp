@@ -33,6 +33,16 @@ VariantKnobInfo combinerPathKnob() {
             "for them)"};
 }
 
+// The table storage knob of pt/preint and pt/kraus: `values` (auto first), auto = `autoAs`
+// off the exact profile (tetra/knobs.cpp LutKnobs::from).
+VariantKnobInfo lutStorageKnob(std::vector<std::string> values, const std::string& help,
+                               const char* autoAs) {
+    return {"lut", std::move(values), "auto",
+            help + "; auto = " + autoAs +
+                ", or float where the profile filters textures exactly (tex.weight_bits = 0 "
+                "with tex.float_linear: exact)"};
+}
+
 // How the 3D pre-integrated table is built and sized (pt/preint, pt/kraus).
 void appendLutBuildKnobs(std::vector<VariantKnobInfo>& knobs) {
     knobs.push_back({"lut_build", {"full", "incremental"}, "full", "table construction"});
@@ -86,16 +96,11 @@ std::vector<MethodInfo> buildRegistry() {
             commonPtKnobs()};
         // Only what this method draws: two HILO16 lookups and a non-uniform length axis need
         // the per-fragment table coordinate of pt/kraus.
-        m.knobs.push_back({"lut",
-                           {"auto", "rgba8", "float"},
-                           "auto",
-                           "table storage; auto = rgba8, or float where the profile filters "
-                           "textures exactly (tex.weight_bits = 0 with tex.float_linear: exact)"});
+        m.knobs.push_back(lutStorageKnob({"auto", "rgba8", "float"}, "table storage", "rgba8"));
         m.knobs.push_back({"lut_scale",
                            {"uniform"},
                            "uniform",
-                           "length axis (log and exp2 need method kraus's per-fragment "
-                           "coordinate)"});
+                           "length axis (log needs method kraus's per-fragment coordinate)"});
         appendLutBuildKnobs(m.knobs);
         m.knobs.push_back(combinerPathKnob());
         r.push_back(m);
@@ -116,13 +121,11 @@ std::vector<MethodInfo> buildRegistry() {
                            {"exact", "approx"},
                            "exact",
                            "l = eye-space distance of the front and back points, or |z_b - z_f|"});
-        m.knobs.push_back({"lut",
-                           {"auto", "rgba8", "hilo16", "float"},
-                           "auto",
-                           "table storage: one RGBA8 lookup, two HILO16 lookups (R,G)+(B,A), or "
-                           "RGBA32F (NEAREST where the profile cannot filter float textures); "
-                           "auto = hilo16, or float where the profile filters textures exactly "
-                           "(tex.weight_bits = 0 with tex.float_linear: exact)"});
+        m.knobs.push_back(lutStorageKnob({"auto", "rgba8", "hilo16", "float"},
+                                         "table storage: one RGBA8 lookup, two HILO16 lookups "
+                                         "(R,G)+(B,A), or RGBA32F (NEAREST where the profile "
+                                         "cannot filter float textures)",
+                                         "hilo16"));
         m.knobs.push_back({"lut_scale", {"uniform", "log"}, "log", "length axis (log: eq. 1)"});
         appendLutBuildKnobs(m.knobs);
         m.knobs.push_back({"fb",
