@@ -21,12 +21,17 @@ enum class VpRcp { Exact, Approx22 };
 // EXP.z / LOG.z / LIT power: accurate, or a deterministic perturbation just under the
 // spec's 2^-11 bound (for artifact studies).
 enum class VpExpLog { Accurate, SpecWorst };
+// Data moves (MOV, SWZ, DST's copied components) in an ALU that flushes denormals: the spec
+// treats a denormal input as 0.0 in every instruction (flush), or the move copies the bit
+// pattern unchanged (keep).  ALUs that keep denormals (binary64, ARB round-to-nearest) copy.
+enum class VpDenormMoves { Flush, Keep };
 
 struct VertexKnobs {
-    VpArith nvArith = VpArith::Binary32Rtz;   // vp.nv_arith
-    VpArith arbArith = VpArith::Binary32Rne;  // vp.arb_arith
-    VpRcp rcp = VpRcp::Exact;                 // vp.rcp = exact | approx22
-    VpExpLog explog = VpExpLog::Accurate;     // vp.explog = accurate | spec_worst
+    VpArith nvArith = VpArith::Binary32Rtz;            // vp.nv_arith
+    VpArith arbArith = VpArith::Binary32Rne;           // vp.arb_arith
+    VpRcp rcp = VpRcp::Exact;                          // vp.rcp = exact | approx22
+    VpExpLog explog = VpExpLog::Accurate;              // vp.explog = accurate | spec_worst
+    VpDenormMoves denormMoves = VpDenormMoves::Flush;  // vp.denorm_moves = flush | keep
 };
 
 // Register combiner arithmetic (pipeline/combiners.h, §7.5).
@@ -73,7 +78,8 @@ struct TextureShaderKnobs {
 
 // Register format of an ARB fragment program's ALU (docs/pipeline.md §9.1).  Every
 // instruction evaluates its result in binary64 and rounds it once, to nearest even, into
-// this format when it is written (data moves keep their bits).
+// this format when it is written (data moves keep their bits); MAD and the dot products
+// round their intermediate products and sums as fp.mad says.
 enum class FpArith {
     Binary32,  // IEEE binary32, denormals flushed on load and on every result (NV_fp fp32)
     Fp24,      // s1e7m16, no denormals (an R300-like option; raster/formats.h encodeFp24)
@@ -85,6 +91,17 @@ enum class FpArith {
 inline constexpr auto kFpArithNames =
     enumNames<FpArith>({"binary32", "fp24", "binary16", "binary64"});
 constexpr const char* fpArithName(FpArith a) { return kFpArithNames.name(a); }
+
+// How MAD and the dot products DP3/DP4/DPH combine products and sums (fp.mad); the spec
+// writes them as `a * b + c` without saying whether the product is rounded.
+enum class FpMad : uint8_t {
+    Separate,  // every product and every sum rounded into the register format (the default)
+    Fused,     // each multiply-add rounded once (dot products: MUL, then a MAD per term)
+    Wide,      // the whole expression evaluated in binary64 and rounded once
+};
+// FRC's result for inputs whose x − floor(x) rounds to 1.0 (tiny negative x): the spec says
+// [0, 1), so the largest register value below 1 (BelowOne), or the rounded 1.0 (Rounded).
+enum class FpFrc : uint8_t { BelowOne, Rounded };
 
 // Resource limits of ARB_fragment_program (MAX_PROGRAM_*_ARB).  Defaults are the spec's
 // minimums (ARB_fragment_program.txt, Issues section, item 14); a profile may raise them.
@@ -109,6 +126,8 @@ struct FragmentKnobs {
     FpArith arith = FpArith::Binary32;    // fp.arith
     FpArith fastest = FpArith::Binary32;  // fp.fastest: programs with ARB_precision_hint_fastest
     FpLimits limits;                      // fp.max_*
+    FpMad mad = FpMad::Separate;          // fp.mad = separate | fused | wide
+    FpFrc frc = FpFrc::BelowOne;          // fp.frc = below_one | rounded
 };
 
 }  // namespace tetrast::pipeline
