@@ -13,7 +13,7 @@
 // reference/quadrature.h) with per-piece acceptance |K15 − G7| ≤ max(tol·|I|, tol·1e-3);
 // alpha = 1 − exp(−ΣP) is exact. The error bound of a ray is the sum of the accepted
 // |K15 − G7| (weighted by the transmittance in front) plus T·max(1, max emission) when early
-// termination (T < epsilon) stops it. Emission-absorption only (design.md §3 conventions).
+// termination (T < epsilon) stops it. Emission-absorption only (docs/algorithms.md §1).
 #pragma once
 
 #include <array>
