@@ -66,6 +66,9 @@ class UsageError : public Error {
 class UnsupportedError : public Error {
   public:
     explicit UnsupportedError(const std::string& what) : Error("unsupported: " + what) {}
+    // "FILE:LINE: unsupported: what" for a feature of an input file.
+    UnsupportedError(const FileLoc& loc, const std::string& what)
+        : Error(loc.str() + ": unsupported: " + what) {}
 };
 
 [[noreturn]] void checkFailed(const char* file, int line, const std::string& what);
@@ -112,4 +115,5 @@ std::string showValue(const T& v) {
 #endif
 
 #define TETRAST_UNSUPPORTED(what) throw ::tetrast::UnsupportedError(what)
+#define TETRAST_UNSUPPORTED_AT(loc, what) throw ::tetrast::UnsupportedError(loc, what)
 #define TETRAST_UNREACHABLE() ::tetrast::checkFailed(__FILE__, __LINE__, "unreachable")

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace tetrast {
 
@@ -76,6 +77,7 @@ void writeImage(const std::filesystem::path& path, const Image& img, const Image
 }
 
 Image readImage(const std::filesystem::path& path) {
+    requireInputFile(path, "an image file");
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values as they are
     auto in = OIIO::ImageInput::open(path.string(), &config);
@@ -83,8 +85,11 @@ Image readImage(const std::filesystem::path& path) {
     const OIIO::ImageSpec& spec = in->spec();
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
     if (w <= 0 || h <= 0 || nc < 1) throw InputError(FileLoc{path.string()}, "image has no pixels");
-    std::vector<float> buf(static_cast<size_t>(w) * static_cast<size_t>(h) *
-                           static_cast<size_t>(nc));
+    const FileLoc at(path.string());
+    std::vector<float> buf(requireMemory(
+        checkedProduct({static_cast<size_t>(w), static_cast<size_t>(h), static_cast<size_t>(nc)},
+                       at, "image size"),
+        sizeof(float), at, "pixels"));
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, buf.data()))
         throw InputError(FileLoc{path.string()}, "cannot read pixels: " + in->geterror());
     in->close();

@@ -30,7 +30,9 @@ TransferFunction::TransferFunction(std::vector<TfPoint> points) : points_(std::m
 
 TfSample TransferFunction::evaluate(double s) const {
     const auto& p = points_;
-    if (s < p.front().s) return {p.front().r, p.front().g, p.front().b, p.front().tau};
+    // A NaN scalar takes the first point's values: no comparison below holds for it, and
+    // the table search must never see it.
+    if (!(s >= p.front().s)) return {p.front().r, p.front().g, p.front().b, p.front().tau};
     if (s >= p.back().s) return {p.back().r, p.back().g, p.back().b, p.back().tau};
     // First point with p.s > s; the segment is [i-1, i].
     auto it =

@@ -14,6 +14,7 @@
 
 #include "apps/scene/json_lines.h"
 #include "apps/scene/validate.h"
+#include "core/limits.h"
 
 namespace tetrast::scene {
 
@@ -24,6 +25,7 @@ using namespace detail;
 namespace {
 
 std::string readText(const fs::path& file, const FileLoc& where, const char* what) {
+    requireInputFile(file, fmt::format("a {}", what), where);
     std::ifstream in(file, std::ios::binary);
     if (!in) throw InputError(where, fmt::format("cannot open {} '{}'", what, file.string()));
     std::ostringstream ss;

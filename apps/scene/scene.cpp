@@ -15,6 +15,8 @@
 
 #include "apps/scene/json_lines.h"
 #include "apps/scene/validate.h"
+#include "core/limits.h"
+#include "raster/rasterizer.h"
 #include "tetra/mesh/fields.h"
 #include "tetra/mesh/generators.h"
 #include "tetra/mesh/surface_io.h"
@@ -25,6 +27,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// Fields of view the camera's binary32 projection resolves (a tangent of a few 1e-4 at the
+// narrow end, about 115 at the wide end).
+constexpr double kMinFovDeg = 0.01, kMaxFovDeg = 179.0;
 
 using namespace detail;  // Ctx, Val, Obj (validate.h)
 
@@ -422,6 +428,11 @@ TransferFunction parseTf(const Val& v) {
                     fmt::format("s = {} is below the previous point's s = {} (points must be "
                                 "sorted by s)",
                                 q[0], pts.back().s));
+            if (q[4] * tauScale > Val::kMaxSceneMagnitude)
+                e.fail(
+                    fmt::format("tau {} x tau_scale {} is above {:g}, expected a smaller "
+                                "extinction",
+                                q[4], tauScale, Val::kMaxSceneMagnitude));
             pts.push_back({q[0], q[1], q[2], q[3], q[4] * tauScale});
         }
         o.notApplicable({"range"}, "explicit points");
@@ -442,11 +453,18 @@ TransferFunction parseTf(const Val& v) {
         if (!(lo < hi)) r->fail("expected [lo, hi] with lo < hi");
     }
     o.finish();
+    TransferFunction tf;
     try {
-        return tfPreset(name, lo, hi, tauScale);
+        tf = tfPreset(name, lo, hi, tauScale);
     } catch (const InputError& e) {
         pr.fail(e.message());
     }
+    for (const TfPoint& p : tf.points())
+        if (p.tau > Val::kMaxSceneMagnitude)
+            o.failKey("tau_scale", fmt::format("makes the preset's tau {:g}, above {:g}; expected "
+                                               "a smaller scale",
+                                               p.tau, Val::kMaxSceneMagnitude));
+    return tf;
 }
 
 DepthCue parseDepthCue(const Val& v) {
@@ -548,9 +566,9 @@ void parseCamera(const Val& v, CameraSpec& cs) {
     if (persp) {
         if (auto f = o.get("fov_y_deg")) {
             c.fovYDeg = f->number();
-            if (!(c.fovYDeg > 0.0 && c.fovYDeg < 180.0))
-                f->fail(
-                    fmt::format("expected a field of view in (0, 180) degrees, got {}", c.fovYDeg));
+            if (!(c.fovYDeg >= kMinFovDeg && c.fovYDeg <= kMaxFovDeg))
+                f->fail(fmt::format("expected a field of view in [{}, {}] degrees, got {}",
+                                    kMinFovDeg, kMaxFovDeg, c.fovYDeg));
         }
     } else if (!cs.fit) {
         c.orthoHeight = o.req("height").positive();
@@ -636,8 +654,12 @@ Scene parseDoc(const JsonDoc& doc, const fs::path& name) {
     }
     if (auto im = root.get("image")) {
         Obj o = im->object();
-        if (auto w = o.get("width")) s.camera.camera.width = w->integer32(1, 16384);
-        if (auto h = o.get("height")) s.camera.camera.height = h->integer32(1, 16384);
+        // The emulated viewport's limit (the reference renderer could go further, but one
+        // scene feeds both).
+        if (auto w = o.get("width"))
+            s.camera.camera.width = w->integer32(1, raster::kMaxViewportExtent);
+        if (auto h = o.get("height"))
+            s.camera.camera.height = h->integer32(1, raster::kMaxViewportExtent);
         if (auto b = o.get("background")) {
             const auto q = b->numbers(4);
             for (size_t i = 0; i < 4; ++i) {
@@ -717,6 +739,7 @@ Scene parseScene(const std::string& text, const fs::path& name) {
 }
 
 Scene loadScene(const fs::path& file) {
+    requireInputFile(file, "a scene file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw InputError(FileLoc(file.string()), "cannot open scene file");
     std::ostringstream ss;

@@ -129,10 +129,20 @@ class Val {
     bool isArray() const { return j_->is_array(); }
     bool isNumber() const { return j_->is_number(); }
 
+    // Every scene number ends up in binary32 arithmetic somewhere downstream (camera,
+    // transfer function tables, the emulated pipeline): it must be 0 or have a magnitude in
+    // [kMinSceneMagnitude, kMaxSceneMagnitude], so no product or reciprocal of a few of them
+    // overflows, underflows to 0 or becomes NaN there.
+    static constexpr double kMinSceneMagnitude = 1e-30, kMaxSceneMagnitude = 1e30;
     double number() const {
         if (!j_->is_number()) expected("a number");
         const double v = j_->get<double>();
         if (!std::isfinite(v)) expected("a finite number");
+        if (std::abs(v) > kMaxSceneMagnitude || (v != 0.0 && std::abs(v) < kMinSceneMagnitude))
+            fail(
+                fmt::format("{} is out of range, expected 0 or a magnitude in [{:g}, {:g}] (the "
+                            "renderers compute in binary32)",
+                            j_->dump(), kMinSceneMagnitude, kMaxSceneMagnitude));
         return v;
     }
     double positive() const {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "raster/fp32.h"
 
 namespace tetrast::cli {
@@ -94,6 +95,7 @@ std::pair<std::string, std::string> splitAssign(const std::string& s, const std:
 }
 
 std::string readFile(const std::string& path, const char* what) {
+    requireInputFile(path, fmt::format("a {} file", what));
     std::ifstream f(path, std::ios::binary);
     if (!f) throw InputError(FileLoc(path), fmt::format("cannot open the {} file", what));
     std::stringstream ss;

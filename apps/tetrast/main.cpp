@@ -6,7 +6,9 @@
 
 #include "apps/tetrast/commands.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/parallel.h"
+#include "tetra/mesh/generators.h"
 
 int main(int argc, char** argv) {
     tetrast::tuneAllocator();
@@ -15,7 +17,22 @@ int main(int argc, char** argv) {
     int threads = 0;
     app.add_option("--threads", threads, "worker threads (default: all cores)")
         ->check(CLI::NonNegativeNumber);
-    app.parse_complete_callback([&] { tetrast::setThreadCount(threads); });
+    std::string maxMemory;
+    app.add_option("--max-memory", maxMemory,
+                   "memory an input may ask for, e.g. 4G (default: 3/4 of physical RAM)");
+    double tetgenSeconds = tetrast::tetra::tetgenTimeLimit();
+    app.add_option("--tetgen-seconds", tetgenSeconds, "time budget of one TetGen run")
+        ->check(CLI::PositiveNumber);
+    app.parse_complete_callback([&] {
+        tetrast::setThreadCount(threads);
+        try {
+            if (!maxMemory.empty())
+                tetrast::setMemoryBudget(tetrast::parseByteSize(maxMemory, "--max-memory"));
+        } catch (const tetrast::InputError& e) {
+            throw tetrast::UsageError(e.what());
+        }
+        tetrast::tetra::setTetgenTimeLimit(tetgenSeconds);
+    });
     tetrast::cli::addMeshCommands(app);
     tetrast::cli::addReferenceCommands(app);
     tetrast::cli::addSortCommands(app);

@@ -124,7 +124,7 @@ TEST_F(ExperimentFile, ErrorsNameTheLine) {
                         "(expected one of: a)"),
               std::string::npos);
     EXPECT_NE(err(experiment(ok, R"(, "override": {"image": {"width": 0}})"))
-                  .find("e.json:3: key 'image.width': expected an integer in [1, 16384], got 0"),
+                  .find("e.json:3: key 'image.width': expected an integer in [1, 8192], got 0"),
               std::string::npos);
     EXPECT_NE(err(experiment(ok, R"(, "overide": {})")).find("did you mean 'override'?"),
               std::string::npos);

@@ -147,7 +147,7 @@ TEST(Scene, ErrorsNameTheLine) {
          "key 'model.unit_length': does not apply to model 'emission'"},
         {"{\"mesh\": {\"generate\": \"grid\"}, " + tf +
              ", \"camera\": {\"eye\": [0,0,1], \"target\": [0,0,0], \"fov_y_deg\": 200}}",
-         "key 'camera.fov_y_deg': expected a field of view in (0, 180)"},
+         "key 'camera.fov_y_deg': expected a field of view in [0.01, 179]"},
         {"{\"mesh\": {\"generate\": \"grid\"}, " + tf +
              ", \"camera\": {\"eye\": [0,0,1], \"target\": [0,0,1]}}",
          "key 'camera': camera: eye and target coincide"},

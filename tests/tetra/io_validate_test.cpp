@@ -113,22 +113,27 @@ TEST(Validate, DuplicateMapMatchesBruteForce) {
 }
 
 TEST(Validate, ZeroVolumeRemovedAndInvertedFixed) {
-    // Tet 1 repeats a vertex, tet 2 is flat, tet 3 inverted, tet 4 a kept sliver.
-    // Lmax of (0,0,0),(1,0,0),(0,1,0),(0.3,0.3,h) is √2; 6V = h.
+    // Tet 1 repeats a vertex, tet 2 is flat, tet 3 inverted, tet 4 a kept sliver (on its
+    // own base: over the face of tet 0 it would overlap tet 0, which is an error).
+    // Lmax of (0,0,0),(1,0,0),(0,1,0),(0.3,0.3,h) is √2; 6V = h (also shifted by 10 in x).
     const double l3 = 2.0 * std::sqrt(2.0);
-    TetMesh m =
-        mesh({{0, 0, 0},
-              {1, 0, 0},
-              {0, 1, 0},
-              {0, 0, 1},
-              {0.5, 0.5, 0},
-              {0.3, 0.3, 0.5e-12 * l3},
-              {0.3, 0.3, 2e-12 * l3},
-              {5, 0, 0},
-              {6, 0, 0},
-              {5, 1, 0},
-              {5, 0, 1}},
-             {{0, 1, 2, 3}, {0, 1, 1, 3}, {0, 1, 2, 4}, {7, 9, 8, 10}, {0, 1, 2, 6}, {0, 1, 2, 5}});
+    TetMesh m = mesh(
+        {{0, 0, 0},
+         {1, 0, 0},
+         {0, 1, 0},
+         {0, 0, 1},
+         {0.5, 0.5, 0},
+         {0.3, 0.3, 0.5e-12 * l3},
+         {0.3, 0.3, 2e-12 * l3},
+         {5, 0, 0},
+         {6, 0, 0},
+         {5, 1, 0},
+         {5, 0, 1},
+         {10, 0, 0},
+         {11, 0, 0},
+         {10, 1, 0},
+         {10.3, 0.3, 2e-12 * l3}},
+        {{0, 1, 2, 3}, {0, 1, 1, 3}, {0, 1, 2, 4}, {7, 9, 8, 10}, {11, 12, 13, 14}, {0, 1, 2, 5}});
     EXPECT_NEAR(relativeVolume(m, 4), 2e-12, 1e-20);
     EXPECT_EQ(relativeVolume(m, 1), 0.0);
     EXPECT_NEAR(relativeVolume(m, 0), 1.0 / l3, 1e-15);
@@ -139,7 +144,7 @@ TEST(Validate, ZeroVolumeRemovedAndInvertedFixed) {
     validateMesh(v, opt, rep, "t");
     EXPECT_EQ(rep.degenerateTetsRemoved, 3u);  // tets 1, 2 and 5
     EXPECT_EQ(rep.invertedTetsFixed, 1u);
-    EXPECT_EQ(v.tets, (std::vector<Tet>{{0, 1, 2, 3}, {7, 9, 10, 8}, {0, 1, 2, 6}}));
+    EXPECT_EQ(v.tets, (std::vector<Tet>{{0, 1, 2, 3}, {7, 9, 10, 8}, {11, 12, 13, 14}}));
 
     opt.strict = true;
     TetMesh s = m;

@@ -3,13 +3,18 @@
 #include "tetra/mesh/generators.h"
 
 #include <fmt/format.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <tetgen.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,7 +26,9 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "tetra/mesh/points.h"
+#include "tetra/mesh/structured.h"
 
 namespace tetrast::tetra {
 
@@ -172,6 +179,16 @@ std::string checkedSwitches(const std::string& user, const std::string& name) {
             if (user[i] == 'e' && !std::isdigit(static_cast<unsigned char>(out.back()))) break;
             out += user[i++];
         }
+        // TetGen's refinement may never terminate for a radius-edge bound near 1 or below.
+        if (c == 'q' && i > argStart) {
+            const std::string arg = user.substr(argStart, i - argStart);
+            const double v = std::strtod(arg.c_str(), nullptr);
+            if (!(v >= kMinTetgenRadiusEdge))
+                throw InputError(fmt::format(
+                    "{}: TetGen switch 'q{}' asks for a radius-edge ratio below {}, which "
+                    "TetGen may never reach (it refines forever); expected q{} or more",
+                    name, arg, kMinTetgenRadiusEdge, kMinTetgenRadiusEdge));
+        }
         // TetGen asserts (and dies) on a zero volume bound; say what is wrong instead.
         if (c == 'a' && i > argStart) {
             const double v = std::strtod(user.substr(argStart, i - argStart).c_str(), nullptr);
@@ -211,9 +228,10 @@ std::string tetgenErrorText(int code) {
 // even under Q. A forked child isolates both: its stdout/stderr go to a temporary file the
 // parent reads for the diagnosis, and the result comes back through a pipe.
 struct TetgenRun {
-    int code = 0;         // TetGen's error code (0 = ok)
-    int signal = 0;       // the child died of this signal
-    std::string printed;  // what TetGen printed
+    int code = 0;           // TetGen's error code (0 = ok)
+    int signal = 0;         // the child died of this signal
+    bool timedOut = false;  // killed after the time budget
+    std::string printed;    // what TetGen printed
     int first = 0, corners = 4;
     std::vector<double> points;
     std::vector<int> tets;
@@ -233,6 +251,48 @@ bool writeAll(int fd, const void* data, size_t n) {
     return true;
 }
 
+std::atomic<double>& timeLimit() {
+    static std::atomic<double> seconds{300.0};
+    return seconds;
+}
+
+// Reads fd to its end; false if the TetGen time budget ran out first.
+bool readUntilDeadline(int fd, std::string& bytes) {
+    using Clock = std::chrono::steady_clock;
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(tetgenTimeLimit()));
+    char buf[65536];
+    while (true) {
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+        if (left.count() <= 0) return false;
+        pollfd p{fd, POLLIN, 0};
+        const int ready = ::poll(&p, 1, static_cast<int>(std::min<int64_t>(left.count(), 1000)));
+        if (ready < 0 && errno == EINTR) continue;
+        if (ready == 0) continue;
+        const ssize_t n = ::read(fd, buf, sizeof buf);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return true;
+        bytes.append(buf, static_cast<size_t>(n));
+    }
+}
+
+// The child's address space is capped at the memory budget, so TetGen fails with "out of
+// memory" instead of paging the machine to death. (Not under AddressSanitizer, whose shadow
+// memory reserves terabytes of address space.)
+void limitChildMemory() {
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+    return;
+#endif
+#endif
+    const rlim_t cap = static_cast<rlim_t>(memoryBudget()) + (rlim_t{1} << 30);
+    rlimit lim{cap, cap};
+    ::setrlimit(RLIMIT_AS, &lim);
+#endif
+}
+
 TetgenRun runTetgenIsolated(tetgenio& in, std::string sw) {
     TetgenRun r;
     std::FILE* log = std::tmpfile();
@@ -249,6 +309,7 @@ TetgenRun runTetgenIsolated(tetgenio& in, std::string sw) {
     }
     if (pid == 0) {
         ::close(fds[0]);
+        limitChildMemory();
         ::dup2(::fileno(log), 1);
         ::dup2(::fileno(log), 2);
         tetgenio out;
@@ -278,16 +339,13 @@ TetgenRun runTetgenIsolated(tetgenio& in, std::string sw) {
     ::close(fds[1]);
     std::string bytes;
     char buf[65536];
-    while (true) {
-        const ssize_t n = ::read(fds[0], buf, sizeof buf);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;
-        bytes.append(buf, static_cast<size_t>(n));
-    }
+    r.timedOut = !readUntilDeadline(fds[0], bytes);
     ::close(fds[0]);
+    if (r.timedOut) ::kill(pid, SIGKILL);
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
+    if (r.timedOut) return r;
     std::rewind(log);
     size_t n;
     while ((n = std::fread(buf, 1, sizeof buf, log)) > 0 && r.printed.size() < (1u << 20))
@@ -469,10 +527,41 @@ void checkClosedSurface(const SurfaceMesh& s, const std::string& name) {
         }
 }
 
+void setTetgenTimeLimit(double seconds) { timeLimit().store(seconds); }
+
+double tetgenTimeLimit() { return timeLimit().load(); }
+
+namespace {
+
+// A maximum tet volume (switch a) asks for at least (enclosed volume / bound) tets: refuse
+// one that cannot fit in the memory budget before TetGen starts refining.
+void checkVolumeBound(const SurfaceMesh& s, const std::string& sw, const std::string& name) {
+    const size_t at = sw.find('a');
+    if (at == std::string::npos) return;
+    const double bound = std::strtod(sw.c_str() + at + 1, nullptr);
+    if (!(bound > 0.0)) return;  // a bare 'a' takes the bounds from the input
+    // TetGen keeps roughly this many bytes per tet (tet record, points, pools).
+    constexpr double kBytesPerTet = 256.0;
+    const double tets = std::abs(enclosedVolume(s)) / bound;
+    const double budget = static_cast<double>(memoryBudget()) / kBytesPerTet;
+    if (tets > budget)
+        throw InputError(
+            FileLoc(name),
+            fmt::format("TetGen switch 'a{:g}' asks for at least {:.3g} tets (enclosed "
+                        "volume {:.6g} / {:g}), more than the {:.3g} the memory "
+                        "budget of {} allows (--max-memory); expected a larger "
+                        "maximum volume",
+                        bound, tets, std::abs(enclosedVolume(s)), bound, budget,
+                        formatBytes(memoryBudget())));
+}
+
+}  // namespace
+
 TetMesh tetrahedralize(const SurfaceMesh& s, const std::string& switches, const std::string& name,
                        const LoadOptions& opt, LoadReport* report) {
     checkClosedSurface(s, name);
     std::string sw = checkedSwitches(switches, name);
+    checkVolumeBound(s, sw, name);
     if (s.points.size() > static_cast<size_t>(std::numeric_limits<int>::max() / 3) ||
         s.faces.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
         throw InputError(FileLoc(name), "surface too large for TetGen");
@@ -510,6 +599,13 @@ TetMesh tetrahedralize(const SurfaceMesh& s, const std::string& switches, const 
     }
 
     const TetgenRun run = runTetgenIsolated(in, sw);
+    if (run.timedOut)
+        throw InputError(FileLoc(name),
+                         fmt::format("TetGen did not finish within its time budget of {:g} s "
+                                     "with switches \"{}\" and was stopped; expected switches "
+                                     "whose quality (q) and volume (a) bounds the surface can "
+                                     "meet (raise the budget with --tetgen-seconds)",
+                                     tetgenTimeLimit(), sw));
     if (run.signal != 0) {
         // TetGen 1.5.0 crashes while stopping on an error (see runTetgenIsolated), so its
         // own printout is all that says why.
@@ -564,6 +660,7 @@ TetMesh generateGrid(const GridDims& n, const glm::dvec3& lo, const glm::dvec3& 
                      const AnalyticField& f, const std::string& fieldName, LoadReport* report) {
     if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
         throw InputError("grid: bounds need min < max on every axis");
+    requireGridMemory(n.ni, n.nj, n.nk, split, 1, FileLoc("grid"));
     TetMesh mesh = makeGrid(n, lo, hi, split);
     applyField(mesh, f, fieldName);
     LoadReport local;

@@ -81,6 +81,14 @@ void checkClosedSurface(const SurfaceMesh& s, const std::string& name);
 // Default TetGen switches: a quality mesh (radius-edge ratio 1.4).
 inline constexpr const char* kDefaultTetgenSwitches = "pq1.4";
 
+// The smallest radius-edge bound (switch q) accepted: TetGen may not terminate near 1.
+inline constexpr double kMinTetgenRadiusEdge = 1.1;
+
+// TetGen's time budget in seconds (default 300): a run still going after it is stopped and
+// reported as an InputError. Its memory is capped at the memory budget (core/limits.h).
+void setTetgenTimeLimit(double seconds);
+double tetgenTimeLimit();
+
 // Tetrahedralizes a closed surface with TetGen. `switches` are TetGen's command-line
 // switches (e.g. "pq1.4a0.002"); "p" (the input is a surface), "z" (0-based numbering) and
 // "Q" (quiet) are always added. Switches that change what TetGen outputs or needs as input

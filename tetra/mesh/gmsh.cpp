@@ -86,13 +86,11 @@ void GmshReader::readMeshFormat() {
     const int64_t type = c_.integer("file type (0 for ASCII)");
     c_.integer("data size");
     if (ver.empty() || ver[0] != '2')
-        TETRAST_UNSUPPORTED(
-            fmt::format("{}:{}: Gmsh MSH version {} (save as version 2 "
-                        "ASCII)",
-                        file_, c_.tokenLine(), ver));
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(file_, c_.tokenLine()),
+                               fmt::format("Gmsh MSH version {} (save as version 2 ASCII)", ver));
     if (type != 0)
-        TETRAST_UNSUPPORTED(
-            fmt::format("{}:{}: binary Gmsh MSH (save as ASCII)", file_, c_.tokenLine()));
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(file_, c_.tokenLine()),
+                               "binary Gmsh MSH (save as ASCII)");
     endSection("$MeshFormat");
     haveFormat_ = true;
 }
@@ -136,10 +134,10 @@ void GmshReader::readElement() {
         // Gmsh hexahedron / prism / pyramid node orders equal VTK's 12 / 13 / 14.
         appendSplitCell(mesh_, static_cast<int>(type) + 7, ids);
     } else {
-        TETRAST_UNSUPPORTED(
-            fmt::format("{}:{}: Gmsh element type {} (second-order "
-                        "3D elements; use first order, -order 1)",
-                        file_, elemLine, type));
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(file_, elemLine),
+                               fmt::format("Gmsh element type {} (second-order 3D elements; use "
+                                           "first order, -order 1)",
+                                           type));
     }
 }
 
@@ -163,9 +161,15 @@ void GmshReader::readElements() {
 void GmshReader::readNodeData() {
     if (!haveNodes_) c_.fail("$NodeData before $Nodes");
     const int64_t ns = c_.integer("number of string tags");
+    const int64_t tagsLine = c_.tokenLine();
+    if (ns < 0) c_.fail(fmt::format("number of string tags {}, expected 0 or more", ns));
     c_.restOfLine();
     std::string name = "node_data";
     for (int64_t s = 0; s < ns; ++s) {
+        if (c_.offset() >= c_.size())
+            c_.failAt(c_.line(), fmt::format("unexpected end of file: {} of the {} string tags "
+                                             "declared at line {} were found",
+                                             s, ns, tagsLine));
         std::string_view l = c_.restOfLine();
         while (!l.empty() && (l.front() == ' ' || l.front() == '"')) l.remove_prefix(1);
         while (!l.empty() && (l.back() == ' ' || l.back() == '"')) l.remove_suffix(1);
@@ -182,6 +186,11 @@ void GmshReader::readNodeData() {
     const int64_t step = c_.integer("time step");
     const int64_t ncomp = c_.integer("number of components");
     const int64_t count = c_.integer("number of values");
+    if (ncomp < 1 || ncomp > 9)
+        c_.fail(fmt::format("{} components per node, expected 1, 3 or 9", ncomp));
+    if (count < 0 || count > static_cast<int64_t>(mesh_.vertexCount()))
+        c_.fail(fmt::format("{} node values, expected 0..{} (one per node)", count,
+                            mesh_.vertexCount()));
     for (int64_t t = 3; t < ni; ++t) c_.integer("integer tag");
     std::vector<double> values(mesh_.vertexCount(), 0.0);
     std::vector<bool> seen(mesh_.vertexCount(), false);

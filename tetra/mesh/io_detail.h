@@ -71,13 +71,15 @@ class TextCursor {
     // offset X, file has Y" when short. Returns a pointer to them.
     const char* binary(size_t n, std::string_view what);
 
-    // Throws if n items of at least minBytes each cannot fit in the rest of the input and n
-    // is large: guards allocations sized by header counts against damaged or hostile files.
-    // (Small counts are left to the parse loop, whose end-of-file message says how many
-    // items were found.)
+    // Throws if n items of at least minBytes each cannot fit in the rest of the input and
+    // they would need more than 1 MiB: guards allocations sized by header counts against
+    // damaged or hostile files (the product is computed without overflow). Small counts are
+    // left to the parse loop, whose end-of-file message says how many items were found.
     void requireRoom(size_t n, size_t minBytes, std::string_view what) const {
         const size_t left = s_.size() - pos_;
-        if (n > 65536 && n > left / minBytes + 1)
+        size_t need = 0;
+        const bool overflow = __builtin_mul_overflow(n, minBytes, &need);
+        if (overflow || (need > left && need > (size_t{1} << 20)))
             failAt(line_, fmt::format("{} {} declared, but only {} bytes of the file are left "
                                       "(at least {} each needed)",
                                       n, what, left, minBytes));

@@ -11,11 +11,13 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
 
 std::string readFileBytes(const std::filesystem::path& file) {
+    requireInputFile(file, "a mesh file");
     std::FILE* f = std::fopen(file.c_str(), "rb");
     if (!f)
         throw InputError(FileLoc(file.string()),

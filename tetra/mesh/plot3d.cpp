@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 #include "tetra/mesh/points.h"
 #include "tetra/mesh/structured.h"
@@ -32,8 +33,10 @@ struct Layout {
 };
 
 bool plausible(int64_t a, int64_t b, int64_t c) {
+    int64_t ab = 0, abc = 0;
     return a >= 1 && b >= 1 && c >= 1 && a <= (1 << 24) && b <= (1 << 24) && c <= (1 << 24) &&
-           a * b * c <= int64_t{kNoTet};
+           !__builtin_mul_overflow(a, b, &ab) && !__builtin_mul_overflow(ab, c, &abc) &&
+           abc <= int64_t{kNoTet};
 }
 
 bool allZero(const std::string& bytes, size_t from) {
@@ -60,7 +63,8 @@ std::vector<Layout> headerCandidates(const std::string& b, bool big, const std::
     if (i32(0) == 12 && i32(16) == 12) add(true, 4, 20);
     if (i32(0) == 4 && i32(8) == 4 && i32(12) == 12 && i32(28) == 12) {
         if (i32(4) != 1)
-            TETRAST_UNSUPPORTED(fmt::format("{}: multi-grid PLOT3D with {} grids", file, i32(4)));
+            TETRAST_UNSUPPORTED_AT(FileLoc(file),
+                                   fmt::format("multi-grid PLOT3D with {} grids", i32(4)));
         add(true, 16, 32);
     }
     if (i32(0) == 1) add(false, 4, 16);
@@ -305,6 +309,7 @@ TetMesh readPlot3d(const std::filesystem::path& xyz, const std::filesystem::path
         throw InputError(FileLoc(xyzName), fmt::format("grid {} x {} x {}: a volume needs at "
                                                        "least 2 points per axis",
                                                        d.ni, d.nj, d.nk));
+    requireGridMemory(d.ni, d.nj, d.nk, opt.split, 1, FileLoc(xyzName));
     TetMesh mesh;
     std::vector<bool> blanked;
     readXyzPoints(b, g, mesh, blanked);
@@ -364,8 +369,9 @@ TetMesh readRaw(const std::filesystem::path& file, const RawVolume& vol, const L
                                                     ni, nj, nk));
     const GridDims d{ni, nj, nk};
     detail::checkSplit(opt.split, name);
-    if (d.pointCount() > size_t{kNoTet})
+    if (checkedProduct({ni, nj, nk}, FileLoc(name), "raw volume dims") > size_t{kNoTet})
         throw InputError(FileLoc(name), "raw volume dims exceed the 32-bit index range");
+    requireGridMemory(ni, nj, nk, opt.split, 1, FileLoc(name));
     for (int a = 0; a < 3; ++a)
         if (!std::isfinite(vol.spacing[static_cast<size_t>(a)]) ||
             vol.spacing[static_cast<size_t>(a)] == 0.0 ||

@@ -2,9 +2,12 @@
 // hexahedron splits, their application to a whole grid, and regular grids.
 #include "tetra/mesh/structured.h"
 
+#include <fmt/format.h>
+
 #include <utility>
 
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace tetrast::tetra {
 
@@ -36,6 +39,27 @@ std::vector<Tet> splitHexahedron(const std::array<uint32_t, 8>& c, int split, bo
         return out;
     }
     throw InputError("split must be 5 or 6 tets per hexahedron, got " + std::to_string(split));
+}
+
+void requireGridMemory(size_t ni, size_t nj, size_t nk, int split, size_t fields,
+                       const FileLoc& loc) {
+    const size_t points = checkedProduct({ni, nj, nk}, loc, "grid points");
+    requireMemory(points, 8 * (3 + fields), loc, "points");
+    const size_t cells = checkedProduct({ni - 1, nj - 1, nk - 1}, loc, "grid cells");
+    requireMemory(checkedMul(cells, static_cast<size_t>(split), loc, "grid tets"), sizeof(Tet), loc,
+                  "tets");
+}
+
+void requireMonotonicAxis(std::span<const double> axis, char name, const FileLoc& loc) {
+    if (axis.size() < 2) return;
+    const bool up = axis[1] > axis[0];
+    for (size_t i = 1; i < axis.size(); ++i)
+        if (up ? !(axis[i] > axis[i - 1]) : !(axis[i] < axis[i - 1]))
+            throw InputError(
+                loc, fmt::format("{} coordinate {} ({}) does not continue the {} "
+                                 "order of the axis after {}; expected strictly "
+                                 "monotonic coordinates (a fold makes cells overlap)",
+                                 name, i, axis[i], up ? "increasing" : "decreasing", axis[i - 1]));
 }
 
 void appendStructuredTets(TetMesh& mesh, const GridDims& d, int split) {

@@ -6,8 +6,10 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
+#include "core/error.h"
 #include "core/tet_mesh.h"
 
 namespace tetrast::tetra {
@@ -17,6 +19,16 @@ struct GridDims {
     size_t pointCount() const { return size_t{ni} * nj * nk; }
     size_t cellCount() const { return size_t{ni - 1} * (nj - 1) * (nk - 1); }
 };
+
+// Throws InputError at `loc` unless a grid of these dims fits the memory budget: its points
+// (coordinates plus `fields` scalars each) and its split tets. The dims are checked for
+// overflow as 64-bit products first.
+void requireGridMemory(size_t ni, size_t nj, size_t nk, int split, size_t fields,
+                       const FileLoc& loc);
+
+// A strictly monotonic axis (increasing or decreasing; a fold would make cells overlap):
+// InputError at `loc` naming the first coordinate out of order.
+void requireMonotonicAxis(std::span<const double> axis, char name, const FileLoc& loc);
 
 // Appends the tets of every hexahedral cell of a structured grid whose points are already
 // in `mesh` (in grid order). split = 5 or 6. Tets come out positively oriented where the

@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra {
@@ -26,6 +27,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string readAll(const fs::path& file) {
+    requireInputFile(file, "a surface file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw InputError(FileLoc(file.string()), "cannot open file");
     std::ostringstream ss;
@@ -191,7 +193,8 @@ SurfaceMesh readOff(const fs::path& file) {
     const std::string_view magic = t.next("the OFF header");
     if (magic != "OFF") {
         if (magic.size() > 3 && magic.substr(magic.size() - 3) == "OFF")
-            TETRAST_UNSUPPORTED(fmt::format("{}: OFF variant '{}' (only plain OFF)", name, magic));
+            TETRAST_UNSUPPORTED_AT(FileLoc::at(name, t.tokenLine()),
+                                   fmt::format("OFF variant '{}' (only plain OFF)", magic));
         t.fail(fmt::format("expected the header 'OFF', got '{}'", magic));
     }
     const int64_t nv = t.integer("the vertex count");
@@ -244,7 +247,7 @@ PlyHeader readPlyHeader(const std::string& data, const std::string& name) {
         if (e == std::string::npos) e = data.size();
         out = data.substr(pos, e - pos);
         if (!out.empty() && out.back() == '\r') out.pop_back();
-        pos = e + 1;
+        pos = std::min(e + 1, data.size());  // the last line may lack its line break
         ++line;
         return true;
     };
@@ -375,6 +378,7 @@ SurfaceMesh readPlyAscii(const std::string& data, const PlyHeader& h, const PlyR
     Tokens b(std::string_view(data).substr(h.bodyAt), name, 0);
     try {
         for (const auto& e : h.elems) {
+            if (e.props.empty()) continue;  // an element without properties has no data
             for (uint64_t i = 0; i < e.count; ++i) {
                 const std::string what = fmt::format("{} {} of {}", e.name, i, e.count);
                 glm::dvec3 p{0.0};
@@ -429,6 +433,7 @@ SurfaceMesh readPlyBinary(const std::string& data, const PlyHeader& h, const Ply
                                          off, what, n, data.size() - off));
     };
     for (const auto& e : h.elems) {
+        if (e.props.empty()) continue;  // an element without properties has no data
         for (uint64_t i = 0; i < e.count; ++i) {
             glm::dvec3 p{0.0};
             std::vector<uint32_t> f;

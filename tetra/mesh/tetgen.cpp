@@ -9,6 +9,7 @@
 
 #include <cmath>
 
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
@@ -77,6 +78,8 @@ TetMesh readTetgen(const std::filesystem::path& file, const LoadOptions&, LoadRe
             c.failAt(headerLine, fmt::format("boundary marker flag {}, expected 0 or 1", markers));
         np = static_cast<size_t>(n);
         c.requireRoom(np, 2 * static_cast<size_t>(4 + nattr + markers), "points");
+        requireMemory(np, 8 * static_cast<size_t>(3 + nattr),
+                      FileLoc::at(nodeFile.string(), headerLine), "points and attributes");
         mesh.x.resize(np);
         mesh.y.resize(np);
         mesh.z.resize(np);
@@ -127,6 +130,7 @@ TetMesh readTetgen(const std::filesystem::path& file, const LoadOptions&, LoadRe
             c.failAt(headerLine, fmt::format("number of region attributes {} out of range", nattr));
         const size_t nt = static_cast<size_t>(n);
         c.requireRoom(nt, 2 * static_cast<size_t>(1 + npt + nattr), "tets");
+        requireMemory(nt, sizeof(Tet), FileLoc::at(eleFile.string(), headerLine), "tets");
         mesh.tets.resize(nt);
         int64_t first = 0;
         for (size_t t = 0; t < nt; ++t) {

@@ -10,6 +10,7 @@
 
 #include <unordered_map>
 
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 
 namespace tetrast::tetra::detail {
@@ -18,7 +19,7 @@ TetMesh readAvsUcd(const std::filesystem::path& file, const LoadOptions&, LoadRe
     const std::string text = readFileBytes(file);
     TextCursor c(text, file.string(), '#');
     if (c.skipSpace() && iequals(c.peek(), "data"))
-        TETRAST_UNSUPPORTED(file.string() + ": multi-step AVS UCD files");
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(file.string(), c.line()), "multi-step AVS UCD files");
     const int64_t nn = c.integer("number of nodes");
     const int64_t headerLine = c.tokenLine();
     const int64_t nc = c.integer("number of cells");
@@ -72,11 +73,21 @@ TetMesh readAvsUcd(const std::filesystem::path& file, const LoadOptions&, LoadRe
     if (nnd > 0) {
         const int64_t ncomp = c.integer("number of node data components");
         const int64_t line = c.tokenLine();
-        std::vector<int64_t> sizes(static_cast<size_t>(std::max<int64_t>(ncomp, 0)));
+        // Every component has at least one value, so a valid count is at most nnd.
+        if (ncomp < 1 || ncomp > nnd)
+            c.fail(
+                fmt::format("{} node data components, expected 1..{} (the header's node "
+                            "data count)",
+                            ncomp, nnd));
+        std::vector<int64_t> sizes(static_cast<size_t>(ncomp));
         int64_t total = 0;
         for (auto& s : sizes) {
             s = c.integer("component size");
-            if (s < 1) c.fail(fmt::format("component size {}, expected at least 1", s));
+            if (s < 1 || s > nnd - total)
+                c.fail(
+                    fmt::format("component size {}, expected 1..{} (the header declares {} "
+                                "node data values, {} used by the components before)",
+                                s, nnd - total, nnd, total));
             total += s;
         }
         if (total != nnd)
@@ -93,7 +104,13 @@ TetMesh readAvsUcd(const std::filesystem::path& file, const LoadOptions&, LoadRe
             labels.emplace_back(l.empty() ? fmt::format("data_{}", k) : std::string(l));
         }
         const size_t np = mesh.vertexCount();
-        c.requireRoom(np, 2 * static_cast<size_t>(1 + nnd), "node data lines");
+        const FileLoc at = FileLoc::at(file.string(), line);
+        c.requireRoom(np,
+                      checkedMul(2, checkedAdd(1, static_cast<size_t>(nnd), at, "node data"), at,
+                                 "node data"),
+                      "node data lines");
+        requireMemory(checkedMul(np, static_cast<size_t>(nnd), at, "node data values"),
+                      sizeof(double), at, "node data values");
         std::vector<std::vector<double>> vals(static_cast<size_t>(nnd), std::vector<double>(np));
         std::vector<bool> seen(np, false);
         for (size_t i = 0; i < np; ++i) {

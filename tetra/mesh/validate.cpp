@@ -16,6 +16,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <numeric>
+#include <span>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -116,50 +117,171 @@ std::vector<uint32_t> duplicatePointMap(const TetMesh& m, double tol) {
 
 namespace {
 
-// Throws if a face is shared by more than two tets. Faces are bucketed by their smallest
-// vertex (counting sort) and each bucket sorted by the other two: O(n) plus tiny sorts.
+// True if `s` is well-formed UTF-8 (no overlong forms, surrogates or values past U+10FFFF).
+bool validUtf8(std::string_view s) {
+    size_t i = 0;
+    while (i < s.size()) {
+        const auto c = static_cast<unsigned char>(s[i]);
+        const size_t n = c < 0x80         ? 1
+                         : (c >> 5) == 6  ? 2
+                         : (c >> 4) == 14 ? 3
+                         : (c >> 3) == 30 ? 4
+                                          : 0;
+        if (n == 0 || i + n > s.size()) return false;
+        uint32_t cp = n == 1 ? c : c & (0x7fu >> n);
+        for (size_t k = 1; k < n; ++k) {
+            const auto d = static_cast<unsigned char>(s[i + k]);
+            if ((d >> 6) != 2) return false;
+            cp = (cp << 6) | (d & 0x3fu);
+        }
+        const uint32_t minCp[5] = {0, 0, 0x80, 0x800, 0x10000};
+        if (cp < minCp[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+        i += n;
+    }
+    return true;
+}
+
+// Field names reach JSON output and messages: they must be UTF-8 text.
+void checkFieldNames(const TetMesh& mesh, const std::string& file) {
+    for (size_t f = 0; f < mesh.fields.size(); ++f) {
+        const std::string& name = mesh.fields[f].name;
+        if (validUtf8(name)) continue;
+        std::string shown;
+        for (const char ch : name) {
+            const auto u = static_cast<unsigned char>(ch);
+            shown += u >= 0x20 && u < 0x7f ? std::string(1, ch) : fmt::format("\\x{:02x}", u);
+        }
+        throw InputError(FileLoc(file), fmt::format("field {} has the name \"{}\", which is not "
+                                                    "valid UTF-8; expected a UTF-8 name",
+                                                    f, shown));
+    }
+}
+
+// The renderers work in binary32: coordinates must stay inside its normal range and the
+// mesh must be wide enough that its tets do not all round to points.
+void checkScale(const TetMesh& mesh, const std::string& file) {
+    constexpr double kMaxCoordinate = 1e30, kMinExtent = 1e-30;
+    for (size_t i = 0; i < mesh.vertexCount(); ++i)
+        if (std::abs(mesh.x[i]) > kMaxCoordinate || std::abs(mesh.y[i]) > kMaxCoordinate ||
+            std::abs(mesh.z[i]) > kMaxCoordinate)
+            throw InputError(FileLoc::elem(file, "point", static_cast<int64_t>(i)),
+                             fmt::format("coordinates ({}, {}, {}) are beyond +-{:g}, expected "
+                                         "coordinates the binary32 renderers can represent "
+                                         "(scale the mesh)",
+                                         mesh.x[i], mesh.y[i], mesh.z[i], kMaxCoordinate));
+    const glm::dvec3 e = mesh.bounds().extent();
+    const double extent = std::max({e.x, e.y, e.z});
+    if (mesh.vertexCount() > 0 && extent < kMinExtent)
+        throw InputError(FileLoc(file),
+                         fmt::format("the mesh is {:g} wide, expected at least {:g} (binary32 "
+                                     "rendering cannot resolve smaller cells; scale the mesh)",
+                                     extent, kMinExtent));
+}
+
+// The tets (in index order) that use the face with sorted vertices `face`.
+std::vector<size_t> faceUsers(const TetMesh& m, const std::array<uint32_t, 3>& face) {
+    std::vector<size_t> users;
+    for (size_t t = 0; t < m.tetCount(); ++t)
+        for (const auto& lf : kTetFace) {
+            std::array<uint32_t, 3> s = {m.tets[t][static_cast<size_t>(lf[0])],
+                                         m.tets[t][static_cast<size_t>(lf[1])],
+                                         m.tets[t][static_cast<size_t>(lf[2])]};
+            std::sort(s.begin(), s.end());
+            if (s == face) users.push_back(t);
+        }
+    return users;
+}
+
+// Two positively oriented tets that share a face use it with the same winding: they lie on
+// the same side of it, so they overlap (a duplicated tet, or a cell folded over its
+// neighbour, e.g. a pyramid whose apex lies inside the next cell).
+[[noreturn]] void failSameSide(const TetMesh& m, const std::array<uint32_t, 3>& face,
+                               const std::string& file) {
+    const std::vector<size_t> users = faceUsers(m, face);
+    TETRAST_CHECK_EQ(users.size(), size_t{2});
+    Tet a = m.tets[users[0]], b = m.tets[users[1]];
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    if (a == b)
+        throw InputError(FileLoc::elem(file, "tet", static_cast<int64_t>(users[1])),
+                         fmt::format("duplicates tet {} (the same four vertices {}, {}, {}, {}); "
+                                     "expected each tet once",
+                                     users[0], a[0], a[1], a[2], a[3]));
+    throw InputError(FileLoc::elem(file, "tet", static_cast<int64_t>(users[1])),
+                     fmt::format("lies on the same side of face ({}, {}, {}) as tet {}: the "
+                                 "cells overlap or fold over each other; expected the two cells "
+                                 "sharing a face on opposite sides of it",
+                                 face[0], face[1], face[2], users[0]));
+}
+
+[[noreturn]] void failSharedByMore(const TetMesh& m, const std::array<uint32_t, 3>& face,
+                                   const std::string& file) {
+    const std::vector<size_t> users = faceUsers(m, face);
+    std::string list;
+    for (size_t u : users) list += (list.empty() ? "" : ", ") + std::to_string(u);
+    throw InputError(FileLoc::elem(file, "tet", static_cast<int64_t>(users.back())),
+                     fmt::format("face ({}, {}, {}) is shared by {} tets ({}); a conforming mesh "
+                                 "shares a face by at most two",
+                                 face[0], face[1], face[2], users.size(), list));
+}
+
+// Throws if a face is shared by more than two tets, or by two on the same side of it (which
+// for positively oriented tets means the same winding). Faces are bucketed by their
+// smallest vertex and winding (counting sort) and each bucket sorted by the other two
+// vertices: O(n) plus tiny sorts.
 void checkFaceSharing(const TetMesh& m, const std::string& file) {
     const size_t nv = m.vertexCount(), nt = m.tetCount();
-    std::vector<uint32_t> start(nv + 1, 0);
-    auto sorted = [&](const Tet& t, int f) {
+    std::vector<uint32_t> start(2 * nv + 1, 0);
+    // Sorted vertices and the bucket 2 * smallest + (odd permutation of the sorted order).
+    auto sorted = [&](const Tet& t, int f, size_t& bucket) {
         const auto& lf = kTetFace[static_cast<size_t>(f)];
         uint32_t a = t[static_cast<size_t>(lf[0])], b = t[static_cast<size_t>(lf[1])],
                  c = t[static_cast<size_t>(lf[2])];
+        const bool even = int{a < b} + int{b < c} + int{c < a} == 2;
         if (a > b) std::swap(a, b);
         if (b > c) std::swap(b, c);
         if (a > b) std::swap(a, b);
+        bucket = 2 * size_t{a} + (even ? 0 : 1);
         return std::array<uint32_t, 3>{a, b, c};
     };
+    size_t bucket = 0;
     for (const Tet& t : m.tets)
-        for (int f = 0; f < 4; ++f) ++start[sorted(t, f)[0] + 1];
+        for (int f = 0; f < 4; ++f) {
+            sorted(t, f, bucket);
+            ++start[bucket + 1];
+        }
     std::partial_sum(start.begin(), start.end(), start.begin());
     std::vector<uint64_t> rest(nt * 4);
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);
     for (const Tet& t : m.tets)
         for (int f = 0; f < 4; ++f) {
-            const auto s = sorted(t, f);
-            rest[fill[s[0]]++] = (static_cast<uint64_t>(s[1]) << 32) | s[2];
+            const auto s = sorted(t, f, bucket);
+            rest[fill[bucket]++] = (static_cast<uint64_t>(s[1]) << 32) | s[2];
         }
+    auto range = [&](size_t bk) {
+        return std::span<uint64_t>(rest.data() + start[bk], start[bk + 1] - start[bk]);
+    };
     for (size_t a = 0; a < nv; ++a) {
-        auto b = rest.begin() + static_cast<std::ptrdiff_t>(start[a]);
-        auto e = rest.begin() + static_cast<std::ptrdiff_t>(start[a + 1]);
-        if (e - b < 3) continue;
-        std::sort(b, e);
-        for (auto it = b; it + 2 < e; ++it) {
-            if (it[0] != it[2]) continue;
-            const std::array<uint32_t, 3> face = {static_cast<uint32_t>(a),
-                                                  static_cast<uint32_t>(*it >> 32),
-                                                  static_cast<uint32_t>(*it & 0xffffffffu)};
-            std::vector<size_t> users;
-            for (size_t t = 0; t < nt; ++t)
-                for (int f = 0; f < 4; ++f)
-                    if (sorted(m.tets[t], f) == face) users.push_back(t);
-            std::string list;
-            for (size_t u : users) list += (list.empty() ? "" : ", ") + std::to_string(u);
-            throw InputError(FileLoc::elem(file, "tet", static_cast<int64_t>(users.back())),
-                             fmt::format("face ({}, {}, {}) is shared by {} tets ({}); a "
-                                         "conforming mesh shares a face by at most two",
-                                         face[0], face[1], face[2], users.size(), list));
+        const std::span<uint64_t> even = range(2 * a), odd = range(2 * a + 1);
+        if (even.size() + odd.size() < 2) continue;
+        std::sort(even.begin(), even.end());
+        std::sort(odd.begin(), odd.end());
+        auto faceOf = [&](uint64_t key) {
+            return std::array<uint32_t, 3>{static_cast<uint32_t>(a),
+                                           static_cast<uint32_t>(key >> 32),
+                                           static_cast<uint32_t>(key & 0xffffffffu)};
+        };
+        for (int w = 0; w < 2; ++w) {
+            const std::span<uint64_t> side = w ? odd : even, other = w ? even : odd;
+            for (size_t i = 0; i < side.size();) {
+                size_t j = i + 1;
+                while (j < side.size() && side[j] == side[i]) ++j;
+                const auto [lo, hi] = std::equal_range(other.begin(), other.end(), side[i]);
+                const size_t users = (j - i) + static_cast<size_t>(hi - lo);
+                if (users > 2) failSharedByMore(m, faceOf(side[i]), file);
+                if (j - i == 2) failSameSide(m, faceOf(side[i]), file);
+                i = j;
+            }
         }
     }
 }
@@ -180,6 +302,8 @@ void validateMesh(TetMesh& mesh, const LoadOptions& opt, LoadReport& report,
                              fmt::format("coordinates ({}, {}, {}) are not finite, expected "
                                          "finite numbers",
                                          mesh.x[i], mesh.y[i], mesh.z[i]));
+    checkScale(mesh, file);
+    checkFieldNames(mesh, file);
     for (const auto& f : mesh.fields)
         for (size_t i = 0; i < nv; ++i)
             if (!std::isfinite(f.values[i]))

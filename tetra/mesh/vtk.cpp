@@ -15,6 +15,7 @@
 
 #include <cmath>
 
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 #include "tetra/mesh/points.h"
 #include "tetra/mesh/structured.h"
@@ -224,6 +225,12 @@ void appendVtkCells(TetMesh& mesh, std::span<const int64_t> types, std::span<con
                     std::span<const int64_t> conn, size_t npoints, LoadReport& report,
                     const std::function<FileLoc(size_t)>& where) {
     TETRAST_CHECK_EQ(offsets.size(), types.size() + 1);
+    // "cell N" + sep in messages, unless the location already names the cell.
+    auto cellName = [&](size_t i, const char* sep) {
+        const FileLoc at = where(i);
+        return at.element && at.elementKind == "cell" ? std::string()
+                                                      : fmt::format("cell {}{}", i, sep);
+    };
     mesh.tets.reserve(mesh.tets.size() + types.size());
     for (size_t i = 0; i < types.size(); ++i) {
         const int64_t type = types[i];
@@ -248,23 +255,24 @@ void appendVtkCells(TetMesh& mesh, std::span<const int64_t> types, std::span<con
                 expected = 5;
                 break;
             default:
-                TETRAST_UNSUPPORTED(
-                    fmt::format("{}: cell {} has type {} ({}); only linear "
-                                "tetra, voxel, hexahedron, wedge and pyramid "
-                                "volume cells are read",
-                                where(i).str(), i, type, cellTypeName(type)));
+                TETRAST_UNSUPPORTED_AT(
+                    where(i), fmt::format("{}type {} ({}); only linear tetra, voxel, hexahedron, "
+                                          "wedge and pyramid volume cells are read",
+                                          cellName(i, " has "), type, cellTypeName(type)));
         }
         if (np != expected)
-            throw InputError(where(i), fmt::format("cell {} ({}) has {} points, expected {}", i,
-                                                   cellTypeName(type), np, expected));
+            throw InputError(where(i),
+                             fmt::format("{}({}) has {} points, expected {}", cellName(i, " "),
+                                         cellTypeName(type), np, expected));
         uint32_t ids[8];
         for (size_t k = 0; k < np; ++k) {
             const int64_t v = conn[b + k];
             if (v < 0 || static_cast<size_t>(v) >= npoints)
-                throw InputError(where(i),
-                                 fmt::format("cell {}: point index {} is out of range, "
-                                             "expected 0..{} ({} points)",
-                                             i, v, static_cast<int64_t>(npoints) - 1, npoints));
+                throw InputError(
+                    where(i),
+                    fmt::format("{}point index {} is out of range, expected 0..{} "
+                                "({} points)",
+                                cellName(i, ": "), v, static_cast<int64_t>(npoints) - 1, npoints));
             ids[k] = static_cast<uint32_t>(v);
         }
         if (type == 10) {
@@ -357,7 +365,7 @@ DataType VtkReader::dataType(std::string_view tok) {
     for (const auto& t : kTypes)
         if (iequals(tok, t.name)) return t;
     if (iequals(tok, "string") || iequals(tok, "utf8_string") || iequals(tok, "vtkstring"))
-        TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTK string arrays", file_, c_.tokenLine()));
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(file_, c_.tokenLine()), "VTK string arrays");
     c_.fail(
         fmt::format("unknown data type {}, expected one of unsigned_char, char, "
                     "unsigned_short, short, unsigned_int, int, unsigned_long, long, float, "
@@ -376,6 +384,7 @@ void VtkReader::asciiValues(size_t n, std::vector<T>& out, std::string_view what
                             bool checkFinite) {
     constexpr bool kReal = std::is_same_v<T, double>;
     c_.requireRoom(n, 2, "values of " + std::string(what));
+    requireMemory(n, sizeof(T), FileLoc::at(file_, c_.tokenLine()), what);
     out.resize(n);
     for (size_t i = 0; i < n; ++i) {
         if (!c_.skipSpace())
@@ -405,13 +414,16 @@ void VtkReader::values(const DataType& t, size_t n, std::vector<double>& out, st
     const size_t start = c_.offset();
     if (t.kind == Kind::Bit) {
         const char* p = c_.binary((n + 7) / 8, what);
+        requireMemory(n, sizeof(double), FileLoc::at(file_, c_.tokenLine()), what);
         out.resize(n);
         for (size_t i = 0; i < n; ++i)
             out[i] =
                 static_cast<double>((static_cast<unsigned char>(p[i / 8]) >> (7 - i % 8)) & 1u);
         return;
     }
-    const char* p = c_.binary(n * t.size, what);
+    const char* p =
+        c_.binary(checkedMul(n, t.size, FileLoc::at(file_, c_.tokenLine()), what), what);
+    requireMemory(n, sizeof(out[0]), FileLoc::at(file_, c_.tokenLine()), what);
     out.resize(n);
     for (size_t i = 0; i < n; ++i) {
         out[i] = decode(p + i * t.size, t.kind);
@@ -427,7 +439,9 @@ void VtkReader::indices(const DataType& t, size_t n, std::vector<int64_t>& out,
     if (!binary_) return asciiValues(n, out, what, false);
     if (t.kind == Kind::Bit) c_.fail("bit arrays cannot hold " + std::string(what));
     c_.startBinary();
-    const char* p = c_.binary(n * t.size, what);
+    const char* p =
+        c_.binary(checkedMul(n, t.size, FileLoc::at(file_, c_.tokenLine()), what), what);
+    requireMemory(n, sizeof(out[0]), FileLoc::at(file_, c_.tokenLine()), what);
     out.resize(n);
     for (size_t i = 0; i < n; ++i) out[i] = decodeInt(p + i * t.size, t.kind);
 }
@@ -705,21 +719,27 @@ void VtkReader::skipDatasetField() {
         if (an == "NULL_ARRAY") continue;
         const size_t nc = count("number of components", 1 << 20);
         const size_t nt = count("number of tuples");
-        values(dataType(c_.token("data type")), nc * nt, scratch_, "field data", false);
+        values(dataType(c_.token("data type")),
+               checkedMul(nc, nt, FileLoc::at(file_, c_.tokenLine()), "field data"), scratch_,
+               "field data", false);
     }
 }
 
 void VtkReader::readDimensions() {
     const int64_t line = c_.tokenLine();
+    if (haveDims_)
+        c_.failAt(line, "DIMENSIONS given a second time, expected one DIMENSIONS per dataset");
     const size_t ni = count("DIMENSIONS ni"), nj = count("DIMENSIONS nj"),
                  nk = count("DIMENSIONS nk");
     if (ni < 2 || nj < 2 || nk < 2)
         c_.failAt(line, fmt::format("DIMENSIONS {} {} {}: a volume needs at least 2 "
                                     "points per axis",
                                     ni, nj, nk));
-    if (ni * nj * nk > size_t{kNoTet})
+    const FileLoc loc = FileLoc::at(file_, line);
+    if (checkedProduct({ni, nj, nk}, loc, "DIMENSIONS") > size_t{kNoTet})
         c_.failAt(line,
                   fmt::format("DIMENSIONS {} {} {} exceed the 32-bit index range", ni, nj, nk));
+    requireGridMemory(ni, nj, nk, opt_.split, 0, loc);
     dims_ = {static_cast<uint32_t>(ni), static_cast<uint32_t>(nj), static_cast<uint32_t>(nk)};
     haveDims_ = true;
     if (dataset_ == "STRUCTURED_POINTS" || dataset_ == "RECTILINEAR_GRID") {
@@ -757,6 +777,7 @@ void VtkReader::readRectilinearAxis(std::string_view kw) {
     if (!haveDims_ || n != want)
         c_.failAt(line, fmt::format("{} {}, expected {} (DIMENSIONS)", kw, n, want));
     values(dataType(c_.token("data type")), n, rect_[axis], std::string(kw), true);
+    requireMonotonicAxis(rect_[axis], static_cast<char>('x' + axis), FileLoc::at(file_, line));
     haveRect_[axis] = true;
 }
 

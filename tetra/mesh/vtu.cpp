@@ -12,6 +12,7 @@
 #include <cmath>
 #include <optional>
 
+#include "core/limits.h"
 #include "tetra/mesh/io_detail.h"
 #include "tetra/mesh/points.h"
 
@@ -205,6 +206,7 @@ class VtuReader {
 
   private:
     static constexpr size_t kAnyCount = SIZE_MAX;
+    static constexpr size_t kMaxComponents = size_t{1} << 20;  // VTK itself stores an int
 
     void findAppendedData();
     size_t number(const Tag& tag, const char* key);
@@ -245,8 +247,8 @@ void VtuReader::findAppendedData() {
     a.next(t);
     const auto enc = t.attr("encoding").value_or("raw");
     if (enc != "raw")
-        TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU appended data with encoding '{}' (use raw)",
-                                        name_, t.line, enc));
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(name_, t.line),
+                               fmt::format("VTU appended data with encoding '{}' (use raw)", enc));
     const size_t us = text_.find('_', t.end);
     if (us == std::string::npos) a.fail("<AppendedData> without the '_' that starts the raw bytes");
     appendedBase_ = us + 1;
@@ -276,6 +278,7 @@ void VtuReader::readAsciiArray(const Tag& tag, size_t count, std::vector<double>
         }
     }
     c.requireRoom(count, 2, "values of " + what);
+    requireMemory(count, sizeof(double), FileLoc::at(name_, tag.line), what);
     out.resize(count);
     for (size_t i = 0; i < count; ++i) {
         if (!c.skipSpace())
@@ -351,9 +354,10 @@ void VtuReader::readArray(const Tag& tag, size_t count, std::vector<double>& out
                                  raw.have, at->name));
         count = raw.have / at->size;
     }
-    if (raw.have != count * at->size)
+    const size_t bytes = checkedMul(count, at->size, FileLoc::at(name_, tag.line), what);
+    if (raw.have != bytes)
         sc_.fail(fmt::format("{} holds {} bytes, expected {} ({} values of {})", what, raw.have,
-                             count * at->size, count, at->name));
+                             bytes, count, at->name));
     out.resize(count);
     for (size_t i = 0; i < count; ++i) {
         out[i] = decodeValue(raw.data + i * at->size, *at, big_);
@@ -367,20 +371,20 @@ void VtuReader::onVtkFile(const Tag& t) {
     sawFile_ = true;
     const auto type = t.attr("type").value_or("");
     if (type != "UnstructuredGrid")
-        TETRAST_UNSUPPORTED(
-            fmt::format("{}:{}: VTK XML type '{}' (only UnstructuredGrid "
-                        ".vtu files are read)",
-                        name_, t.line, type));
+        TETRAST_UNSUPPORTED_AT(
+            FileLoc::at(name_, t.line),
+            fmt::format("VTK XML type '{}' (only UnstructuredGrid .vtu files are read)", type));
     if (t.attr("compressor"))
-        TETRAST_UNSUPPORTED(fmt::format("{}:{}: compressed VTU ({}); save uncompressed", name_,
-                                        t.line, *t.attr("compressor")));
+        TETRAST_UNSUPPORTED_AT(
+            FileLoc::at(name_, t.line),
+            fmt::format("compressed VTU ({}); save uncompressed", *t.attr("compressor")));
     big_ = t.attr("byte_order").value_or("LittleEndian") == "BigEndian";
     header64_ = t.attr("header_type").value_or("UInt32") == "UInt64";
 }
 
 void VtuReader::onPiece(const Tag& t) {
     if (sawPiece_)
-        TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU files with several pieces", name_, t.line));
+        TETRAST_UNSUPPORTED_AT(FileLoc::at(name_, t.line), "VTU files with several pieces");
     sawPiece_ = true;
     npoints_ = number(t, "NumberOfPoints");
     ncells_ = number(t, "NumberOfCells");
@@ -389,14 +393,22 @@ void VtuReader::onPiece(const Tag& t) {
 }
 
 void VtuReader::onDataArray(const Tag& t) {
-    auto toInts = [](const std::vector<double>& v, std::vector<int64_t>& out) {
+    // Integer arrays: a fractional or out-of-range value is an error, not truncated.
+    auto toInts = [&](const std::vector<double>& v, std::vector<int64_t>& out) {
         out.resize(v.size());
-        for (size_t i = 0; i < v.size(); ++i) out[i] = static_cast<int64_t>(v[i]);
+        for (size_t i = 0; i < v.size(); ++i) {
+            if (!(std::trunc(v[i]) == v[i] && std::abs(v[i]) <= 0x1p53))
+                sc_.fail(fmt::format("DataArray {} value {} is {}, expected an integer",
+                                     quote(t.attr("Name").value_or("")), i + 1, v[i]));
+            out[i] = static_cast<int64_t>(v[i]);
+        }
     };
     if (!sawPiece_) sc_.fail("DataArray outside a <Piece>");
     const std::string an = t.attr("Name").value_or("");
     size_t ncomp = 1;
     if (t.attr("NumberOfComponents")) ncomp = number(t, "NumberOfComponents");
+    if (ncomp < 1 || ncomp > kMaxComponents)
+        sc_.fail(fmt::format("NumberOfComponents {}, expected 1..{}", ncomp, kMaxComponents));
     if (section_ == "Points") {
         if (ncomp != 3)
             sc_.fail(fmt::format("Points DataArray with {} components, expected 3", ncomp));
@@ -416,10 +428,10 @@ void VtuReader::onDataArray(const Tag& t) {
             toInts(tmp_, types_);
             haveTypes_ = true;
         } else if (an == "faces" || an == "faceoffsets") {
-            TETRAST_UNSUPPORTED(fmt::format("{}:{}: VTU polyhedron cells", name_, t.line));
+            TETRAST_UNSUPPORTED_AT(FileLoc::at(name_, t.line), "VTU polyhedron cells");
         }
     } else if (section_ == "PointData") {
-        readArray(t, ncomp * npoints_, tmp_);
+        readArray(t, checkedMul(ncomp, npoints_, FileLoc::at(name_, t.line), "point data"), tmp_);
         appendComponentFields(mesh_, an.empty() ? "scalars" : an, ncomp, npoints_, tmp_);
     }
     // CellData and FieldData arrays are skipped.
