@@ -24,3 +24,6 @@ demo: build
 test: build
 	@bash scripts/function-lengths.sh
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+fuzz:  # libFuzzer targets in build/fuzz, bounded run: make fuzz FUZZ_ARGS="--seconds 600"
+	@bash scripts/fuzz.sh $(FUZZ_ARGS)
