@@ -803,6 +803,28 @@ InputError sceneError(const Scene& s, const std::string& pointer, const std::str
     return locatedError(s.file, s.lines, pointer, msg);
 }
 
+InputError sceneRenderError(const Scene& s, const InputError& e) {
+    if (!e.loc().file.empty()) return e;
+    const std::string& m = e.message();
+    struct Topic {
+        const char* word;
+        const char* pointers[3];
+    };
+    const Topic topics[] = {
+        {"lighting", {"/model/lighting", "/model/lights", "/model"}},
+        {"depth cue", {"/model/depth_cue", "/model", ""}},
+        {"model '", {"/model/type", "/model", ""}},
+        {"orthographic", {"/camera/projection", "/camera", ""}},
+        {"perspective", {"/camera/projection", "/camera", ""}},
+    };
+    for (const Topic& t : topics) {
+        if (m.find(t.word) == std::string::npos) continue;
+        for (const char* p : t.pointers)
+            if (*p && s.lines.count(p)) return sceneError(s, p, m);
+    }
+    return sceneError(s, s.lines.count("/variant") ? "/variant" : "", m);
+}
+
 InputError locatedError(const fs::path& file, const std::map<std::string, int64_t>& lines,
                         const std::string& pointer, const std::string& msg) {
     const Ctx ctx(file.string(), &lines);

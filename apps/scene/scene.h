@@ -73,6 +73,11 @@ TetMesh loadMeshObject(const nlohmann::json& meshObject, const std::filesystem::
 // An InputError located at the scene value `pointer` (e.g. "/variant/lut"):
 // "FILE:LINE: key 'variant.lut': msg". For algorithms validating the free-form variant.
 InputError sceneError(const Scene& s, const std::string& pointer, const std::string& msg);
+// An InputError raised while rendering that names no file (a variant that cannot draw the
+// scene's model, lighting, depth cue or projection) located at the scene key it is about:
+// the first of those keys the message names that the scene has, else the variant (or the
+// file).
+InputError sceneRenderError(const Scene& s, const InputError& e);
 // The same for any document with a line map (the experiment file).
 InputError locatedError(const std::filesystem::path& file,
                         const std::map<std::string, int64_t>& lines, const std::string& pointer,

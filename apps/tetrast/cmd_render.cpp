@@ -74,7 +74,12 @@ void runRender(const RenderArgs& a) {
     for (const auto& s : a.sets) rq.profile.setKnobAssignment(s);
 
     tetra::RenderStats st;
-    const Image img = tetra::render(rq, &st);
+    Image img;
+    try {
+        img = tetra::render(rq, &st);
+    } catch (const InputError& e) {
+        throw scene::sceneRenderError(sc, e);
+    }
     writeImage(a.output, img);
     if (a.json) {
         nlohmann::json j = st.toJson();

@@ -93,10 +93,10 @@ void surface(std::string_view in, const char* ext) {
     tetra::readSurface(put(std::string("in") + ext, in));
 }
 
-void vertexProgram(std::string_view in) { assembleVertexProgram(in, "in.vp"); }
-void fragmentProgram(std::string_view in) { assembleFragmentProgram(in, "in.fp"); }
-void combiners(std::string_view in) { parseRegisterCombiners(in, "in.rc"); }
-void textureShader(std::string_view in) { parseTextureShaderText(in, "in.ts"); }
+void vertexProgram(std::string_view in) { pipeline::assembleVertexProgram(in, "in.vp"); }
+void fragmentProgram(std::string_view in) { pipeline::assembleFragmentProgram(in, "in.fp"); }
+void combiners(std::string_view in) { pipeline::parseRegisterCombiners(in, "in.rc"); }
+void textureShader(std::string_view in) { pipeline::parseTextureShaderText(in, "in.ts"); }
 
 void scene(std::string_view in) { scene::parseScene(std::string(in), scratchDir() / "in.json"); }
 void experiment(std::string_view in) {
