@@ -202,6 +202,13 @@ SurfaceMesh readOff(const fs::path& file) {
     t.integer("the edge count");
     if (nv < 3 || nv > (int64_t{1} << 31)) t.fail(fmt::format("bad vertex count {}", nv));
     if (nf < 1 || nf > (int64_t{1} << 31)) t.fail(fmt::format("bad face count {}", nf));
+    // Each vertex takes at least 6 bytes ("0 0 0\n"): a count the file cannot hold is an
+    // error before anything is allocated.
+    if (static_cast<size_t>(nv) > text.size() / 6)
+        t.fail(
+            fmt::format("{} vertices declared, but the file has only {} bytes (at least 6 per "
+                        "vertex needed)",
+                        nv, text.size()));
     SurfaceMesh s;
     s.points.reserve(static_cast<size_t>(nv));
     for (int64_t i = 0; i < nv; ++i) {
