@@ -15,6 +15,38 @@
 
 namespace tetrast::tetra::detail {
 
+namespace {
+
+// The node data header "ncomp size1 size2 ...": every component has at least one value and
+// the sizes add up to the header's node data count `nnd`.
+std::vector<int64_t> readComponentSizes(TextCursor& c, int64_t nnd) {
+    const int64_t ncomp = c.integer("number of node data components");
+    const int64_t line = c.tokenLine();
+    if (ncomp < 1 || ncomp > nnd)
+        c.fail(
+            fmt::format("{} node data components, expected 1..{} (the header's node "
+                        "data count)",
+                        ncomp, nnd));
+    std::vector<int64_t> sizes(static_cast<size_t>(ncomp));
+    int64_t total = 0;
+    for (auto& s : sizes) {
+        s = c.integer("component size");
+        if (s < 1 || s > nnd - total)
+            c.fail(
+                fmt::format("component size {}, expected 1..{} (the header declares {} "
+                            "node data values, {} used by the components before)",
+                            s, nnd - total, nnd, total));
+        total += s;
+    }
+    if (total != nnd)
+        c.failAt(line, fmt::format("component sizes add up to {}, but the header declares {} "
+                                   "node data values",
+                                   total, nnd));
+    return sizes;
+}
+
+}  // namespace
+
 TetMesh readAvsUcd(const std::filesystem::path& file, const LoadOptions&, LoadReport& report) {
     const std::string text = readFileBytes(file);
     TextCursor c(text, file.string(), '#');
@@ -71,29 +103,10 @@ TetMesh readAvsUcd(const std::filesystem::path& file, const LoadOptions&, LoadRe
         }
     }
     if (nnd > 0) {
-        const int64_t ncomp = c.integer("number of node data components");
-        const int64_t line = c.tokenLine();
-        // Every component has at least one value, so a valid count is at most nnd.
-        if (ncomp < 1 || ncomp > nnd)
-            c.fail(
-                fmt::format("{} node data components, expected 1..{} (the header's node "
-                            "data count)",
-                            ncomp, nnd));
-        std::vector<int64_t> sizes(static_cast<size_t>(ncomp));
-        int64_t total = 0;
-        for (auto& s : sizes) {
-            s = c.integer("component size");
-            if (s < 1 || s > nnd - total)
-                c.fail(
-                    fmt::format("component size {}, expected 1..{} (the header declares {} "
-                                "node data values, {} used by the components before)",
-                                s, nnd - total, nnd, total));
-            total += s;
-        }
-        if (total != nnd)
-            c.failAt(line, fmt::format("component sizes add up to {}, but the header declares {} "
-                                       "node data values",
-                                       total, nnd));
+        c.skipSpace();
+        const int64_t line = c.line();  // of the component header
+        const std::vector<int64_t> sizes = readComponentSizes(c, nnd);
+        const auto ncomp = static_cast<int64_t>(sizes.size());
         c.restOfLine();
         std::vector<std::string> labels;
         for (int64_t k = 0; k < ncomp; ++k) {
