@@ -203,8 +203,10 @@ SurfaceMesh readOff(const fs::path& file) {
     if (nv < 3 || nv > (int64_t{1} << 31)) t.fail(fmt::format("bad vertex count {}", nv));
     if (nf < 1 || nf > (int64_t{1} << 31)) t.fail(fmt::format("bad face count {}", nf));
     // Each vertex takes at least 6 bytes ("0 0 0\n"): a count the file cannot hold is an
-    // error before anything is allocated.
-    if (static_cast<size_t>(nv) > text.size() / 6)
+    // error before anything is allocated (small counts are left to the loop, whose
+    // end-of-file message names the line).
+    const size_t need = 6 * static_cast<size_t>(nv);
+    if (need > text.size() && need > (size_t{1} << 20))
         t.fail(
             fmt::format("{} vertices declared, but the file has only {} bytes (at least 6 per "
                         "vertex needed)",
