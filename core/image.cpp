@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file_output.h"
 #include "core/imageio/image_io_module.h"
+#include "core/limits.h"
 
 namespace tetrast {
 
@@ -181,6 +182,7 @@ void writeImage(const std::filesystem::path& path, const Image& img, const Image
 }
 
 Image readImage(const std::filesystem::path& path, AlphaStorage alpha) {
+    requireInputFile(path, "an image file");
     std::vector<float> buf;
     int w = 0, h = 0, nc = 0;
     char err[1024] = {0};

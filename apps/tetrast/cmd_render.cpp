@@ -86,7 +86,12 @@ void runRender(const RenderArgs& a) {
     }
 
     tetra::RenderStats st;
-    const Image img = tetra::render(rq, &st);
+    Image img;
+    try {
+        img = tetra::render(rq, &st);
+    } catch (const InputError& e) {
+        throw scene::sceneRenderError(sc, e);
+    }
     bar->add(1);
     writeImage(a.output, img);
     bar->add(1);

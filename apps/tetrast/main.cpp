@@ -6,8 +6,10 @@
 
 #include "apps/tetrast/commands.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "tetra/mesh/generators.h"
 
 int main(int argc, char** argv) {
     tetrast::tuneAllocator();
@@ -23,8 +25,21 @@ int main(int argc, char** argv) {
     app.add_flag("--progress", progress, "always show progress bars on stderr");
     app.add_flag("--no-progress", noProgress,
                  "never show progress bars (default: on a terminal, without --json)");
+    std::string maxMemory;
+    app.add_option("--max-memory", maxMemory,
+                   "memory an input may ask for, e.g. 4G (default: 3/4 of physical RAM)");
+    double tetgenSeconds = tetrast::tetra::tetgenTimeLimit();
+    app.add_option("--tetgen-seconds", tetgenSeconds, "time budget of one TetGen run")
+        ->check(CLI::PositiveNumber);
     app.parse_complete_callback([&] {
         tetrast::setThreadCount(threads);
+        try {
+            if (!maxMemory.empty())
+                tetrast::setMemoryBudget(tetrast::parseByteSize(maxMemory, "--max-memory"));
+        } catch (const tetrast::InputError& e) {
+            throw tetrast::UsageError(e.what());
+        }
+        tetrast::tetra::setTetgenTimeLimit(tetgenSeconds);
         if (progress && noProgress)
             throw tetrast::UsageError("--progress and --no-progress exclude each other");
         if (progress) tetrast::setProgressMode(tetrast::ProgressMode::Always);
