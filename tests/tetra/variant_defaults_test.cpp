@@ -191,7 +191,6 @@ TEST(VariantDefaults, EveryOfferedKnobValueRuns) {
 TEST(VariantDefaults, AutoTablesAreFloatOnExact) {
     const Scene s = grid(false);
     reference::RenderOptions opt;
-    opt.progress = false;
     reference::Renderer ref(s.mesh, s.tf, OpticalParams{}, opt);
     const Image truth = ref.render(s.camera, {0, 0, 0, 0}).image;
     for (const char* method : {"preint", "kraus"}) {
