@@ -15,6 +15,7 @@
 #include "tetra/mesh/fields.h"
 #include "tetra/mesh/structured.h"
 #include "tetra/render.h"
+#include "tetra/slicing/volume.h"
 #include "tetra/variant.h"
 
 namespace tetrast::tetra {
@@ -95,6 +96,13 @@ Image renderWith(const Scene& s, const nlohmann::json& variant, const char* prof
     rq.tf = s.tf;
     rq.variant = Variant::fromJson(variant);
     rq.profile = pipeline::Profile::preset(profile);
+    if (rq.variant.algorithm() == "slicing") {  // the grid is the volume, one block per cell
+        const slicing::Volume vol = slicing::volumeFromGridMesh(s.mesh, "grid");
+        const slicing::Carrier carrier = slicing::makeCarrier(vol, 1, 5, {});
+        rq.volume = &vol;
+        rq.carrier = &carrier;
+        return render(rq);
+    }
     return render(rq);
 }
 
