@@ -14,8 +14,12 @@ namespace tetrast::tetra::detail {
 
 namespace {
 
-// Per cell: 1 when the TF maps some of its scalar range to something visible.
-void markVisible(const TetMesh& mesh, const TransferFunction& tf, std::vector<uint8_t>& visible) {
+// Per cell: 1 when it can contribute to the image: for the isosurface model, when its scalar
+// range holds an isovalue (the model draws no TF); otherwise when the TF maps some of its
+// scalar range to something visible.
+void markVisible(const TetMesh& mesh, const TransferFunction& tf, const OpticalParams& optics,
+                 std::vector<uint8_t>& visible) {
+    const bool iso = optics.model == OpticalModel::Isosurface;
     const auto s = mesh.scalar();
     visible.resize(mesh.tetCount());  // every element written below
     parallelFor(mesh.tetCount(), 4096, [&](size_t b, size_t e) {
@@ -26,7 +30,13 @@ void markVisible(const TetMesh& mesh, const TransferFunction& tf, std::vector<ui
                 lo = std::min(lo, s[v[static_cast<size_t>(k)]]);
                 hi = std::max(hi, s[v[static_cast<size_t>(k)]]);
             }
-            visible[t] = tf.invisibleOver(lo, hi) ? 0 : 1;
+            bool shows = false;
+            if (iso) {
+                for (const Isovalue& i : optics.isovalues) shows |= lo <= i.value && i.value <= hi;
+            } else {
+                shows = !tf.invisibleOver(lo, hi);
+            }
+            visible[t] = shows ? 1 : 0;
         }
     });
 }
@@ -87,9 +97,9 @@ PreparedCells prepareCells(const Frame& f, bool orderIndependent) {
     const CellKnobs knobs = CellKnobs::from(rq.variant);
     PreparedCells pc;
     pc.arrays = f.caches.cellArrays.acquire();
-    {  // prepare: cull cells the TF makes invisible
+    {  // prepare: cull cells that cannot contribute (TF invisible, or no isovalue inside)
         PhaseTimer t(st.prepareSeconds);
-        if (knobs.cull) markVisible(mesh, rq.tf, pc.arrays->visible);
+        if (knobs.cull) markVisible(mesh, rq.tf, rq.optics, pc.arrays->visible);
     }
     {  // sort (order-dependent models only), then the drawn list
         PhaseTimer t(st.sortSeconds);

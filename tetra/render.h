@@ -49,7 +49,8 @@ struct RenderStats {
     // Device::draw with read-back (part of draw). vicp has no CPU per-cell work (split 0).
     double sortBuildSeconds = 0, splitSeconds = 0, setupSeconds = 0, deviceSeconds = 0;
     size_t tetsDrawn = 0;
-    size_t tetsCulled = 0;     // whole scalar range invisible under the TF
+    size_t tetsCulled =
+        0;  // cannot contribute: TF invisible over its range (isosurface: no isovalue in it)
     size_t tetsBehindEye = 0;  // a vertex at or behind the eye plane (perspective): skipped
     size_t class1 = 0, class2 = 0;
     std::string sortMethod;  // "none" when the model is order independent

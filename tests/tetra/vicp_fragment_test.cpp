@@ -4,6 +4,7 @@
 // reference next to vicp/gf3, thread-count independence and the profile error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -153,6 +154,29 @@ TEST(VicpFragment, MipEaIsosurfaceAgainstTheReferenceOrthographic) {
         {"emission_absorption", OpticalModel::EmissionAbsorption, false, 0.04, 0.0035, true},
         {"isosurface", OpticalModel::Isosurface, false, 1.01, 0.075, true},
     });
+}
+
+// An isosurface scene needs no transfer function (scene-format.md), so culling must not ask the
+// (empty) TF: a cell is culled when no isovalue lies in its scalar range. Before this rule every
+// cell was culled and the image was empty. Culled or not, the image is the same bit for bit.
+TEST(VicpFragment, IsosurfaceCullingUsesTheIsovaluesNotTheTransferFunction) {
+    Case c = orbitalGrid(6);
+    c.tf = TransferFunction{};
+    setModel(c, {"isosurface", OpticalModel::Isosurface, false, 0, 0, false});
+    for (const char* method : {"fragment", "gf3"}) {
+        SCOPED_TRACE(method);
+        const pipeline::Profile p =
+            std::string(method) == "gf3" ? pipeline::Profile::gf3() : pipeline::Profile::nv3x();
+        RenderStats culled, all;
+        const Image a = renderVicpCase(c, p, {"cull=on"}, &culled, method);
+        const Image b = renderVicpCase(c, p, {"cull=off"}, &all, method);
+        EXPECT_GT(culled.tetsDrawn, 0u);
+        EXPECT_GT(culled.tetsCulled, 0u);  // cells between the isovalues are skipped
+        EXPECT_EQ(culled.tetsDrawn + culled.tetsCulled, c.mesh.tetCount());
+        EXPECT_EQ(all.tetsDrawn, c.mesh.tetCount());
+        ASSERT_EQ(a.data().size(), b.data().size());
+        EXPECT_TRUE(std::equal(a.data().begin(), a.data().end(), b.data().begin()));
+    }
 }
 
 // The same scene through a perspective camera (vicp/gf3 refuses it): the eye at the same
