@@ -418,7 +418,9 @@ void VtkReader::values(const DataType& t, size_t n, std::vector<double>& out, st
         out.resize(n);
         for (size_t i = 0; i < n; ++i)
             out[i] =
-                static_cast<double>((static_cast<unsigned char>(p[i / 8]) >> (7 - i % 8)) & 1u);
+                static_cast<double>((static_cast<unsigned>(static_cast<unsigned char>(p[i / 8])) >>
+                                     (7u - static_cast<unsigned>(i % 8))) &
+                                    1u);
         return;
     }
     const char* p =
