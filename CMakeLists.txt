@@ -35,7 +35,8 @@ set(TETRAST_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 # so the libraries' compile lines do not depend on where the checkout is and ccache shares
 # their objects between checkouts.
 add_library(tetrast_paths INTERFACE)
-target_compile_definitions(tetrast_paths INTERFACE TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}")
+target_compile_definitions(tetrast_paths INTERFACE TETRAST_SOURCE_DIR="${TETRAST_SOURCE_DIR}"
+  TETRAST_IMAGEIO_MODULE="$<TARGET_FILE:tetrast_imageio>")
 
 # Modules: dependencies run one way (docs/architecture.md §1).
 tetrast_module(core      EXCLUDE imageio PUBLIC_DEPS glm::glm TBB::tbb nlohmann_json::nlohmann_json fmt::fmt ${CMAKE_DL_LIBS})

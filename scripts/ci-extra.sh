@@ -27,7 +27,10 @@ if [[ "$skip" != *" asan "* ]]; then
   cmake --preset asan-ubsan >/dev/null
   cmake --build build/asan -j "$JOBS"
   step "ASan+UBSan tests"
-  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+  # handle_segv=0: a segfault still kills the test; without it ASan turns the one deliberate
+  # crash (TetGen's double free in its forked child, tests/data/bad/tetgen_crash_gear) into a
+  # report and an exit code, and the located "stopped with signal 11" message changes.
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:handle_segv=0" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
     ctest --test-dir build/asan -j "$JOBS" --output-on-failure -LE 'golden|browser'
   elapsed "ASan+UBSan" "$t0"
 fi
