@@ -911,4 +911,13 @@ InputError locatedError(const fs::path& file, const std::map<std::string, int64_
     return InputError(ctx.loc(pointer), dotted.empty() ? msg : "key '" + dotted + "': " + msg);
 }
 
+tetra::Variant sceneVariant(const Scene& s, const std::vector<std::string>& assignments) {
+    tetra::Variant v =
+        tetra::Variant::fromJson(s.variant, [&](const std::string& key, const std::string& msg) {
+            return sceneError(s, "/variant/" + key, msg);
+        });
+    for (const auto& a : assignments) v.setAssignment(a);
+    return v;
+}
+
 }  // namespace tetrast::scene

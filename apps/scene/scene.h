@@ -18,6 +18,7 @@
 #include "core/tet_mesh.h"
 #include "core/transfer_function.h"
 #include "tetra/mesh/mesh_io.h"
+#include "tetra/variant.h"
 
 namespace tetrast::scene {
 
@@ -80,6 +81,10 @@ TetMesh loadMeshObject(const nlohmann::json& meshObject, const std::filesystem::
 // An InputError located at the scene value `pointer` (e.g. "/variant/lut"):
 // "FILE:LINE: key 'variant.lut': msg". For algorithms validating the free-form variant.
 InputError sceneError(const Scene& s, const std::string& pointer, const std::string& msg);
+
+// The scene's `variant` with the command line's `--variant k=v` assignments applied; errors in
+// the scene's variant are located at its keys.
+tetra::Variant sceneVariant(const Scene& s, const std::vector<std::string>& assignments = {});
 // An InputError raised while rendering that names no file (a variant that cannot draw the
 // scene's model, lighting, depth cue or projection) located at the scene key it is about:
 // the first of those keys the message names that the scene has, else the variant (or the

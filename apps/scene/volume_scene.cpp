@@ -89,4 +89,12 @@ SceneVolume loadSceneVolume(const Scene& s, const TetMesh& mesh) {
     return out;
 }
 
+void attachSceneVolume(tetra::RenderRequest& rq, const Scene& s, const TetMesh& mesh,
+                       std::optional<SceneVolume>& slot) {
+    if (rq.variant.algorithm() != "slicing") return;
+    if (!slot) slot = loadSceneVolume(s, mesh);
+    rq.volume = &slot->volume;
+    rq.carrier = &slot->carrier;
+}
+
 }  // namespace tetrast::scene

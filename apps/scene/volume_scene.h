@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "core/tet_mesh.h"
+#include "tetra/render.h"
 #include "tetra/slicing/volume.h"
 
 namespace tetrast::scene {
@@ -36,5 +37,10 @@ struct SceneVolume {
 // The volume of the scene's grid mesh (`mesh` as loadSceneMesh built it) and its carrier.
 // Errors are located at the scene's mesh / volume / carrier / morph keys.
 SceneVolume loadSceneVolume(const Scene& s, const TetMesh& mesh);
+
+// For a slicing variant: loads the scene's volume into `slot` (once; later requests of the
+// same scene reuse it) and points the request at it. Other algorithms: nothing.
+void attachSceneVolume(tetra::RenderRequest& rq, const Scene& s, const TetMesh& mesh,
+                       std::optional<SceneVolume>& slot);
 
 }  // namespace tetrast::scene

@@ -42,17 +42,6 @@ struct ReferenceOptions {
     std::vector<std::string> variants;  // --variant k=v: algorithm=slicing integrates the volume
 };
 
-// The scene's variant with the --variant assignments: the algorithm tells the reference
-// which field to integrate (slicing: the trilinear volume on its carrier).
-bool wantsVolume(const scene::Scene& sc, const std::vector<std::string>& assignments) {
-    tetra::Variant v =
-        tetra::Variant::fromJson(sc.variant, [&](const std::string& key, const std::string& msg) {
-            return scene::sceneError(sc, "/variant/" + key, msg);
-        });
-    for (const auto& a : assignments) v.setAssignment(a);
-    return v.algorithm() == "slicing";
-}
-
 // The trilinear-volume reference: the carrier traced, its texture field integrated.
 struct VolumeReference {
     scene::SceneVolume volume;
@@ -85,7 +74,9 @@ void runReference(const ReferenceOptions& o) {
     auto bar = std::make_unique<Progress>("reference", 0, progressWanted(o.json));
     if (bar->enabled()) ro.onProgress = bar->callback();
     std::unique_ptr<VolumeReference> vol;
-    if (wantsVolume(sc, o.variants)) {
+    // The algorithm tells the reference which field to integrate (slicing: the trilinear
+    // volume on its carrier).
+    if (scene::sceneVariant(sc, o.variants).algorithm() == "slicing") {
         vol = std::make_unique<VolumeReference>(sc, mesh, ro);
         ro.volume = vol->integrator.get();
     }

@@ -66,11 +66,7 @@ void runRender(const RenderArgs& a) {
     rq.tf = sc.tf;
     rq.optics = sc.optics;
     rq.background = sc.background;
-    rq.variant =
-        tetra::Variant::fromJson(sc.variant, [&](const std::string& key, const std::string& msg) {
-            return scene::sceneError(sc, "/variant/" + key, msg);
-        });
-    for (const auto& v : a.variants) rq.variant.setAssignment(v);
+    rq.variant = scene::sceneVariant(sc, a.variants);
     try {
         rq.profile = pipeline::Profile::preset(a.profile.empty() ? sc.profile : a.profile);
         for (const auto& [k, v] : sc.set) rq.profile.setKnob(k, v);
@@ -79,11 +75,7 @@ void runRender(const RenderArgs& a) {
     }
     for (const auto& s : a.sets) rq.profile.setKnobAssignment(s);
     std::optional<scene::SceneVolume> volume;  // algorithm=slicing: the grid as a volume
-    if (rq.variant.algorithm() == "slicing") {
-        volume = scene::loadSceneVolume(sc, mesh);
-        rq.volume = &volume->volume;
-        rq.carrier = &volume->carrier;
-    }
+    scene::attachSceneVolume(rq, sc, mesh, volume);
 
     tetra::RenderStats st;
     Image img;

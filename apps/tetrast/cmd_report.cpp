@@ -186,11 +186,7 @@ SceneResult runScene(const scene::Experiment& e, const scene::ExperimentScene& e
             rq.background = es.scene.background;
             rq.variant = std::move(rv.variant);
             rq.profile = std::move(rv.profile);
-            if (rq.variant.algorithm() == "slicing") {
-                if (!volume) volume = scene::loadSceneVolume(es.scene, mesh);
-                rq.volume = &volume->volume;
-                rq.carrier = &volume->carrier;
-            }
+            scene::attachSceneVolume(rq, es.scene, mesh, volume);
             img = runVariant(rq, warmup, frames, progress, vr);
             vr.ok = true;
         } catch (const UnsupportedError& err) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
 
 #include "core/error.h"
 #include "reference/metrics.h"
@@ -96,12 +97,13 @@ Image renderWith(const Scene& s, const nlohmann::json& variant, const char* prof
     rq.tf = s.tf;
     rq.variant = Variant::fromJson(variant);
     rq.profile = pipeline::Profile::preset(profile);
-    if (rq.variant.algorithm() == "slicing") {  // the grid is the volume, one block per cell
-        const slicing::Volume vol = slicing::volumeFromGridMesh(s.mesh, "grid");
-        const slicing::Carrier carrier = slicing::makeCarrier(vol, 1, 5, {});
-        rq.volume = &vol;
-        rq.carrier = &carrier;
-        return render(rq);
+    std::optional<slicing::Volume> vol;  // slicing: the grid is the volume, one block per cell
+    std::optional<slicing::Carrier> carrier;
+    if (rq.variant.algorithm() == "slicing") {
+        vol = slicing::volumeFromGridMesh(s.mesh, "grid");
+        carrier = slicing::makeCarrier(*vol, 1, 5, {});
+        rq.volume = &*vol;
+        rq.carrier = &*carrier;
     }
     return render(rq);
 }
